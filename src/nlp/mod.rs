@@ -1,0 +1,10 @@
+//! The problem interface: variables, bounds, objective terms and constraints built from local
+//! stencils, with sparse assembly of their derivatives.
+
+mod assembly;
+mod problem;
+mod stencil;
+
+pub(crate) use assembly::{Assembly, Evaluation, Row};
+pub use problem::{ConstraintKind, DenseDerivatives, Nlp};
+pub use stencil::{Scalar, Stencil};

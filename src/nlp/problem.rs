@@ -1,0 +1,236 @@
+//! The problem a solver sees: variables with bounds, an objective that is a sum of local
+//! terms, and named groups of equality and inequality constraints. Nothing here knows what
+//! the variables mean.
+
+use super::stencil::{Stencil, TermGroup, Terms};
+
+/// Equality `c(x) = 0` or inequality `c(x) ≥ 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintKind {
+    Equality,
+    Inequality,
+}
+
+pub(crate) struct ConstraintGroup {
+    pub name: String,
+    pub kind: ConstraintKind,
+    pub terms: Box<dyn TermGroup>,
+    /// Number of constraint rows in the group.
+    pub rows: usize,
+    /// Row (within the group) each instance adds into.
+    pub row_of: Vec<usize>,
+}
+
+/// A nonlinear program: min Σ objective terms s.t. constraint groups, lower ≤ x ≤ upper.
+///
+/// Order variables so that those coupled to many others (a spacing, a junction height) come
+/// last: the Hessian then factorises without fill beyond its band.
+pub struct Nlp {
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    pub(crate) metric: Vec<f64>,
+    pub(crate) names: Vec<Option<String>>,
+    pub(crate) objective: Vec<Box<dyn TermGroup>>,
+    pub(crate) constraints: Vec<ConstraintGroup>,
+}
+
+impl Nlp {
+    /// A problem in `n` unbounded variables with no terms yet.
+    pub fn new(n: usize) -> Self {
+        Self {
+            lower: vec![f64::NEG_INFINITY; n],
+            upper: vec![f64::INFINITY; n],
+            metric: vec![1.0; n],
+            names: vec![None; n],
+            objective: Vec::new(),
+            constraints: Vec::new(),
+        }
+    }
+
+    /// Number of variables.
+    pub fn num_vars(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Number of constraint rows (all groups).
+    pub fn num_constraints(&self) -> usize {
+        self.constraints.iter().map(|g| g.rows).sum()
+    }
+
+    /// Set `lower ≤ x_i ≤ upper` (use infinities for no bound).
+    pub fn set_bounds(&mut self, i: usize, lower: f64, upper: f64) -> &mut Self {
+        self.lower[i] = lower;
+        self.upper[i] = upper;
+        self
+    }
+
+    /// Name variable `i` (used when its bound is reported active).
+    pub fn set_name(&mut self, i: usize, name: impl Into<String>) -> &mut Self {
+        self.names[i] = Some(name.into());
+        self
+    }
+
+    /// The metric weight of variable `i` (default 1): the quadrature weight of a
+    /// discretised function value. Hessian shifts are `δ·weight` and stationarity residuals
+    /// are divided by it, so both mean the same thing on every grid.
+    pub fn set_metric(&mut self, i: usize, weight: f64) -> &mut Self {
+        self.metric[i] = weight;
+        self
+    }
+
+    /// Add objective terms: `stencil` evaluated at every `(vars, param)` instance.
+    pub fn add_objective<S: Stencil<K>, const K: usize>(
+        &mut self,
+        stencil: S,
+        instances: Vec<([usize; K], S::Param)>,
+    ) -> &mut Self {
+        let terms = self.terms(stencil, instances);
+        self.objective.push(Box::new(terms));
+        self
+    }
+
+    /// Add a named group of constraints, one row per instance.
+    pub fn add_constraints<S: Stencil<K>, const K: usize>(
+        &mut self,
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        stencil: S,
+        instances: Vec<([usize; K], S::Param)>,
+    ) -> &mut Self {
+        let terms = self.terms(stencil, instances);
+        let rows = terms.vars.len();
+        self.constraints.push(ConstraintGroup {
+            name: name.into(),
+            kind,
+            terms: Box::new(terms),
+            rows,
+            row_of: (0..rows).collect(),
+        });
+        self
+    }
+
+    /// Add one constraint row that is the sum of `stencil` over all instances: an integral
+    /// constraint such as a fixed length, area or wrapped fraction.
+    pub fn add_integral_constraint<S: Stencil<K>, const K: usize>(
+        &mut self,
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        stencil: S,
+        instances: Vec<([usize; K], S::Param)>,
+    ) -> &mut Self {
+        let terms = self.terms(stencil, instances);
+        let len = terms.vars.len();
+        self.constraints.push(ConstraintGroup {
+            name: name.into(),
+            kind,
+            terms: Box::new(terms),
+            rows: 1,
+            row_of: vec![0; len],
+        });
+        self
+    }
+
+    fn terms<S: Stencil<K>, const K: usize>(
+        &self,
+        stencil: S,
+        instances: Vec<([usize; K], S::Param)>,
+    ) -> Terms<S, K> {
+        let n = self.num_vars();
+        let (vars, params): (Vec<_>, Vec<_>) = instances.into_iter().unzip();
+        for v in &vars {
+            for &i in v {
+                assert!(i < n, "stencil refers to variable {i}, problem has {n}");
+            }
+        }
+        Terms {
+            stencil,
+            vars,
+            params,
+        }
+    }
+
+    /// The objective at `x` (plain `f64` evaluation).
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        self.objective
+            .iter()
+            .map(|t| (0..t.len()).map(|k| t.value(k, x)).sum::<f64>())
+            .sum()
+    }
+
+    /// All constraint values at `x`, group after group.
+    pub fn constraint_values(&self, x: &[f64]) -> Vec<f64> {
+        let mut c = vec![0.0; self.num_constraints()];
+        let mut first = 0;
+        for g in &self.constraints {
+            for k in 0..g.terms.len() {
+                c[first + g.row_of[k]] += g.terms.value(k, x);
+            }
+            first += g.rows;
+        }
+        c
+    }
+
+    /// The name, kind and size of each constraint group, in row order.
+    pub fn constraint_groups(&self) -> Vec<(String, ConstraintKind, usize)> {
+        self.constraints
+            .iter()
+            .map(|g| (g.name.clone(), g.kind, g.rows))
+            .collect()
+    }
+
+    /// Variable `i`'s display name.
+    pub fn var_name(&self, i: usize) -> String {
+        self.names[i].clone().unwrap_or_else(|| format!("x[{i}]"))
+    }
+}
+
+/// Exact derivatives at a point, dense: for checking stencils and small problems.
+#[derive(Clone, Debug)]
+pub struct DenseDerivatives {
+    pub objective: f64,
+    pub gradient: Vec<f64>,
+    pub constraints: Vec<f64>,
+    /// Row r: ∇c_r (constraints in natural order).
+    pub jacobian: Vec<Vec<f64>>,
+    /// ∇²f − Σ λ_r ∇²c_r.
+    pub hessian: Vec<Vec<f64>>,
+}
+
+impl Nlp {
+    /// Value, gradient, Jacobian and Hessian of the Lagrangian with multipliers `lambda`,
+    /// assembled exactly as the solver sees them, returned dense.
+    pub fn dense_derivatives(&self, x: &[f64], lambda: &[f64]) -> DenseDerivatives {
+        use super::assembly::{Assembly, Evaluation, Row};
+        let asm = Assembly::new(self);
+        let mut ev = Evaluation::default();
+        asm.evaluate(self, x, lambda, &mut ev);
+        let n = self.num_vars();
+        let mut hessian = vec![vec![0.0; n]; n];
+        let off = asm.h_pattern.major_offsets();
+        let idx = asm.h_pattern.minor_indices();
+        for j in 0..n {
+            for s in off[j]..off[j + 1] {
+                hessian[idx[s]][j] = ev.h[s];
+            }
+        }
+        let mut jacobian = vec![vec![0.0; n]; asm.m];
+        for j in 0..n {
+            for s in asm.a_colptr[j]..asm.a_colptr[j + 1] {
+                match asm.rows[asm.a_rowval[s]] {
+                    Row::Equality(r) | Row::Inequality(r) => {
+                        jacobian[r][j] = asm.sign[r] * ev.a[s];
+                    }
+                    _ => {}
+                }
+            }
+        }
+        DenseDerivatives {
+            objective: ev.f,
+            gradient: ev.g,
+            constraints: ev.c,
+            jacobian,
+            hessian,
+        }
+    }
+}

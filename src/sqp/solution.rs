@@ -1,0 +1,146 @@
+//! What a solve returns: the iterate, its multipliers and active set, residuals and timings.
+
+use crate::nlp::ConstraintKind;
+use serde::Serialize;
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// KKT residuals below tolerance (or the decrease test met at a feasible point).
+    Converged,
+    /// The iteration limit was reached first.
+    MaxIterations,
+    /// The constraints cannot be satisfied: a stationary point of the infeasibility.
+    Infeasible,
+    /// Non-finite values, a QP that could not be solved, or a line search that failed.
+    NumericalFailure,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Converged => "converged",
+            Status::MaxIterations => "max_iterations",
+            Status::Infeasible => "infeasible",
+            Status::NumericalFailure => "numerical_failure",
+        })
+    }
+}
+
+/// Scaled KKT residuals.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Kkt {
+    /// ‖W⁻¹(∇f − Jᵀλ − ν)‖∞ / (1 + ‖W⁻¹∇f‖∞), W the variable metric.
+    pub stationarity: f64,
+    /// Largest violation of an equality, inequality or bound.
+    pub feasibility: f64,
+    /// Largest |λ_i c_i| over inequalities and bounds.
+    pub complementarity: f64,
+}
+
+impl Kkt {
+    pub fn max(&self) -> f64 {
+        self.stationarity
+            .max(self.feasibility)
+            .max(self.complementarity)
+    }
+}
+
+/// What kind of constraint an active-set entry is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActiveKind {
+    Inequality,
+    LowerBound,
+    UpperBound,
+}
+
+/// An inequality or bound that holds with equality at the solution.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ActiveConstraint {
+    /// Group name and index, `hard_sphere[0]`, or the bounded variable's name.
+    pub name: String,
+    pub kind: ActiveKind,
+    /// Its multiplier (≥ 0 at a KKT point): the rate at which the optimum would fall if the
+    /// constraint were relaxed by one unit.
+    pub multiplier: f64,
+    /// The constraint value (c(x), or the distance to the bound).
+    pub value: f64,
+}
+
+/// One row of the iteration history.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct IterationRecord {
+    pub iteration: usize,
+    pub objective: f64,
+    pub kkt: Kkt,
+    pub step_norm: f64,
+    pub step_length: f64,
+    pub delta: f64,
+    pub qp_iterations: u32,
+    pub elastic: bool,
+}
+
+/// Wall time spent in each part of the solve, seconds.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timing {
+    /// Stencil evaluation and sparse assembly of derivatives.
+    pub derivatives: f64,
+    /// Cholesky attempts of the Hessian (inertia correction).
+    pub convexify: f64,
+    /// Clarabel (setup and solve).
+    pub qp: f64,
+    /// Merit-function evaluations in the line search.
+    pub line_search: f64,
+    pub total: f64,
+}
+
+/// The result of a solve, whatever its status.
+#[derive(Clone, Debug, Serialize)]
+pub struct Solution {
+    pub status: Status,
+    /// A sentence on why the solve stopped (and what to change if it failed).
+    pub message: String,
+    /// The last iterate (the solution if converged).
+    pub x: Vec<f64>,
+    pub objective: f64,
+    /// Constraint values, group after group in the order they were added.
+    pub constraints: Vec<f64>,
+    /// Multipliers of the constraints, same order; ≥ 0 for inequalities.
+    pub multipliers: Vec<f64>,
+    /// Bound multipliers per variable: > 0 on an active lower bound, < 0 on an upper.
+    pub bound_multipliers: Vec<f64>,
+    /// The constraint groups: name, kind, number of rows.
+    pub groups: Vec<(String, ConstraintKind, usize)>,
+    pub active: Vec<ActiveConstraint>,
+    /// KKT residuals at `x` (None if the problem could not be evaluated there).
+    pub kkt: Option<Kkt>,
+    pub iterations: usize,
+    pub qp_iterations: usize,
+    pub history: Vec<IterationRecord>,
+    pub timing: Timing,
+}
+
+impl Solution {
+    /// The multipliers of the group called `name`.
+    pub fn group_multipliers(&self, name: &str) -> Option<&[f64]> {
+        let mut first = 0;
+        for (g, _, len) in &self.groups {
+            if g == name {
+                return Some(&self.multipliers[first..first + len]);
+            }
+            first += len;
+        }
+        None
+    }
+
+    /// The active-set entry called `name`, if active.
+    pub fn active(&self, name: &str) -> Option<&ActiveConstraint> {
+        self.active.iter().find(|a| a.name == name)
+    }
+
+    pub fn converged(&self) -> bool {
+        self.status == Status::Converged
+    }
+}
