@@ -39,4 +39,5 @@
 pub mod config;
 pub mod error;
 pub mod nlp;
+pub mod problems;
 pub mod sqp;

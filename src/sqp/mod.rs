@@ -258,7 +258,10 @@ impl Sqp {
             }
 
             // 4. Line search on the l1 merit function.
-            mu = mu.max(1.5 * inf_norm(&lambda_new)).max(1e-8);
+            // Powell's rule: the penalty follows the multipliers down as well as up, so one
+            // early outlier does not make the merit function blind to the objective.
+            let lmax = inf_norm(&lambda_new);
+            mu = (1.5 * lmax).max(0.5 * (mu + 1.5 * lmax)).max(1e-8);
             let t = Instant::now();
             let accepted = self.line_search(st, &x, &ev, &p, &h, &g_model, &b, viol, mu, qp.linear_violation);
             st.timing.line_search += t.elapsed().as_secs_f64();
@@ -710,6 +713,7 @@ impl Sqp {
         let mut alpha = 1.0;
         let xt = trial(1.0);
         let phi1 = merit(&xt);
+        if s.verbose { eprintln!("ls: phi0 {phi0:.10e} slope {slope:.3e} phi1 {phi1:.10e} mu {mu:.3e} viol {viol:.3e}"); }
         if phi1 <= phi0 + s.armijo * slope.min(0.0) + noise {
             return Some((xt, 1.0));
         }

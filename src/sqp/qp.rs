@@ -144,6 +144,9 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
     };
     solver.solve();
     let sol = &solver.solution;
+    if std::env::var_os("TUBEWRAP_QP_DEBUG").is_some() {
+        eprintln!("qp: {:?} it {} n {} m {}", sol.status, sol.iterations, n_total, m_total);
+    }
     let usable = match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => true,
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
