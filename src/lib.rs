@@ -36,6 +36,9 @@
 //! assert!((sol.active("budget[0]").unwrap().multiplier - 1.0).abs() < 1e-6);
 //! ```
 
+// Index loops read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod config;
 pub mod error;
 pub mod nlp;

@@ -57,7 +57,10 @@ pub fn catenoid(half_length: f64, radius: f64, intervals: usize) -> (Nlp, Vec<f6
     for i in 0..n {
         nlp.set_bounds(i, 1e-6, f64::INFINITY).set_metric(i, h);
     }
-    nlp.add_objective(RevolvedArea, (0..intervals).map(|i| ([i, i + 1], h)).collect());
+    nlp.add_objective(
+        RevolvedArea,
+        (0..intervals).map(|i| ([i, i + 1], h)).collect(),
+    );
     nlp.add_constraints(
         "ring",
         ConstraintKind::Equality,
@@ -170,11 +173,20 @@ pub fn catenary_energy(a: f64, b: f64, length: f64) -> f64 {
         let e = 1e-7;
         let (f1c, f2c) = res(c + e, t0);
         let (f1t, f2t) = res(c, t0 + e);
-        let (j11, j12, j21, j22) = ((f1c - f1) / e, (f1t - f1) / e, (f2c - f2) / e, (f2t - f2) / e);
+        let (j11, j12, j21, j22) = (
+            (f1c - f1) / e,
+            (f1t - f1) / e,
+            (f2c - f2) / e,
+            (f2t - f2) / e,
+        );
         let det = j11 * j22 - j12 * j21;
         let dc = (f1 * j22 - f2 * j12) / det;
         let dt = (j11 * f2 - j21 * f1) / det;
-        let damp = if (c - dc) <= 0.0 { 0.5 * c / dc.abs() } else { 1.0 };
+        let damp = if (c - dc) <= 0.0 {
+            0.5 * c / dc.abs()
+        } else {
+            1.0
+        };
         c -= damp * dc;
         t0 -= damp * dt;
         if dc.abs() + dt.abs() < 1e-15 {

@@ -30,13 +30,19 @@ fn check(sol: &Solution, x_star: &[f64], f_star: f64, active: &[&str]) {
     want.sort();
     assert_eq!(got, want, "active set");
     for a in &sol.active {
-        assert!(a.multiplier >= -1e-8, "{} has multiplier {}", a.name, a.multiplier);
+        assert!(
+            a.multiplier >= -1e-8,
+            "{} has multiplier {}",
+            a.name,
+            a.multiplier
+        );
     }
 }
 
 #[test]
 fn hs001_rosenbrock_with_bound() {
-    stencil!(F<2>, |x| (x[1] - x[0] * x[0]).powi(2) * 100.0 + (-x[0] + 1.0).powi(2));
+    stencil!(F<2>, |x| (x[1] - x[0] * x[0]).powi(2) * 100.0
+        + (-x[0] + 1.0).powi(2));
     let mut nlp = Nlp::new(2);
     nlp.set_bounds(1, -1.5, INF);
     nlp.add_objective(F, vec![([0, 1], ())]);
@@ -68,7 +74,8 @@ fn hs007_equality_nonconvex_objective() {
 
 #[test]
 fn hs015_nonconvex_with_active_inequality_and_bound() {
-    stencil!(F<2>, |x| (x[1] - x[0] * x[0]).powi(2) * 100.0 + (-x[0] + 1.0).powi(2));
+    stencil!(F<2>, |x| (x[1] - x[0] * x[0]).powi(2) * 100.0
+        + (-x[0] + 1.0).powi(2));
     stencil!(C1<2>, |x| x[0] * x[1] - 1.0);
     stencil!(C2<2>, |x| x[0] + x[1] * x[1]);
     let mut nlp = Nlp::new(2);
@@ -109,8 +116,12 @@ fn hs028_linear_equality() {
 #[test]
 fn hs035_convex_qp_active_inequality() {
     stencil!(F<3>, |x| -x[0] * 8.0 - x[1] * 6.0 - x[2] * 4.0
-        + x[0] * x[0] * 2.0 + x[1] * x[1] * 2.0 + x[2] * x[2]
-        + x[0] * x[1] * 2.0 + x[0] * x[2] * 2.0 + 9.0);
+        + x[0] * x[0] * 2.0
+        + x[1] * x[1] * 2.0
+        + x[2] * x[2]
+        + x[0] * x[1] * 2.0
+        + x[0] * x[2] * 2.0
+        + 9.0);
     stencil!(linear C<3>, |x| -x[0] - x[1] - x[2] * 2.0 + 3.0);
     let mut nlp = Nlp::new(3);
     for i in 0..3 {
@@ -119,7 +130,12 @@ fn hs035_convex_qp_active_inequality() {
     nlp.add_objective(F, vec![([0, 1, 2], ())]);
     nlp.add_constraints("c", Inequality, C, vec![([0, 1, 2], ())]);
     let sol = solve(&nlp, &[0.5, 0.5, 0.5]);
-    check(&sol, &[4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0], 1.0 / 9.0, &["c[0]"]);
+    check(
+        &sol,
+        &[4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0],
+        1.0 / 9.0,
+        &["c[0]"],
+    );
     // Published multiplier of the constraint: 2/9.
     assert!((sol.active("c[0]").unwrap().multiplier - 2.0 / 9.0).abs() < 1e-7);
 }
@@ -139,14 +155,37 @@ fn hs039_nonlinear_equalities() {
 
 #[test]
 fn hs043_rosen_suzuki() {
-    stencil!(F<4>, |x| x[0] * x[0] + x[1] * x[1] + x[2] * x[2] * 2.0 + x[3] * x[3]
-        - x[0] * 5.0 - x[1] * 5.0 - x[2] * 21.0 + x[3] * 7.0);
-    stencil!(C1<4>, |x| -x[0] * x[0] - x[1] * x[1] - x[2] * x[2] - x[3] * x[3]
-        - x[0] + x[1] - x[2] + x[3] + 8.0);
-    stencil!(C2<4>, |x| -x[0] * x[0] - x[1] * x[1] * 2.0 - x[2] * x[2] - x[3] * x[3] * 2.0
-        + x[0] + x[3] + 10.0);
-    stencil!(C3<4>, |x| -x[0] * x[0] * 2.0 - x[1] * x[1] - x[2] * x[2]
-        - x[0] * 2.0 + x[1] + x[3] + 5.0);
+    stencil!(F<4>, |x| x[0] * x[0]
+        + x[1] * x[1]
+        + x[2] * x[2] * 2.0
+        + x[3] * x[3]
+        - x[0] * 5.0
+        - x[1] * 5.0
+        - x[2] * 21.0
+        + x[3] * 7.0);
+    stencil!(C1<4>, |x| -x[0] * x[0]
+        - x[1] * x[1]
+        - x[2] * x[2]
+        - x[3] * x[3]
+        - x[0]
+        + x[1]
+        - x[2]
+        + x[3]
+        + 8.0);
+    stencil!(C2<4>, |x| -x[0] * x[0]
+        - x[1] * x[1] * 2.0
+        - x[2] * x[2]
+        - x[3] * x[3] * 2.0
+        + x[0]
+        + x[3]
+        + 10.0);
+    stencil!(C3<4>, |x| -x[0] * x[0] * 2.0
+        - x[1] * x[1]
+        - x[2] * x[2]
+        - x[0] * 2.0
+        + x[1]
+        + x[3]
+        + 5.0);
     let mut nlp = Nlp::new(4);
     nlp.add_objective(F, vec![([0, 1, 2, 3], ())]);
     nlp.add_constraints("c1", Inequality, C1, vec![([0, 1, 2, 3], ())]);
@@ -161,7 +200,8 @@ fn hs043_rosen_suzuki() {
 
 #[test]
 fn hs065_bounds_and_ball() {
-    stencil!(F<3>, |x| (x[0] - x[1]).powi(2) + (x[0] + x[1] - 10.0).powi(2) / 9.0
+    stencil!(F<3>, |x| (x[0] - x[1]).powi(2)
+        + (x[0] + x[1] - 10.0).powi(2) / 9.0
         + (x[2] - 5.0).powi(2));
     stencil!(C<3>, |x| -x[0] * x[0] - x[1] * x[1] - x[2] * x[2] + 48.0);
     let mut nlp = Nlp::new(3);
@@ -183,10 +223,15 @@ fn hs065_bounds_and_ball() {
 fn hs071_nonconvex_with_equality_inequality_and_bounds() {
     stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]);
     stencil!(C1<4>, |x| x[0] * x[1] * x[2] * x[3] - 25.0);
-    stencil!(C2<4>, |x| x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3] - 40.0);
+    stencil!(C2<4>, |x| x[0] * x[0]
+        + x[1] * x[1]
+        + x[2] * x[2]
+        + x[3] * x[3]
+        - 40.0);
     let mut nlp = Nlp::new(4);
     for i in 0..4 {
-        nlp.set_bounds(i, 1.0, 5.0).set_name(i, format!("x{}", i + 1));
+        nlp.set_bounds(i, 1.0, 5.0)
+            .set_name(i, format!("x{}", i + 1));
     }
     let all = vec![([0, 1, 2, 3], ())];
     nlp.add_objective(F, all.clone());
@@ -208,14 +253,23 @@ fn hs071_nonconvex_with_equality_inequality_and_bounds() {
 
 #[test]
 fn hs076_linear_constraints_active_bound() {
-    stencil!(F<4>, |x| x[0] * x[0] + x[1] * x[1] * 0.5 + x[2] * x[2] + x[3] * x[3] * 0.5
-        - x[0] * x[2] + x[2] * x[3] - x[0] - x[1] * 3.0 + x[2] - x[3]);
+    stencil!(F<4>, |x| x[0] * x[0]
+        + x[1] * x[1] * 0.5
+        + x[2] * x[2]
+        + x[3] * x[3] * 0.5
+        - x[0] * x[2]
+        + x[2] * x[3]
+        - x[0]
+        - x[1] * 3.0
+        + x[2]
+        - x[3]);
     stencil!(linear C1<4>, |x| -x[0] - x[1] * 2.0 - x[2] - x[3] + 5.0);
     stencil!(linear C2<4>, |x| -x[0] * 3.0 - x[1] - x[2] * 2.0 + x[3] + 4.0);
     stencil!(linear C3<4>, |x| x[1] + x[2] * 4.0 - 1.5);
     let mut nlp = Nlp::new(4);
     for i in 0..4 {
-        nlp.set_bounds(i, 0.0, INF).set_name(i, format!("x{}", i + 1));
+        nlp.set_bounds(i, 0.0, INF)
+            .set_name(i, format!("x{}", i + 1));
     }
     let all = vec![([0, 1, 2, 3], ())];
     nlp.add_objective(F, all.clone());
@@ -296,7 +350,11 @@ fn superlinear_local_convergence() {
     // HS071 from its standard start: the KKT residual falls superlinearly at the end.
     stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]);
     stencil!(C1<4>, |x| x[0] * x[1] * x[2] * x[3] - 25.0);
-    stencil!(C2<4>, |x| x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3] - 40.0);
+    stencil!(C2<4>, |x| x[0] * x[0]
+        + x[1] * x[1]
+        + x[2] * x[2]
+        + x[3] * x[3]
+        - 40.0);
     let mut nlp = Nlp::new(4);
     for i in 0..4 {
         nlp.set_bounds(i, 1.0, 5.0);
@@ -308,11 +366,19 @@ fn superlinear_local_convergence() {
     let sol = Sqp::default().solve(&nlp, &[1.0, 5.0, 5.0, 1.0]);
     assert_eq!(sol.status, Status::Converged);
     // The residuals down to the QP's accuracy (≈ 1e-9, set by solver.qp_tol).
-    let r: Vec<f64> = sol.history.iter().map(|h| h.kkt.max()).take_while(|&r| r > 1e-8).collect();
+    let r: Vec<f64> = sol
+        .history
+        .iter()
+        .map(|h| h.kkt.max())
+        .take_while(|&r| r > 1e-8)
+        .collect();
     let n = r.len();
     assert!(n >= 4, "{r:?}");
     // Ratios of successive residuals over the last three steps shrink towards zero
     // (linear convergence would keep them near a constant).
     let q: Vec<f64> = (n - 3..n).map(|k| r[k] / r[k - 1]).collect();
-    assert!(q[2] < q[1] && q[1] < q[0] && q[2] < 1e-2, "ratios {q:?} of {r:?}");
+    assert!(
+        q[2] < q[1] && q[1] < q[0] && q[2] < 1e-2,
+        "ratios {q:?} of {r:?}"
+    );
 }

@@ -251,7 +251,11 @@ impl Assembly {
             }
             s
         };
-        let obj_slots = nlp.objective.iter().map(|t| group_slots(t.as_ref())).collect();
+        let obj_slots = nlp
+            .objective
+            .iter()
+            .map(|t| group_slots(t.as_ref()))
+            .collect();
         let con_slots = nlp
             .constraints
             .iter()
@@ -353,7 +357,15 @@ impl Assembly {
     /// Hessian, −ρ b_q a_q to the gradient. Zero at any step that keeps the row active, so
     /// for equalities (and correctly predicted active inequalities) the QP step is unchanged,
     /// while a Hessian indefinite only off the constraints' tangent space becomes definite.
-    pub fn augment(&self, rows: &[usize], rho: f64, a: &[f64], b: &[f64], h: &mut [f64], g: &mut [f64]) {
+    pub fn augment(
+        &self,
+        rows: &[usize],
+        rho: f64,
+        a: &[f64],
+        b: &[f64],
+        h: &mut [f64],
+        g: &mut [f64],
+    ) {
         for &q in rows {
             let r = &self.aug_rows[q];
             let k = r.entries.len();

@@ -12,9 +12,7 @@ mod settings;
 mod solution;
 
 pub use settings::Settings;
-pub use solution::{
-    ActiveConstraint, ActiveKind, IterationRecord, Kkt, Solution, Status, Timing,
-};
+pub use solution::{ActiveConstraint, ActiveKind, IterationRecord, Kkt, Solution, Status, Timing};
 
 use crate::nlp::{Assembly, ConstraintKind, Evaluation, Nlp, Row};
 use convexify::{Convexified, Convexifier};
@@ -76,9 +74,7 @@ impl Sqp {
         let s = &self.settings;
         let nlp = st.nlp;
         let (n, m) = (st.asm.n, st.asm.m);
-        let mut x: Vec<f64> = (0..n)
-            .map(|i| x0.get(i).copied().unwrap_or(0.0))
-            .collect();
+        let mut x: Vec<f64> = (0..n).map(|i| x0.get(i).copied().unwrap_or(0.0)).collect();
         let mut lambda = vec![0.0; m];
         if let Some(l0) = lambda0.filter(|l| l.len() == m) {
             lambda.copy_from_slice(l0);
@@ -88,14 +84,20 @@ impl Sqp {
             return self.finish(
                 st,
                 Status::NumericalFailure,
-                format!("starting point has {} entries, the problem {n} variables", x0.len()),
+                format!(
+                    "starting point has {} entries, the problem {n} variables",
+                    x0.len()
+                ),
                 x,
                 &lambda,
                 &z,
                 None,
             );
         }
-        if let Some(i) = (0..n).find(|&i| !(nlp.lower[i] <= nlp.upper[i])) {
+        if let Some(i) = (0..n).find(|&i| {
+            let (l, u) = (nlp.lower[i], nlp.upper[i]);
+            l.is_nan() || u.is_nan() || l > u
+        }) {
             return self.finish(
                 st,
                 Status::Infeasible,
@@ -140,7 +142,16 @@ impl Sqp {
             let t = Instant::now();
             let mut h = ev.h.clone();
             let mut g_model = ev.g.clone();
-            let cx = self.convexify(st, &mut convexifier, &mut h, &mut g_model, &ev, &b, &z, min_delta);
+            let cx = self.convexify(
+                st,
+                &mut convexifier,
+                &mut h,
+                &mut g_model,
+                &ev,
+                &b,
+                &z,
+                min_delta,
+            );
             st.timing.convexify += t.elapsed().as_secs_f64();
             let Some(cx) = cx else {
                 return self.finish(
@@ -240,7 +251,10 @@ impl Sqp {
                     Some(&ev),
                 );
             }
-            if feasible && !elastic && cx.delta == 0.0 && decrease <= s.decrease_tol * (1.0 + ev.f.abs())
+            if feasible
+                && !elastic
+                && cx.delta == 0.0
+                && decrease <= s.decrease_tol * (1.0 + ev.f.abs())
             {
                 return self.finish(
                     st,
@@ -258,12 +272,29 @@ impl Sqp {
             }
 
             // 4. Line search on the l1 merit function.
-            // Powell's rule: the penalty follows the multipliers down as well as up, so one
-            // early outlier does not make the merit function blind to the objective.
+            // The penalty follows the current multipliers (up and down), so an outlier from
+            // a heavily shifted QP does not leave the merit function blind to the objective;
+            // an elastic step's penalty holds for its own line search.
             let lmax = inf_norm(&lambda_new);
-            mu = (1.5 * lmax).max(0.5 * (mu + 1.5 * lmax)).max(1e-8);
+            mu = if elastic {
+                mu.max(1.5 * lmax)
+            } else {
+                1.5 * lmax
+            }
+            .max(1e-8);
             let t = Instant::now();
-            let accepted = self.line_search(st, &x, &ev, &p, &h, &g_model, &b, viol, mu, qp.linear_violation);
+            let accepted = self.line_search(
+                st,
+                &x,
+                &ev,
+                &p,
+                &h,
+                &g_model,
+                &b,
+                viol,
+                mu,
+                qp.linear_violation,
+            );
             st.timing.line_search += t.elapsed().as_secs_f64();
             let Some((x_new, alpha)) = accepted else {
                 failures += 1;
@@ -440,9 +471,7 @@ impl Sqp {
         }
         let nu = self.bound_multipliers(&st.asm, z);
         for i in 0..n {
-            feas = feas
-                .max(nlp.lower[i] - x[i])
-                .max(x[i] - nlp.upper[i]);
+            feas = feas.max(nlp.lower[i] - x[i]).max(x[i] - nlp.upper[i]);
             if nlp.lower[i] < nlp.upper[i] {
                 let gap = if nu[i] > 0.0 {
                     x[i] - nlp.lower[i]
@@ -493,8 +522,8 @@ impl Sqp {
         &self,
         st: &State,
         convexifier: &mut Convexifier,
-        h: &mut Vec<f64>,
-        g: &mut Vec<f64>,
+        h: &mut [f64],
+        g: &mut [f64],
         ev: &Evaluation,
         b: &[f64],
         z: &[f64],
@@ -502,10 +531,10 @@ impl Sqp {
     ) -> Option<Convexified> {
         let s = &self.settings;
         let asm = &st.asm;
-        if min_delta == 0.0 {
-            if let Some(c) = convexifier.try_factor(h) {
-                return Some(c);
-            }
+        if min_delta == 0.0
+            && let Some(c) = convexifier.try_factor(h)
+        {
+            return Some(c);
         }
         // An inequality counts as active when its last dual exceeds its current slack (the
         // usual interior-point identification: z → λ* > 0, slack → 0 on active rows).
@@ -519,18 +548,24 @@ impl Sqp {
             let hmax = asm.h_diag.iter().fold(1.0f64, |m, &d| m.max(h[d].abs()));
             let amax = rows
                 .iter()
-                .map(|&q| asm.aug_rows[q].entries.iter().map(|&(_, s)| ev.a[s] * ev.a[s]).sum::<f64>())
+                .map(|&q| {
+                    asm.aug_rows[q]
+                        .entries
+                        .iter()
+                        .map(|&(_, s)| ev.a[s] * ev.a[s])
+                        .sum::<f64>()
+                })
                 .fold(1e-12f64, f64::max);
             let rho0 = hmax / amax;
-            let (h0, g0) = (h.clone(), g.clone());
+            let (h0, g0) = (h.to_vec(), g.to_vec());
             for rho in [rho0, 1e2 * rho0] {
                 h.copy_from_slice(&h0);
                 g.copy_from_slice(&g0);
                 asm.augment(&rows, rho, &ev.a, b, h, g);
-                if min_delta == 0.0 {
-                    if let Some(c) = convexifier.try_factor(h) {
-                        return Some(c);
-                    }
+                if min_delta == 0.0
+                    && let Some(c) = convexifier.try_factor(h)
+                {
+                    return Some(c);
                 }
             }
         }
@@ -623,7 +658,9 @@ impl Sqp {
                 q.elastic_violation
             }
             QpOutcome::Infeasible => {
-                return Err(StepError::Failed("feasibility QP reported infeasible".into()));
+                return Err(StepError::Failed(
+                    "feasibility QP reported infeasible".into(),
+                ));
             }
             QpOutcome::Failed(msg) => return Err(StepError::Failed(msg)),
         };
@@ -713,14 +750,17 @@ impl Sqp {
         let mut alpha = 1.0;
         let xt = trial(1.0);
         let phi1 = merit(&xt);
-        if s.verbose { eprintln!("ls: phi0 {phi0:.10e} slope {slope:.3e} phi1 {phi1:.10e} mu {mu:.3e} viol {viol:.3e}"); }
+        if s.verbose {
+            eprintln!(
+                "    line search: φ(x) {phi0:.10e} slope {slope:.3e} φ(x+p) {phi1:.10e} μ {mu:.3e}"
+            );
+        }
         if phi1 <= phi0 + s.armijo * slope.min(0.0) + noise {
             return Some((xt, 1.0));
         }
         // Second-order correction: re-solve the QP with the constraints linearised about
         // the trial point, c(x+p) − J p in place of c(x).
-        if s.second_order_correction && viol + linear_violation >= 0.0 && !st.asm.rows.is_empty()
-        {
+        if s.second_order_correction && viol + linear_violation >= 0.0 && !st.asm.rows.is_empty() {
             let c_trial = nlp.constraint_values(&xt);
             let mut ap = vec![0.0; st.asm.rows.len()];
             st.asm.a_mul(&ev.a, p, &mut ap);

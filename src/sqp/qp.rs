@@ -72,7 +72,10 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
         Elastic::Off => (sigma, sigma, None),
         Elastic::Penalty(mu) => (sigma, sigma, Some(sigma * mu)),
         Elastic::Feasibility => {
-            let hmax = asm.h_diag.iter().fold(0.0f64, |m, &s| m.max(inp.h[s].abs()));
+            let hmax = asm
+                .h_diag
+                .iter()
+                .fold(0.0f64, |m, &s| m.max(inp.h[s].abs()));
             sigma = 1.0;
             (1e-6 / hmax.max(1e-12), 0.0, Some(1.0))
         }
@@ -144,9 +147,6 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
     };
     solver.solve();
     let sol = &solver.solution;
-    if std::env::var_os("TUBEWRAP_QP_DEBUG").is_some() {
-        eprintln!("qp: {:?} it {} n {} m {}", sol.status, sol.iterations, n_total, m_total);
-    }
     let usable = match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => true,
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {

@@ -73,16 +73,24 @@ impl Settings {
         ];
         for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((k.into(), v.to_string(), "must be a finite number > 0".into()));
+                return Err((
+                    k.into(),
+                    v.to_string(),
+                    "must be a finite number > 0".into(),
+                ));
             }
         }
         if self.tol >= 1.0 {
             return Err(("tol".into(), self.tol.to_string(), "must be < 1".into()));
         }
         if self.armijo >= 0.5 {
-            return Err(("armijo".into(), self.armijo.to_string(), "must be < 0.5".into()));
+            return Err((
+                "armijo".into(),
+                self.armijo.to_string(),
+                "must be < 0.5".into(),
+            ));
         }
-        if !(self.delta_growth > 1.0) {
+        if self.delta_growth.is_nan() || self.delta_growth <= 1.0 {
             return Err((
                 "delta_growth".into(),
                 self.delta_growth.to_string(),
@@ -90,10 +98,18 @@ impl Settings {
             ));
         }
         if self.max_iterations == 0 {
-            return Err(("max_iterations".into(), "0".into(), "must be at least 1".into()));
+            return Err((
+                "max_iterations".into(),
+                "0".into(),
+                "must be at least 1".into(),
+            ));
         }
         if self.qp_max_iterations == 0 {
-            return Err(("qp_max_iterations".into(), "0".into(), "must be at least 1".into()));
+            return Err((
+                "qp_max_iterations".into(),
+                "0".into(),
+                "must be at least 1".into(),
+            ));
         }
         Ok(())
     }

@@ -1,0 +1,184 @@
+//! The command line: bad input stops before any work with exit code 2 and one message
+//! naming the file (or command line), the key, the value and what is wrong.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::io::Write;
+
+fn tubewrap() -> Command {
+    Command::cargo_bin("tubewrap").unwrap()
+}
+
+fn config(text: &str) -> tempfile::NamedTempFile {
+    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    f.write_all(text.as_bytes()).unwrap();
+    f
+}
+
+const GOOD: &str = "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0, 3.0]\n";
+
+/// Runs `check` on `text`; asserts exit 2, a one-line message, no backtrace, and that the
+/// message contains every fragment.
+fn rejects(text: &str, fragments: &[&str]) {
+    let f = config(text);
+    let name = f.path().display().to_string();
+    let out = tubewrap().arg("check").arg(f.path()).assert().code(2);
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(&name), "names the file: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
+    for frag in fragments {
+        assert!(err.contains(frag), "`{frag}` missing in: {err}");
+    }
+}
+
+#[test]
+fn a_good_config_checks() {
+    let f = config(GOOD);
+    tubewrap()
+        .arg("check")
+        .arg(f.path())
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("3 state(s)"));
+}
+
+#[test]
+fn the_example_configs_check() {
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/configs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            tubewrap().arg("check").arg(&path).assert().success();
+        }
+    }
+}
+
+#[test]
+fn unknown_key() {
+    rejects(
+        &format!("{GOOD}rhoo = 3\n"),
+        &["model.rhoo", "unknown key", "line 6"],
+    );
+    rejects(
+        &format!("{GOOD}[solvr]\ntol = 1e-8\n"),
+        &["`solvr`", "unknown key"],
+    );
+}
+
+#[test]
+fn missing_key() {
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nu = 3\n",
+        &["model.rho", "missing"],
+    );
+    rejects("[model]\nrho = 0.1\nu = 3\n", &["`scene`", "missing"]);
+}
+
+#[test]
+fn wrong_type() {
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nrho = \"small\"\nu = 3\n",
+        &["model.rho", "invalid type", "\"small\""],
+    );
+    rejects(
+        &format!("{GOOD}[grid]\npoints = 1.5\n"),
+        &["grid.points", "invalid type"],
+    );
+    rejects(
+        &format!("{GOOD}[grid]\nkind = \"wiggly\"\n"),
+        &["grid.kind", "\"wiggly\""],
+    );
+}
+
+#[test]
+fn values_out_of_range() {
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nrho = -0.1\nu = 3\n",
+        &["model.rho", "-0.1", "> 0"],
+    );
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1, -2]\n",
+        &["model.u", "-2", "≥ 0"],
+    );
+    rejects(
+        &format!("{GOOD}[grid]\npoints = 5\n"),
+        &["grid.points", "= 5", "between"],
+    );
+    rejects(
+        &format!("{GOOD}[solver]\ntol = 0\n"),
+        &["solver.tol", "= 0", "> 0"],
+    );
+    rejects(
+        &format!("{GOOD}[solver]\ntol = -1e-3\n"),
+        &["solver.tol", "-0.001"],
+    );
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = { from = 1, to = 2, step = 0 }\n",
+        &["model.u.step", "> 0"],
+    );
+    rejects(
+        "[scene]\nkind = \"chain\"\n[model]\nrho = 0.1\nu = 3\n",
+        &["scene.particles", "missing"],
+    );
+    rejects(
+        "[scene]\nkind = \"tube\"\npin_spacing = 1.5\n[model]\nrho = 0.1\nu = 3\n",
+        &["scene.pin_spacing", "1.5", "hard-sphere"],
+    );
+}
+
+#[test]
+fn not_toml() {
+    rejects("[scene\nkind = \"single\"\n", &["not valid TOML", "line 1"]);
+}
+
+#[test]
+fn unreadable_file() {
+    tubewrap()
+        .args(["check", "/nonexistent/study.toml"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("/nonexistent/study.toml"))
+        .stderr(predicate::str::contains("cannot read"));
+}
+
+#[test]
+fn solve_flags_out_of_range() {
+    for (flag, value, frag) in [
+        ("--rho", "-1", "> 0"),
+        ("--rho", "0", "> 0"),
+        ("--u", "-0.5", "≥ 0"),
+        ("--points", "3", "between"),
+        ("--tol", "0", "> 0"),
+    ] {
+        let mut args = vec!["solve", "--scene", "single", "--rho", "0.1", "--u", "3"];
+        if let Some(i) = args.iter().position(|a| *a == flag) {
+            args[i + 1] = value;
+        } else {
+            args.extend([flag, value]);
+        }
+        tubewrap()
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("command line"))
+            .stderr(predicate::str::contains(format!("`{flag}` = {value}")))
+            .stderr(predicate::str::contains(frag));
+    }
+}
+
+#[test]
+fn solve_rejects_an_unknown_scene_and_missing_flags() {
+    tubewrap()
+        .args(["solve", "--scene", "torus", "--rho", "0.1", "--u", "3"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("torus"));
+    tubewrap()
+        .args(["solve", "--scene", "single", "--u", "3"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--rho"));
+}

@@ -1,0 +1,95 @@
+//! num-dual gradients, Jacobians and Hessians of the Lagrangian, as assembled for the
+//! solver, agree with central finite differences at random points.
+
+use proptest::prelude::*;
+use tubewrap::nlp::{ConstraintKind::*, Nlp};
+use tubewrap::problems::{catenoid, hanging_chain};
+use tubewrap::stencil;
+
+/// Largest relative disagreement between exact and central-difference derivatives.
+fn fd_mismatch(nlp: &Nlp, x: &[f64], lambda: &[f64]) -> f64 {
+    let d = nlp.dense_derivatives(x, lambda);
+    let n = x.len();
+    let lagrangian_grad = |x: &[f64]| {
+        let e = nlp.dense_derivatives(x, lambda);
+        (0..n)
+            .map(|j| {
+                e.gradient[j]
+                    - (0..lambda.len())
+                        .map(|r| lambda[r] * e.jacobian[r][j])
+                        .sum::<f64>()
+            })
+            .collect::<Vec<f64>>()
+    };
+    let mut worst = 0.0f64;
+    let rel = |a: f64, b: f64| (a - b).abs() / (1.0 + a.abs().max(b.abs()));
+    for j in 0..n {
+        let h = 1e-6 * (1.0 + x[j].abs());
+        let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+        xp[j] += h;
+        xm[j] -= h;
+        // Gradient of f and Jacobian of c from values.
+        let fd = (nlp.objective(&xp) - nlp.objective(&xm)) / (2.0 * h);
+        worst = worst.max(rel(d.gradient[j], fd));
+        let (cp, cm) = (nlp.constraint_values(&xp), nlp.constraint_values(&xm));
+        for r in 0..cp.len() {
+            worst = worst.max(rel(d.jacobian[r][j], (cp[r] - cm[r]) / (2.0 * h)));
+        }
+        // Hessian column j of the Lagrangian from exact gradients.
+        let (gp, gm) = (lagrangian_grad(&xp), lagrangian_grad(&xm));
+        for i in 0..n {
+            worst = worst.max(rel(d.hessian[i][j], (gp[i] - gm[i]) / (2.0 * h)));
+        }
+    }
+    worst
+}
+
+stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2])
+    + x[2]
+    + (x[1] * x[2]).sin());
+stencil!(C1<4>, |x| x[0] * x[1] * x[2] * x[3] - 25.0);
+stencil!(C2<3>, |x| (x[0] * x[0] + x[1] * x[1]).sqrt() * x[2].exp()
+    - 1.0);
+
+fn mixed_problem() -> Nlp {
+    let mut nlp = Nlp::new(5);
+    nlp.add_objective(F, vec![([0, 1, 2, 3], ()), ([4, 3, 2, 1], ())]);
+    nlp.add_constraints(
+        "product",
+        Inequality,
+        C1,
+        vec![([0, 1, 2, 3], ()), ([1, 2, 3, 4], ())],
+    );
+    nlp.add_integral_constraint("sum", Equality, C2, vec![([0, 1, 4], ()), ([2, 3, 0], ())]);
+    nlp
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn mixed_stencils_with_shared_variables(
+        x in prop::collection::vec(0.5f64..2.0, 5),
+        lambda in prop::collection::vec(-2.0f64..2.0, 3),
+    ) {
+        let m = fd_mismatch(&mixed_problem(), &x, &lambda);
+        prop_assert!(m < 1e-6, "mismatch {m}");
+    }
+
+    #[test]
+    fn catenoid_area(x in prop::collection::vec(0.3f64..2.0, 11)) {
+        let (nlp, _, _) = catenoid(0.5, 1.0, 10);
+        let m = fd_mismatch(&nlp, &x, &[0.3, -0.7]);
+        prop_assert!(m < 1e-6, "mismatch {m}");
+    }
+
+    #[test]
+    fn hanging_chain_with_arc_length(
+        x in prop::collection::vec(-1.0f64..3.0, 18),
+        lambda in prop::collection::vec(-2.0f64..2.0, 12),
+    ) {
+        let (nlp, _) = hanging_chain(1.0, 3.0, 4.0, 8);
+        let m = fd_mismatch(&nlp, &x, &lambda);
+        prop_assert!(m < 1e-6, "mismatch {m}");
+    }
+}
