@@ -422,3 +422,29 @@ fn parse_error(name: &str, text: &str, path: &str, e: &toml::de::Error) -> Input
     };
     InputError::new(name, key, None, reason)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_range_includes_both_ends_despite_round_off() {
+        let v = Values::Range {
+            from: 1.0,
+            to: 4.0,
+            step: 0.1,
+        }
+        .values();
+        assert_eq!(v.len(), 31);
+        assert!((v[30] - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn defaults_fill_optional_tables() {
+        let cfg =
+            Config::parse("[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = 3\n", "t").unwrap();
+        assert_eq!(cfg.grid, GridConfig::default());
+        assert_eq!(cfg.solver, Settings::default());
+        assert!(cfg.scene.hard_sphere);
+    }
+}
