@@ -219,8 +219,8 @@ fn hs065_bounds_and_ball() {
     );
 }
 
-#[test]
-fn hs071_nonconvex_with_equality_inequality_and_bounds() {
+/// HS071 with named bounds x1…x4.
+fn hs071() -> Nlp {
     stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]);
     stencil!(C1<4>, |x| x[0] * x[1] * x[2] * x[3] - 25.0);
     stencil!(C2<4>, |x| x[0] * x[0]
@@ -237,6 +237,12 @@ fn hs071_nonconvex_with_equality_inequality_and_bounds() {
     nlp.add_objective(F, all.clone());
     nlp.add_constraints("product", Inequality, C1, all.clone());
     nlp.add_constraints("sphere", Equality, C2, all);
+    nlp
+}
+
+#[test]
+fn hs071_nonconvex_with_equality_inequality_and_bounds() {
+    let nlp = hs071();
     let sol = solve(&nlp, &[1.0, 5.0, 5.0, 1.0]);
     check(
         &sol,
@@ -348,21 +354,7 @@ fn unbounded_problem_ends_with_a_failure_status() {
 #[test]
 fn superlinear_local_convergence() {
     // HS071 from its standard start: the KKT residual falls superlinearly at the end.
-    stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]);
-    stencil!(C1<4>, |x| x[0] * x[1] * x[2] * x[3] - 25.0);
-    stencil!(C2<4>, |x| x[0] * x[0]
-        + x[1] * x[1]
-        + x[2] * x[2]
-        + x[3] * x[3]
-        - 40.0);
-    let mut nlp = Nlp::new(4);
-    for i in 0..4 {
-        nlp.set_bounds(i, 1.0, 5.0);
-    }
-    let all = vec![([0, 1, 2, 3], ())];
-    nlp.add_objective(F, all.clone());
-    nlp.add_constraints("product", Inequality, C1, all.clone());
-    nlp.add_constraints("sphere", Equality, C2, all);
+    let nlp = hs071();
     let sol = Sqp::default().solve(&nlp, &[1.0, 5.0, 5.0, 1.0]);
     assert_eq!(sol.status, Status::Converged);
     // The residuals down to the QP's accuracy (≈ 1e-9, set by solver.qp_tol).

@@ -100,14 +100,13 @@ impl Nlp {
     ) -> &mut Self {
         let terms = self.terms(stencil, instances);
         let rows = terms.vars.len();
-        self.constraints.push(ConstraintGroup {
-            name: name.into(),
+        self.push_group(
+            name.into(),
             kind,
-            terms: Box::new(terms),
+            Box::new(terms),
             rows,
-            row_of: (0..rows).collect(),
-        });
-        self
+            (0..rows).collect(),
+        )
     }
 
     /// Add one constraint row that is the sum of `stencil` over all instances: an integral
@@ -121,12 +120,23 @@ impl Nlp {
     ) -> &mut Self {
         let terms = self.terms(stencil, instances);
         let len = terms.vars.len();
+        self.push_group(name.into(), kind, Box::new(terms), 1, vec![0; len])
+    }
+
+    fn push_group(
+        &mut self,
+        name: String,
+        kind: ConstraintKind,
+        terms: Box<dyn TermGroup>,
+        rows: usize,
+        row_of: Vec<usize>,
+    ) -> &mut Self {
         self.constraints.push(ConstraintGroup {
-            name: name.into(),
+            name,
             kind,
-            terms: Box::new(terms),
-            rows: 1,
-            row_of: vec![0; len],
+            terms,
+            rows,
+            row_of,
         });
         self
     }
