@@ -42,5 +42,6 @@
 pub mod config;
 pub mod error;
 pub mod nlp;
+pub mod physics;
 pub mod problems;
 pub mod sqp;

@@ -1,0 +1,149 @@
+//! Energy densities of an axisymmetric membrane per unit of the chart coordinate (κ = 1).
+//!
+//! Chart 1, r(z): e_be = π (r r'' − r'² − 1)² / (r (1 + r'²)^{5/2}), area element
+//! 2π r √(1 + r'²). Chart 2, z(r): e_be = π (r z'' + z'³ + z')² / (r (1 + z'²)^{5/2}), area
+//! element 2π r √(1 + z'²). The adhesion density is the area element times ΣV.
+
+use crate::nlp::Scalar;
+use std::f64::consts::PI;
+
+/// A profile point with its first and second derivative along the chart coordinate.
+#[derive(Clone, Copy, Debug)]
+pub struct ChartPoint<D> {
+    /// r in chart 1, z in chart 2 … as a function of the chart coordinate.
+    pub value: D,
+    pub first: D,
+    pub second: D,
+}
+
+/// Bending energy per unit z of a profile r(z) at radius `r` = `p.value`.
+#[inline]
+pub fn bending_r_of_z<D: Scalar>(p: ChartPoint<D>) -> D {
+    let (r, r1, r2) = (p.value, p.first, p.second);
+    let num = r * r2 - r1 * r1 - 1.0;
+    let s = r1 * r1 + 1.0;
+    num * num * PI / (r * s * s * s.sqrt())
+}
+
+/// Bending energy per unit r of a profile z(r) at radius `r`.
+#[inline]
+pub fn bending_z_of_r<D: Scalar>(r: D, p: ChartPoint<D>) -> D {
+    let (z1, z2) = (p.first, p.second);
+    let num = r * z2 + z1 * z1 * z1 + z1;
+    let s = z1 * z1 + 1.0;
+    num * num * PI / (r * s * s * s.sqrt())
+}
+
+/// Area per unit z of a profile r(z): 2π r √(1 + r'²).
+#[inline]
+pub fn area_r_of_z<D: Scalar>(r: D, r1: D) -> D {
+    r * (r1 * r1 + 1.0).sqrt() * (2.0 * PI)
+}
+
+/// Area per unit r of a profile z(r): 2π r √(1 + z'²).
+#[inline]
+pub fn area_z_of_r<D: Scalar>(r: D, z1: D) -> D {
+    r * (z1 * z1 + 1.0).sqrt() * (2.0 * PI)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The exact checks of model.md, on analytic profiles.
+    use super::*;
+
+    /// Composite Simpson rule on [a, b] with n (even) intervals.
+    fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
+        let h = (b - a) / n as f64;
+        let mut s = f(a) + f(b);
+        for i in 1..n {
+            s += f(a + h * i as f64) * if i % 2 == 1 { 4.0 } else { 2.0 };
+        }
+        s * h / 3.0
+    }
+
+    #[test]
+    fn catenoid_has_zero_bending_energy() {
+        for a in [0.3f64, 1.0, 2.5] {
+            for z in [-1.0f64, 0.0, 0.7] {
+                let p = ChartPoint {
+                    value: a * (z / a).cosh(),
+                    first: (z / a).sinh(),
+                    second: (z / a).cosh() / a,
+                };
+                assert!(bending_r_of_z(p).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn cylinder_costs_pi_length_over_radius() {
+        let (a, len) = (0.7f64, 3.0);
+        let p = ChartPoint {
+            value: a,
+            first: 0.0,
+            second: 0.0,
+        };
+        assert!((bending_r_of_z(p) * len - PI * len / a).abs() < 1e-12);
+        assert!((area_r_of_z(a, 0.0) * len - 2.0 * PI * a * len).abs() < 1e-12);
+    }
+
+    /// Spherical cap of polar angle θ about the pole at z = 0 (centre at z = 1), chart 2.
+    fn cap_bending(theta: f64) -> f64 {
+        let f = |r: f64| {
+            let w = (1.0 - r * r).sqrt();
+            let p = ChartPoint {
+                value: 1.0 - w,
+                first: r / w,
+                second: 1.0 / (w * w * w),
+            };
+            bending_z_of_r(r, p)
+        };
+        // The integrand is smooth up to r = 0, where it tends to a finite limit.
+        simpson(f, 1e-12, theta.sin(), 2000)
+    }
+
+    /// Spherical belt between polar angles θ1 < θ2 (centre at z = 1), chart 1.
+    fn belt_bending(theta1: f64, theta2: f64) -> f64 {
+        let f = |z: f64| {
+            let dz = z - 1.0;
+            let r = (1.0 - dz * dz).sqrt();
+            let p = ChartPoint {
+                value: r,
+                first: -dz / r,
+                second: -1.0 / (r * r * r),
+            };
+            bending_r_of_z(p)
+        };
+        simpson(f, 1.0 - theta1.cos(), 1.0 - theta2.cos(), 2000)
+    }
+
+    #[test]
+    fn cap_costs_four_pi_one_minus_cos_theta() {
+        for theta in [0.3, 0.8, 1.2] {
+            let exact = 4.0 * PI * (1.0 - f64::cos(theta));
+            assert!((cap_bending(theta) - exact).abs() < 1e-9, "θ = {theta}");
+        }
+    }
+
+    #[test]
+    fn sphere_costs_eight_pi_in_two_charts() {
+        let t = PI / 4.0;
+        let total = 2.0 * cap_bending(t) + belt_bending(t, PI - t);
+        assert!((total - 8.0 * PI).abs() < 1e-9, "{total}");
+    }
+
+    #[test]
+    fn bound_sphere_segment_has_bending_eight_pi_x() {
+        // A segment of wrapped fraction x = (1 − cos θ)/2 costs 8π x.
+        let theta = 1.1;
+        let x = (1.0 - f64::cos(theta)) / 2.0;
+        assert!((cap_bending(theta) - 8.0 * PI * x).abs() < 1e-9);
+        let area = simpson(
+            |r: f64| area_z_of_r(r, r / (1.0 - r * r).sqrt()),
+            0.0,
+            theta.sin(),
+            2000,
+        );
+        assert!((area - 4.0 * PI * x).abs() < 1e-6, "area {area}");
+    }
+}

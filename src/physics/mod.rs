@@ -1,0 +1,9 @@
+//! The membrane model as pure functions, generic over the number type so that one definition
+//! gives values (`f64`) and exact derivatives (num-dual): the Morse adhesion potential and the
+//! energy densities of the two profile charts. Lengths in units of R, energies in units of κ.
+
+mod density;
+mod morse;
+
+pub use density::{ChartPoint, area_r_of_z, area_z_of_r, bending_r_of_z, bending_z_of_r};
+pub use morse::{morse, surface_distance};

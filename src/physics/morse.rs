@@ -1,0 +1,38 @@
+//! The Morse adhesion potential and the distance of a membrane point from a particle.
+
+use crate::nlp::Scalar;
+
+/// V(d)/κ = u (e^(−2d/ρ) − 2 e^(−d/ρ)): minimum −u at d = 0, decaying on the scale ρ.
+#[inline]
+pub fn morse<D: Scalar>(d: D, u: f64, rho: f64) -> D {
+    let e = (-d / rho).exp();
+    (e * e - e * 2.0) * u
+}
+
+/// d = |x − c| − R for the membrane point (r, z) and a particle of radius `radius` centred
+/// on the axis at height `centre`.
+#[inline]
+pub fn surface_distance<D: Scalar>(r: D, z: D, centre: f64, radius: f64) -> D {
+    let dz = z - centre;
+    (r * r + dz * dz).sqrt() - radius
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimum_depth_and_position() {
+        assert!((morse(0.0f64, 3.0, 0.1) + 3.0).abs() < 1e-15);
+        // V'(0) = 0 and V grows on both sides.
+        assert!(morse(1e-3f64, 3.0, 0.1) > -3.0 && morse(-1e-3f64, 3.0, 0.1) > -3.0);
+        // The tail: |V| < 1e-9 u beyond about 20ρ.
+        assert!(morse(21.0f64 * 0.1, 1.0, 0.1).abs() < 1.6e-9);
+    }
+
+    #[test]
+    fn distance_from_the_surface() {
+        assert!((surface_distance(0.0f64, 0.0, 1.0, 1.0)).abs() < 1e-15);
+        assert!((surface_distance(3.0f64, 1.0, 1.0, 1.0) - 2.0).abs() < 1e-15);
+    }
+}
