@@ -760,7 +760,7 @@ impl Sqp {
         }
         // Second-order correction: re-solve the QP with the constraints linearised about
         // the trial point, c(x+p) − J p in place of c(x).
-        if s.second_order_correction && viol + linear_violation >= 0.0 && !st.asm.rows.is_empty() {
+        if s.second_order_correction && !st.asm.rows.is_empty() {
             let c_trial = nlp.constraint_values(&xt);
             let mut ap = vec![0.0; st.asm.rows.len()];
             st.asm.a_mul(&ev.a, p, &mut ap);
