@@ -387,11 +387,11 @@ fn parse_error(name: &str, text: &str, path: &str, e: &toml::de::Error) -> Input
         let rest = rest.strip_prefix('`')?;
         Some(rest[..rest.find('`')?].to_string())
     };
+    let expected = msg
+        .split_once(", expected")
+        .map(|(_, r)| r.trim())
+        .unwrap_or("");
     if let Some(field) = quoted("unknown field ") {
-        let expected = msg
-            .split_once(", expected")
-            .map(|(_, r)| r.trim())
-            .unwrap_or("");
         return InputError::new(
             name,
             join(&field),
@@ -403,10 +403,6 @@ fn parse_error(name: &str, text: &str, path: &str, e: &toml::de::Error) -> Input
         return InputError::new(name, join(&field), None, format!("missing (required){at}"));
     }
     if let Some(variant) = quoted("unknown variant ") {
-        let expected = msg
-            .split_once(", expected")
-            .map(|(_, r)| r.trim())
-            .unwrap_or("");
         return InputError::new(
             name,
             path,

@@ -151,11 +151,6 @@ pub fn hanging_chain(a: f64, b: f64, length: f64, intervals: usize) -> (Nlp, Vec
     (nlp, v)
 }
 
-/// Heights of the chain in a solution vector of [`hanging_chain`].
-pub fn chain_heights(v: &[f64]) -> Vec<f64> {
-    v.iter().step_by(2).copied().collect()
-}
-
 /// The exact potential energy of the hanging chain: the catenary x = c cosh((t − t0)/c) + m
 /// through (0, a) and (1, b) with arc length `length`.
 pub fn catenary_energy(a: f64, b: f64, length: f64) -> f64 {

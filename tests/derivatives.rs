@@ -7,6 +7,9 @@ use tubewrap::problems::{catenoid, hanging_chain};
 use tubewrap::stencil;
 
 /// Largest relative disagreement between exact and central-difference derivatives.
+/// With steps h = 1e-6(1 + |x|) the truncation error is O(h²) ≈ 1e-12 and the round-off
+/// ε·|f|/h ≈ 2e-10·|f|; with values up to O(10) that bounds the disagreement by ≈ 2e-8
+/// (the largest seen over these cases: 2.4e-9).
 fn fd_mismatch(nlp: &Nlp, x: &[f64], lambda: &[f64]) -> f64 {
     let d = nlp.dense_derivatives(x, lambda);
     let n = x.len();
@@ -73,14 +76,14 @@ proptest! {
         lambda in prop::collection::vec(-2.0f64..2.0, 3),
     ) {
         let m = fd_mismatch(&mixed_problem(), &x, &lambda);
-        prop_assert!(m < 1e-6, "mismatch {m}");
+        prop_assert!(m < 2e-8, "mismatch {m}");
     }
 
     #[test]
     fn catenoid_area(x in prop::collection::vec(0.3f64..2.0, 11)) {
         let (nlp, _, _) = catenoid(0.5, 1.0, 10);
         let m = fd_mismatch(&nlp, &x, &[0.3, -0.7]);
-        prop_assert!(m < 1e-6, "mismatch {m}");
+        prop_assert!(m < 2e-8, "mismatch {m}");
     }
 
     #[test]
@@ -90,6 +93,6 @@ proptest! {
     ) {
         let (nlp, _) = hanging_chain(1.0, 3.0, 4.0, 8);
         let m = fd_mismatch(&nlp, &x, &lambda);
-        prop_assert!(m < 1e-6, "mismatch {m}");
+        prop_assert!(m < 2e-8, "mismatch {m}");
     }
 }

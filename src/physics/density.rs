@@ -144,6 +144,7 @@ mod tests {
             theta.sin(),
             2000,
         );
-        assert!((area - 4.0 * PI * x).abs() < 1e-6, "area {area}");
+        // Simpson with 2000 intervals resolves this smooth integrand to ≈ 4e-12.
+        assert!((area - 4.0 * PI * x).abs() < 1e-9, "area {area}");
     }
 }

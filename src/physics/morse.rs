@@ -26,8 +26,12 @@ mod tests {
         assert!((morse(0.0f64, 3.0, 0.1) + 3.0).abs() < 1e-15);
         // V'(0) = 0 and V grows on both sides.
         assert!(morse(1e-3f64, 3.0, 0.1) > -3.0 && morse(-1e-3f64, 3.0, 0.1) > -3.0);
-        // The tail: |V| < 1e-9 u beyond about 20ρ.
-        assert!(morse(21.0f64 * 0.1, 1.0, 0.1).abs() < 1.6e-9);
+        // The tail is 2e^(−d/ρ) − e^(−2d/ρ): below 1e-9 u from d ≈ 21.4ρ on (model.md: "about
+        // 20ρ").
+        let d = 21.0f64 * 0.1;
+        let tail = 2.0 * (-21.0f64).exp() - (-42.0f64).exp();
+        assert!((morse(d, 1.0, 0.1) + tail).abs() < 1e-15 * tail);
+        assert!(morse(22.0f64 * 0.1, 1.0, 0.1).abs() < 1e-9);
     }
 
     #[test]

@@ -31,8 +31,9 @@ impl Convexifier {
         Some(Convexified { delta: 0.0, factor })
     }
 
-    /// Shift `h` (values on the full pattern) in place until it factorises; `min_delta`
-    /// forces at least that shift (used to retry after a failed QP).
+    /// Shift `h` (values on the full pattern) in place by δ·w until it factorises. The first
+    /// δ tried is the largest of `min_delta` (forced after a failed QP), `delta_init` and the
+    /// last successful shift divided by `growth`; δ then grows by `growth`.
     #[allow(clippy::too_many_arguments)]
     pub fn convexify(
         &mut self,
@@ -50,8 +51,8 @@ impl Convexifier {
                 h[s] = b + delta * w;
             }
         };
-        let mut delta = min_delta;
-        loop {
+        let mut delta = min_delta.max(delta_init).max(self.last_delta / growth);
+        while delta <= delta_max && delta.is_finite() {
             set(h, delta);
             // A failed numerical factorisation leaves its workspace dirty: start each
             // attempt from a fresh copy of the symbolic factorisation.
@@ -59,15 +60,9 @@ impl Convexifier {
                 self.last_delta = delta;
                 return Some(Convexified { delta, factor });
             }
-            delta = if delta == 0.0 {
-                delta_init.max(self.last_delta / growth).max(min_delta)
-            } else {
-                delta * growth
-            };
-            if delta > delta_max || !delta.is_finite() {
-                set(h, 0.0);
-                return None;
-            }
+            delta *= growth;
         }
+        set(h, 0.0);
+        None
     }
 }

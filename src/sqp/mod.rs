@@ -209,7 +209,13 @@ impl Sqp {
 
             // 3. Convergence at x with the new multipliers.
             let kkt = self.kkt(st, &x, &ev, &z, &lambda_new);
-            let floor = self.stationarity_floor(st, &x, &ev, &h);
+            let feasible = kkt.feasibility <= s.tol && kkt.complementarity <= s.tol;
+            // The round-off floor matters only once the rest of the KKT test passes.
+            let floor = if feasible && kkt.stationarity > s.tol {
+                self.stationarity_floor(st, &x, &ev, &h)
+            } else {
+                0.0
+            };
             let mut hp = vec![0.0; n];
             st.asm.h_mul(&h, &p, &mut hp);
             let decrease = dot(&ev.g, &p).abs() + dot(&p, &hp).abs();
@@ -239,7 +245,6 @@ impl Sqp {
                 );
             }
             st.history.push(record);
-            let feasible = kkt.feasibility <= s.tol && kkt.complementarity <= s.tol;
             if feasible && kkt.stationarity <= s.tol.max(floor) {
                 return self.finish(
                     st,
@@ -283,18 +288,8 @@ impl Sqp {
             }
             .max(1e-8);
             let t = Instant::now();
-            let accepted = self.line_search(
-                st,
-                &x,
-                &ev,
-                &p,
-                &h,
-                &g_model,
-                &b,
-                viol,
-                mu,
-                qp.linear_violation,
-            );
+            let accepted =
+                self.line_search(st, &x, &ev, &p, &h, &g_model, viol, mu, qp.linear_violation);
             st.timing.line_search += t.elapsed().as_secs_f64();
             let Some((x_new, alpha)) = accepted else {
                 failures += 1;
@@ -573,7 +568,7 @@ impl Sqp {
             h,
             &asm.h_diag,
             &st.nlp.metric,
-            min_delta.max(s.delta_init),
+            min_delta,
             s.delta_init,
             s.delta_growth,
             s.delta_max,
@@ -725,7 +720,6 @@ impl Sqp {
         p: &[f64],
         h: &[f64],
         g_model: &[f64],
-        b: &[f64],
         viol: f64,
         mu: f64,
         linear_violation: f64,
@@ -769,13 +763,8 @@ impl Sqp {
                 // (A p)_q = sign_r (J p)_r
                 c_soc[r] = c_trial[r] - st.asm.sign[r] * ap[st.asm.qp_row[r]];
             }
-            let mut b2 = qp::rhs(&st.asm, x, &nlp.lower, &nlp.upper, &c_soc);
-            // Bound rows are unchanged.
-            for (q, row) in st.asm.rows.iter().enumerate() {
-                if matches!(row, Row::Fixed(_) | Row::Lower(_) | Row::Upper(_)) {
-                    b2[q] = b[q];
-                }
-            }
+            // Bound rows depend on x alone and so are those of the original QP.
+            let b2 = qp::rhs(&st.asm, x, &nlp.lower, &nlp.upper, &c_soc);
             let inp = QpInput {
                 asm: &st.asm,
                 h,
