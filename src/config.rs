@@ -67,6 +67,12 @@ pub struct SceneConfig {
     /// Enforce L ≥ 2R (default true).
     #[serde(default = "yes")]
     pub hard_sphere: bool,
+    /// Radius where the free membrane is truncated, in units of R (default 3).
+    #[serde(default)]
+    pub outer_radius: Option<f64>,
+    /// Smallest neck radius the wrapping constraints allow, in units of R (default 0.02).
+    #[serde(default)]
+    pub neck_min: Option<f64>,
 }
 
 fn yes() -> bool {
@@ -153,7 +159,7 @@ impl<'de> Deserialize<'de> for Values {
 }
 
 /// How the profile is discretised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum GridKind {
     /// Equal spacing.
@@ -174,7 +180,7 @@ impl Default for GridConfig {
     fn default() -> Self {
         Self {
             points: 1000,
-            kind: GridKind::Graded,
+            kind: GridKind::Uniform,
         }
     }
 }
@@ -287,6 +293,20 @@ impl Config {
                      to allow overlapping particles)",
                 );
             }
+        }
+        if let Some(r) = self.scene.outer_radius
+            && !(r.is_finite() && (1.5..=100.0).contains(&r))
+        {
+            return err(
+                "scene.outer_radius",
+                r.to_string(),
+                "must be between 1.5 and 100 (the free membrane must reach beyond the particle)",
+            );
+        }
+        if let Some(r) = self.scene.neck_min
+            && !(r.is_finite() && r > 0.0 && r < 0.5)
+        {
+            return err("scene.neck_min", r.to_string(), "must be > 0 and < 0.5");
         }
         if let Some(u) = &self.units {
             for (k, v) in [

@@ -59,3 +59,13 @@ pub enum Error {
         source: std::io::Error,
     },
 }
+
+impl Error {
+    /// An I/O error with what was being done.
+    pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
+        Error::Io {
+            context: context.into(),
+            source,
+        }
+    }
+}

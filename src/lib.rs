@@ -41,7 +41,13 @@
 
 pub mod config;
 pub mod error;
+pub mod figures;
+pub mod mesh;
 pub mod nlp;
+pub mod observe;
+pub mod output;
 pub mod physics;
 pub mod problems;
+pub mod scene;
 pub mod sqp;
+pub mod study;

@@ -8,6 +8,7 @@ use tubewrap::config::{
 };
 use tubewrap::error::{Error, InputError};
 use tubewrap::sqp::Settings;
+use tubewrap::study;
 
 #[derive(Parser)]
 #[command(
@@ -37,6 +38,14 @@ enum Command {
     },
     /// Compute one state from a cold start.
     Solve(SolveArgs),
+    /// Compute and draw one of the paper's figures (fig2, fig3, fig4).
+    Figure {
+        /// Which figure.
+        name: String,
+        /// Output directory (default results/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -56,6 +65,12 @@ struct SolveArgs {
     /// Number of profile points.
     #[arg(long, default_value_t = GridConfig::default().points)]
     points: usize,
+    /// Grid: uniform, or graded towards the contact line.
+    #[arg(long, value_enum, default_value_t = GridKind::Uniform)]
+    grid: GridKind,
+    /// Also solve on the half-resolution grid: extrapolated energy and error bar.
+    #[arg(long)]
+    error_estimate: bool,
     /// Solver tolerance on the scaled KKT residuals.
     #[arg(long, allow_negative_numbers = true)]
     tol: Option<f64>,
@@ -84,6 +99,8 @@ impl SolveArgs {
                 particles: self.particles,
                 pin_spacing: self.pin_spacing,
                 hard_sphere: !self.no_hard_sphere,
+                outer_radius: None,
+                neck_min: None,
             },
             model: ModelConfig {
                 rho: Values::One(self.rho),
@@ -91,10 +108,13 @@ impl SolveArgs {
             },
             grid: GridConfig {
                 points: self.points,
-                kind: GridKind::Graded,
+                kind: self.grid,
             },
             solver,
-            output: OutputConfig::default(),
+            output: OutputConfig {
+                dir: None,
+                error_estimate: self.error_estimate,
+            },
             units: None,
         };
         cfg.validate("command line").map_err(|mut e| {
@@ -135,15 +155,105 @@ fn run(cli: Cli) -> Result<(), Error> {
             );
             Ok(())
         }
-        Command::Run { config, out: _ } => {
+        Command::Run { config, out } => {
             let cfg = Config::load(&config)?;
-            Err(unavailable(cfg.scene.kind))
+            let out = out.or(cfg.output.dir.clone()).unwrap_or_else(|| {
+                PathBuf::from("results").join(config.file_stem().unwrap_or_default())
+            });
+            let recs = study::run(
+                &cfg,
+                &study::RunOptions {
+                    out: out.clone(),
+                    progress: true,
+                },
+            )?;
+            let ok = recs.iter().filter(|r| r.converged()).count();
+            println!(
+                "{}: {ok} of {} states converged; results in {}",
+                config.display(),
+                recs.len(),
+                out.display()
+            );
+            for r in recs.iter().filter(|r| !r.converged()) {
+                println!("  ρ = {}, u = {}: {}: {}", r.rho, r.u, r.status, r.message);
+            }
+            Ok(())
         }
         Command::Solve(args) => {
             let cfg = args.config()?;
-            let _ = args.json;
-            Err(unavailable(cfg.scene.kind))
+            if cfg.scene.kind != SceneKind::Single {
+                return Err(unavailable(cfg.scene.kind));
+            }
+            let (_, mut rec) = study::solve_single_state(&cfg, &cfg.solver, args.rho, args.u, None)
+                .map_err(Error::Unavailable)?;
+            rec.checkpoint = None;
+            if args.json {
+                let json = serde_json::to_string_pretty(&rec).expect("records serialise");
+                println!("{json}");
+            } else {
+                print_state(&rec);
+            }
+            if rec.converged() {
+                Ok(())
+            } else {
+                Err(Error::Unavailable(format!(
+                    "the state did not converge: {}",
+                    rec.message
+                )))
+            }
         }
+        Command::Figure { name, out } => {
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join(&name));
+            tubewrap::figures::figure(&name, &out, true)?;
+            println!("{name}: written to {}", out.display());
+            Ok(())
+        }
+    }
+}
+
+fn print_state(r: &study::StateRecord) {
+    println!(
+        "scene single, rho = {}, u = {}, {} points",
+        r.rho, r.u, r.points
+    );
+    println!(
+        "status     {} ({}), {} iterations, {:.3} s",
+        r.status, r.message, r.iterations, r.time_s
+    );
+    match &r.error {
+        Some(e) => println!(
+            "E          {:.6}  (extrapolated {:.6} ± {:.1e}, from {} points: {:.6})",
+            r.energy, e.extrapolated, e.error_bar, e.half_points, e.half_energy
+        ),
+        None => println!("E          {:.6}", r.energy),
+    }
+    println!("E_be       {:.6}", r.bending);
+    println!("E_ad       {:.6}", r.adhesion);
+    println!(
+        "wrapped    {:.4} (first order in the grid spacing)",
+        r.wrapped_fraction
+    );
+    if let Some(a) = r.contact_angle {
+        println!("contact    polar angle {a:.2}°");
+    }
+    if let Some(n) = r.neck_radius {
+        println!("neck       r = {n:.4}");
+    }
+    println!("charts     {}", r.charts);
+    if r.active.is_empty() {
+        println!("active     none");
+    }
+    for a in &r.active {
+        println!(
+            "active     {} ({}), multiplier {:.4e}",
+            a.name, a.kind, a.multiplier
+        );
+    }
+    if !r.wrapping_limits.is_empty() {
+        println!(
+            "warning    on a wrapping limit: {}",
+            r.wrapping_limits.join(", ")
+        );
     }
 }
 

@@ -2,9 +2,11 @@
 //! stencils, with sparse assembly of their derivatives.
 
 mod assembly;
+mod local;
 mod problem;
 mod stencil;
 
 pub(crate) use assembly::{Assembly, Evaluation, Row};
+pub use local::{LocalTerm, MAX_LOCAL_ARITY};
 pub use problem::{ConstraintKind, DenseDerivatives, Nlp};
 pub use stencil::{Scalar, Stencil};

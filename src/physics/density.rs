@@ -46,6 +46,42 @@ pub fn area_z_of_r<D: Scalar>(r: D, z1: D) -> D {
     r * (z1 * z1 + 1.0).sqrt() * (2.0 * PI)
 }
 
+/// A profile point (r, z) with its first and second derivatives along any curve parameter s.
+/// Both charts are special cases: chart 1 has z = s, chart 2 has r = s; a mapped grid has
+/// s = the computational coordinate.
+#[derive(Clone, Copy, Debug)]
+pub struct CurvePoint<D> {
+    pub r: D,
+    pub z: D,
+    pub rs: D,
+    pub zs: D,
+    pub rss: D,
+    pub zss: D,
+}
+
+/// Bending energy per unit parameter, π (κ₁ + κ₂)² r |x_s| with the meridional curvature
+/// κ₁ = (r_s z_ss − z_s r_ss)/|x_s|³ and the parallel curvature κ₂ = z_s/(r |x_s|):
+/// π N² / (r |x_s|⁵), N = r (r_s z_ss − z_s r_ss) + z_s |x_s|².
+#[inline]
+pub fn bending_parametric<D: Scalar>(p: CurvePoint<D>) -> D {
+    let l2 = p.rs * p.rs + p.zs * p.zs;
+    let num = p.r * (p.rs * p.zss - p.zs * p.rss) + p.zs * l2;
+    num * num * PI / (p.r * l2 * l2 * l2.sqrt())
+}
+
+/// Area per unit parameter, 2π r |x_s|.
+#[inline]
+pub fn area_parametric<D: Scalar>(p: CurvePoint<D>) -> D {
+    p.r * (p.rs * p.rs + p.zs * p.zs).sqrt() * (2.0 * PI)
+}
+
+/// Meridional curvature κ₁ = (r_s z_ss − z_s r_ss)/|x_s|³ (independent of the parameter).
+#[inline]
+pub fn meridional_curvature<D: Scalar>(p: CurvePoint<D>) -> D {
+    let l2 = p.rs * p.rs + p.zs * p.zs;
+    (p.rs * p.zss - p.zs * p.rss) / (l2 * l2.sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     //! The exact checks of model.md, on analytic profiles.
@@ -146,5 +182,61 @@ mod tests {
         );
         // Simpson with 2000 intervals resolves this smooth integrand to ≈ 4e-12.
         assert!((area - 4.0 * PI * x).abs() < 1e-9, "area {area}");
+    }
+
+    #[test]
+    fn parametric_form_reduces_to_both_charts() {
+        // A sphere point in chart 2 (r = s) and chart 1 (z = s), and a mapped parameter.
+        let r = 0.6f64;
+        let w = (1.0 - r * r).sqrt();
+        let (z, z1, z2) = (1.0 - w, r / w, 1.0 / (w * w * w));
+        let chart2 = bending_z_of_r(
+            r,
+            ChartPoint {
+                value: z,
+                first: z1,
+                second: z2,
+            },
+        );
+        let p2 = CurvePoint {
+            r,
+            z,
+            rs: 1.0,
+            zs: z1,
+            rss: 0.0,
+            zss: z2,
+        };
+        assert!((bending_parametric(p2) - chart2).abs() < 1e-12);
+        assert!((area_parametric(p2) - area_z_of_r(r, z1)).abs() < 1e-12);
+        let (r1, r2) = (1.0 / z1, -z2 / (z1 * z1 * z1));
+        let chart1 = bending_r_of_z(ChartPoint {
+            value: r,
+            first: r1,
+            second: r2,
+        });
+        let p1 = CurvePoint {
+            r,
+            z,
+            rs: r1,
+            zs: 1.0,
+            rss: r2,
+            zss: 0.0,
+        };
+        assert!((bending_parametric(p1) - chart1).abs() < 1e-12);
+        // Per unit parameter: s = 2t + t² scales the density by ds/dt = 2 + 2t.
+        let (t, st, stt) = (0.3, 2.6, 2.0);
+        let pm = CurvePoint {
+            r,
+            z,
+            rs: st,
+            zs: z1 * st,
+            rss: stt,
+            zss: z2 * st * st + z1 * stt,
+        };
+        assert!((bending_parametric(pm) - chart2 * st).abs() < 1e-12, "{t}");
+        // The sphere's meridional curvature is 1 in every parametrisation.
+        for p in [p1, p2, pm] {
+            assert!((meridional_curvature(p) - 1.0).abs() < 1e-12);
+        }
     }
 }

@@ -5,5 +5,8 @@
 mod density;
 mod morse;
 
-pub use density::{ChartPoint, area_r_of_z, area_z_of_r, bending_r_of_z, bending_z_of_r};
+pub use density::{
+    ChartPoint, CurvePoint, area_parametric, area_r_of_z, area_z_of_r, bending_parametric,
+    bending_r_of_z, bending_z_of_r, meridional_curvature,
+};
 pub use morse::{morse, surface_distance};

@@ -132,6 +132,10 @@ impl Sqp {
         let mut convexifier = Convexifier::new(&st.asm.h_pattern);
         let mut mu = 0.0f64;
         let mut min_delta = 0.0;
+        // Levenberg–Marquardt damping: grows while the line search cuts steps short (the
+        // quadratic model over-reaches, e.g. across a stiff potential well) and decays
+        // while full steps are taken, so the end game is undamped Newton.
+        let mut damping = 0.0f64;
         let mut failures = 0;
         let mut iteration = 0;
         while iteration < s.max_iterations {
@@ -203,7 +207,7 @@ impl Sqp {
                     continue;
                 }
             };
-            let (p, elastic) = (qp.p, qp.elastic);
+            let (p, elastic, qp_note) = (qp.p, qp.elastic, qp.qp_note);
             z = qp.z;
             let lambda_new = self.constraint_multipliers(&st.asm, &z);
 
@@ -232,7 +236,7 @@ impl Sqp {
             if s.verbose {
                 eprintln!(
                     "sqp {iteration:4} f {:+.12e} stat {:.2e} (floor {:.1e}) feas {:.2e} comp \
-                     {:.2e} |p| {:.2e} delta {:.1e} qp {}{}",
+                     {:.2e} |p| {:.2e} delta {:.1e} qp {}{}{}",
                     ev.f,
                     kkt.stationarity,
                     floor,
@@ -241,7 +245,8 @@ impl Sqp {
                     record.step_norm,
                     cx.delta,
                     qp.iterations,
-                    if elastic { " elastic" } else { "" }
+                    if elastic { " elastic" } else { "" },
+                    qp_note.as_deref().unwrap_or("")
                 );
             }
             st.history.push(record);
@@ -330,7 +335,24 @@ impl Sqp {
                 r.step_length = alpha;
             }
             failures = 0;
-            min_delta = 0.0;
+            let floor = 100.0 * s.delta_init;
+            // (Elastic steps chase feasibility; their cuts say nothing about the model.)
+            // Only near feasibility: there a cut step means the model of the objective
+            // over-reached; far from it the cut is the constraints' doing.
+            damping = if elastic || viol > DAMPING_MAX_VIOLATION {
+                0.0
+            } else if alpha <= 0.25 {
+                // Capped well below delta_max, which is reserved for the inertia correction.
+                (damping * s.delta_growth)
+                    .max(floor)
+                    .min(1e-4 * s.delta_max)
+            } else if alpha >= 1.0 {
+                let d = damping / s.delta_growth;
+                if d < floor { 0.0 } else { d }
+            } else {
+                damping
+            };
+            min_delta = damping;
             x = x_new;
             lambda = lambda_new;
             self.evaluate(st, &x, &lambda, &mut ev);
@@ -588,6 +610,8 @@ struct Step {
     /// Linearised l1 violation at x + p (0 unless elastic).
     linear_violation: f64,
     iterations: u32,
+    /// Clarabel's status when it was not plainly `Solved`.
+    qp_note: Option<String>,
 }
 
 impl Sqp {
@@ -613,6 +637,7 @@ impl Sqp {
                 elastic: false,
                 linear_violation: 0.0,
                 iterations: 0,
+                qp_note: None,
             });
         }
         let inp = QpInput {
@@ -630,12 +655,39 @@ impl Sqp {
         match outcome {
             QpOutcome::Solved(q) => {
                 st.qp_iterations += q.iterations as usize;
+                let mut qp_note = note(q.status);
+                let (mut p, mut z) = (q.p, q.z);
+                // Polish only what the interior point did not solve to tolerance.
+                if s.polish && q.status != clarabel::solver::SolverStatus::Solved {
+                    let t = Instant::now();
+                    match qp::polish(&st.asm, &cx.factor, g_model, &ev.a, b, &p, &z) {
+                        Some((pp, zz)) => {
+                            p = pp;
+                            z = zz;
+                            qp_note = Some(format!("{} polished", qp_note.unwrap_or_default()));
+                        }
+                        None if q.status != clarabel::solver::SolverStatus::Solved => {
+                            // Neither the interior point nor the polish is accurate: retry
+                            // with a larger shift (a better conditioned QP).
+                            return Err(StepError::Failed(format!(
+                                "QP inaccurate ({:?}) and its polish did not settle",
+                                q.status
+                            )));
+                        }
+                        None => {
+                            qp_note =
+                                Some(format!("{} polish failed", qp_note.unwrap_or_default()));
+                        }
+                    }
+                    st.timing.qp += t.elapsed().as_secs_f64();
+                }
                 return Ok(Step {
-                    p: q.p,
-                    z: q.z,
+                    p,
+                    z,
                     elastic: false,
                     linear_violation: 0.0,
                     iterations: q.iterations,
+                    qp_note,
                 });
             }
             QpOutcome::Failed(msg) => return Err(StepError::Failed(msg)),
@@ -707,6 +759,7 @@ impl Sqp {
             elastic: true,
             linear_violation: q.elastic_violation,
             iterations: q.iterations,
+            qp_note: note(q.status),
         })
     }
 
@@ -889,5 +942,16 @@ impl Sqp {
             history: Vec::new(),
             timing: Timing::default(),
         }
+    }
+}
+
+/// Largest constraint violation at which cut steps raise the Levenberg–Marquardt damping.
+const DAMPING_MAX_VIOLATION: f64 = 1e-4;
+
+/// A note on a QP that was not plainly solved.
+fn note(status: clarabel::solver::SolverStatus) -> Option<String> {
+    match status {
+        clarabel::solver::SolverStatus::Solved => None,
+        other => Some(format!(" ({other:?})")),
     }
 }

@@ -17,6 +17,8 @@ pub(crate) struct QpSolution {
     /// Σ elastic slacks (0 for a plain QP): the linearised constraint violation.
     pub elastic_violation: f64,
     pub iterations: u32,
+    /// Clarabel's status (for the verbose log).
+    pub status: SolverStatus,
 }
 
 pub(crate) enum QpOutcome {
@@ -167,5 +169,112 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
         z: sol.z[..m_plain].iter().map(|v| v / sigma).collect(),
         elastic_violation,
         iterations: sol.iterations,
+        status: sol.status,
     })
+}
+
+/// Largest active set the polish handles (its Schur complement is dense).
+const POLISH_MAX_ACTIVE: usize = 400;
+
+/// Refine an interior-point QP answer by an active-set Newton solve: take the rows the
+/// interior point marks active (equalities, and inequalities whose dual exceeds their
+/// slack), solve the equality-constrained QP on them exactly with the Hessian's Cholesky
+/// factor (range space: S z = A_W p₀ − b_W, S = A_W H⁻¹ A_Wᵀ, p = p₀ − H⁻¹A_Wᵀz), and
+/// correct the set a few times (add violated rows, drop negative multipliers). Interior
+/// points lose accuracy on the ill-conditioned QPs of fine grids (condition ~ N⁴); this
+/// recovers the exact step and multipliers. None if the set does not settle.
+pub(crate) fn polish(
+    asm: &Assembly,
+    factor: &nalgebra_sparse::factorization::CscCholesky<f64>,
+    g: &[f64],
+    a: &[f64],
+    b: &[f64],
+    p: &[f64],
+    z: &[f64],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    use nalgebra::{DMatrix, DVector};
+    let n = asm.n;
+    let m = asm.rows.len();
+    // Rows of A as sparse lists.
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+    for j in 0..n {
+        for k in asm.a_colptr[j]..asm.a_colptr[j + 1] {
+            rows[asm.a_rowval[k]].push((j, a[k]));
+        }
+    }
+    let dot_row = |q: usize, v: &[f64]| rows[q].iter().map(|&(j, w)| w * v[j]).sum::<f64>();
+    let scale = b.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+    let mut active: Vec<bool> = (0..m)
+        .map(|q| q < asm.n_zero || z[q] > (b[q] - dot_row(q, p)).max(0.0))
+        .collect();
+    let p0: Vec<f64> = {
+        let rhs = DVector::from_iterator(n, g.iter().map(|v| -v));
+        factor.solve(&rhs).iter().copied().collect()
+    };
+    for _ in 0..8 {
+        let w: Vec<usize> = (0..m).filter(|&q| active[q]).collect();
+        if w.len() > POLISH_MAX_ACTIVE {
+            return None;
+        }
+        let mw = w.len();
+        let (pp, zw) = if mw == 0 {
+            (p0.clone(), Vec::new())
+        } else {
+            let mut at = DMatrix::<f64>::zeros(n, mw);
+            for (c, &q) in w.iter().enumerate() {
+                for &(j, v) in &rows[q] {
+                    at[(j, c)] += v;
+                }
+            }
+            let v = factor.solve(&at); // H⁻¹ A_Wᵀ
+            let mut s = DMatrix::<f64>::zeros(mw, mw);
+            for (r, &q) in w.iter().enumerate() {
+                for c in 0..mw {
+                    s[(r, c)] = rows[q].iter().map(|&(j, val)| val * v[(j, c)]).sum::<f64>();
+                }
+            }
+            let rhs = DVector::from_iterator(mw, w.iter().map(|&q| dot_row(q, &p0) - b[q]));
+            let zw = match s.clone().cholesky() {
+                Some(ch) => ch.solve(&rhs),
+                None => s.lu().solve(&rhs)?,
+            };
+            let mut pp = p0.clone();
+            for c in 0..mw {
+                for j in 0..n {
+                    pp[j] -= zw[c] * v[(j, c)];
+                }
+            }
+            (pp, zw.iter().copied().collect())
+        };
+        if pp.iter().chain(zw.iter()).any(|v| !v.is_finite()) {
+            return None;
+        }
+        // Check: inactive rows satisfied, active inequality multipliers non-negative.
+        let tol = 1e-9 * scale;
+        let mut changed = false;
+        let mut zfull = vec![0.0; m];
+        for (c, &q) in w.iter().enumerate() {
+            zfull[q] = zw[c];
+        }
+        let zmax = zw.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        for (c, &q) in w.iter().enumerate() {
+            if q >= asm.n_zero && zw[c] < -1e-9 * zmax {
+                active[q] = false;
+                changed = true;
+            }
+        }
+        for q in asm.n_zero..m {
+            if !active[q] && dot_row(q, &pp) > b[q] + tol {
+                active[q] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            for q in asm.n_zero..m {
+                zfull[q] = zfull[q].max(0.0);
+            }
+            return Some((pp, zfull));
+        }
+    }
+    None
 }

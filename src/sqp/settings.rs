@@ -34,6 +34,9 @@ pub struct Settings {
     pub second_order_correction: bool,
     /// Largest l1 penalty on constraint violation before a problem is declared infeasible.
     pub max_penalty: f64,
+    /// Refine each QP answer by an active-set Newton solve (exact steps and multipliers
+    /// where the interior point runs out of accuracy on fine grids).
+    pub polish: bool,
     /// Print one line per iteration on stderr.
     pub verbose: bool,
 }
@@ -53,6 +56,7 @@ impl Default for Settings {
             min_step: 1e-12,
             second_order_correction: true,
             max_penalty: 1e12,
+            polish: true,
             verbose: false,
         }
     }

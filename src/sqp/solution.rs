@@ -140,6 +140,27 @@ impl Solution {
         self.active.iter().find(|a| a.name == name)
     }
 
+    /// A converged solution known only by its point and multipliers (read back from a
+    /// checkpoint, to warm-start from).
+    pub fn restored(x: Vec<f64>, multipliers: Vec<f64>) -> Self {
+        Self {
+            status: Status::Converged,
+            message: "restored".into(),
+            objective: f64::NAN,
+            constraints: Vec::new(),
+            bound_multipliers: vec![0.0; x.len()],
+            x,
+            multipliers,
+            groups: Vec::new(),
+            active: Vec::new(),
+            kkt: None,
+            iterations: 0,
+            qp_iterations: 0,
+            history: Vec::new(),
+            timing: Timing::default(),
+        }
+    }
+
     pub fn converged(&self) -> bool {
         self.status == Status::Converged
     }

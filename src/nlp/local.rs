@@ -1,0 +1,119 @@
+//! Local terms whose number of variables is known only when the problem is built (an end
+//! node of a profile touches four values, an interior node three; a chart may or may not
+//! have a variable range). A [`LocalTerm`] is written once over a slice of local values;
+//! [`Nlp::add_local_objective`] groups the instances by arity and evaluates each group with
+//! fixed-size dual numbers, so no derivative is computed on padding.
+
+use super::problem::{ConstraintKind, Nlp};
+use super::stencil::{Scalar, Stencil};
+
+/// A scalar function of a few local variables, generic over the number type.
+pub trait LocalTerm: Clone + Send + Sync + 'static {
+    /// Constant data of one instance.
+    type Param: Send + Sync + 'static;
+    /// The value at the local variables `x` (as many as the instance lists).
+    fn eval<D: Scalar>(&self, x: &[D], p: &Self::Param) -> D;
+    /// True if the term is affine in `x`.
+    fn is_linear(&self) -> bool {
+        false
+    }
+}
+
+/// A [`LocalTerm`] seen as a fixed-arity [`Stencil`].
+struct Fixed<T, const K: usize>(T);
+
+impl<T: LocalTerm, const K: usize> Stencil<K> for Fixed<T, K> {
+    type Param = T::Param;
+    #[inline]
+    fn eval<D: Scalar>(&self, x: [D; K], p: &T::Param) -> D {
+        self.0.eval(&x, p)
+    }
+    fn is_linear(&self) -> bool {
+        self.0.is_linear()
+    }
+}
+
+/// Largest arity a local term may have.
+pub const MAX_LOCAL_ARITY: usize = 16;
+
+type Instances<P> = Vec<(Vec<usize>, P)>;
+
+fn to_fixed<P, const K: usize>(inst: Instances<P>) -> Vec<([usize; K], P)> {
+    inst.into_iter()
+        .map(|(v, p)| {
+            let a: [usize; K] = v.try_into().expect("instances grouped by arity");
+            (a, p)
+        })
+        .collect()
+}
+
+macro_rules! dispatch {
+    ($k:expr, $inst:expr, |$kk:ident, $fixed:ident| $call:expr, [$($n:literal),*]) => {
+        match $k {
+            $($n => { const $kk: usize = $n; let $fixed = to_fixed::<_, $n>($inst); $call })*
+            k => panic!("local term of arity {k} (1..={MAX_LOCAL_ARITY} supported)"),
+        }
+    };
+}
+
+/// Split instances into runs of equal arity, keeping their order.
+fn by_arity<P>(instances: Instances<P>) -> Vec<(usize, Instances<P>)> {
+    let mut out: Vec<(usize, Instances<P>)> = Vec::new();
+    for (v, p) in instances {
+        let k = v.len();
+        match out.iter_mut().find(|(kk, _)| *kk == k) {
+            Some((_, list)) => list.push((v, p)),
+            None => out.push((k, vec![(v, p)])),
+        }
+    }
+    out
+}
+
+impl Nlp {
+    /// Add objective terms of any arity (grouped by arity internally).
+    pub fn add_local_objective<T: LocalTerm>(
+        &mut self,
+        term: T,
+        instances: Instances<T::Param>,
+    ) -> &mut Self {
+        for (k, inst) in by_arity(instances) {
+            dispatch!(
+                k,
+                inst,
+                |K, fixed| {
+                    self.add_objective(Fixed::<T, K>(term.clone()), fixed);
+                },
+                [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
+            );
+        }
+        self
+    }
+
+    /// Add a named constraint group, one row per instance; all instances must have the same
+    /// arity (so that the group's rows keep their order and names).
+    pub fn add_local_constraints<T: LocalTerm>(
+        &mut self,
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        term: T,
+        instances: Instances<T::Param>,
+    ) -> &mut Self {
+        let Some(k) = instances.first().map(|(v, _)| v.len()) else {
+            return self;
+        };
+        assert!(
+            instances.iter().all(|(v, _)| v.len() == k),
+            "a constraint group needs one arity"
+        );
+        let name = name.into();
+        dispatch!(
+            k,
+            instances,
+            |K, fixed| {
+                self.add_constraints(name, kind, Fixed::<T, K>(term), fixed);
+            },
+            [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
+        );
+        self
+    }
+}

@@ -1,0 +1,173 @@
+//! What a solved state shows: energies and their parts, the wrapped fraction of each
+//! particle, the contact line, the neck, the profile and the energy densities along the
+//! axis. Computed from the pieces and the solution vector alone, so every scene shares it.
+
+use crate::scene::curve::{Chart, NodeEnergy, Piece};
+use serde::Serialize;
+
+/// Energy densities per unit z at one node (κ/R).
+#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize)]
+pub struct DensitySample {
+    pub z: f64,
+    pub e_be: f64,
+    pub e_ad: f64,
+    pub e: f64,
+}
+
+/// The observables of one state (R = κ = 1).
+#[derive(Clone, Debug, Serialize)]
+pub struct Observables {
+    pub energy: f64,
+    pub bending: f64,
+    pub adhesion: f64,
+    /// Covered fraction of each particle's sphere (membrane within ρ, projected radially).
+    pub wrapped_fraction: Vec<f64>,
+    /// Polar angle (degrees, from the pole the membrane starts at) of the end of the first
+    /// particle's bound stretch.
+    pub contact_angle: Option<f64>,
+    /// Narrowest radius of the chart-1 part above the first particle's equator.
+    pub neck_radius: Option<f64>,
+    /// (r, z) from the pole outwards.
+    pub profile: Vec<(f64, f64)>,
+    pub densities: Vec<DensitySample>,
+}
+
+/// The observables at `x` for a profile made of `pieces` and an energy with particles at
+/// `energy.adhesion.centres`.
+pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables {
+    let (mut be, mut ad) = (0.0, 0.0);
+    let mut profile = Vec::new();
+    let mut densities = Vec::new();
+    let mut neck: Option<f64> = None;
+    let first_centre = energy.adhesion.centres.first().copied().unwrap_or(1.0);
+    for pc in pieces {
+        for i in 0..=pc.n() {
+            let p = pc.point(x, i);
+            if profile
+                .last()
+                .is_none_or(|&(r, z): &(f64, f64)| (r - p.r).abs() + (z - p.z).abs() > 1e-13)
+            {
+                profile.push((p.r, p.z));
+            }
+            if pc.chart == Chart::RofZ && p.z > first_centre && i > 0 && i < pc.n() {
+                neck = Some(neck.map_or(p.r, |n: f64| n.min(p.r)));
+            }
+            if pc.is_pole(i) {
+                continue;
+            }
+            let (b, a) = energy.densities(p);
+            be += b * pc.weight(i);
+            ad += a * pc.weight(i);
+            if p.zs.abs() > 1e-12 {
+                let (eb, ea) = (b / p.zs, a / p.zs);
+                densities.push(DensitySample {
+                    z: p.z,
+                    e_be: eb,
+                    e_ad: ea,
+                    e: eb + ea,
+                });
+            }
+        }
+    }
+    let rho = energy.adhesion.rho;
+    let wrapped_fraction = energy
+        .adhesion
+        .centres
+        .iter()
+        .map(|&c| wrapped_fraction(&profile, c, rho))
+        .collect();
+    Observables {
+        energy: be + ad,
+        bending: be,
+        adhesion: ad,
+        wrapped_fraction,
+        contact_angle: contact_angle(&profile, first_centre, rho),
+        neck_radius: neck,
+        profile,
+        densities,
+    }
+}
+
+fn distance(p: (f64, f64), c: f64) -> f64 {
+    (p.0 * p.0 + (p.1 - c).powi(2)).sqrt() - 1.0
+}
+
+fn polar(p: (f64, f64), c: f64) -> f64 {
+    p.0.atan2(c - p.1)
+}
+
+fn lerp(a: (f64, f64), b: (f64, f64), t: f64) -> (f64, f64) {
+    (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+}
+
+/// Fraction of the sphere (centre c on the axis, radius 1) covered by the radial projection
+/// of the membrane within distance ρ of its surface (crossings interpolated linearly).
+pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64) -> f64 {
+    let mut intervals: Vec<(f64, f64)> = Vec::new();
+    for w in profile.windows(2) {
+        let (d0, d1) = (distance(w[0], c), distance(w[1], c));
+        let (a, b) = match (d0 < rho, d1 < rho) {
+            (true, true) => (w[0], w[1]),
+            (true, false) => (w[0], lerp(w[0], w[1], (rho - d0) / (d1 - d0))),
+            (false, true) => (lerp(w[0], w[1], (rho - d0) / (d1 - d0)), w[1]),
+            (false, false) => continue,
+        };
+        let (ta, tb) = (polar(a, c), polar(b, c));
+        intervals.push((ta.min(tb), ta.max(tb)));
+    }
+    intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut covered = 0.0;
+    let mut cur: Option<(f64, f64)> = None;
+    for (a, b) in intervals {
+        match cur {
+            Some((ca, cb)) if a <= cb => cur = Some((ca, cb.max(b))),
+            Some((ca, cb)) => {
+                covered += (ca.cos() - cb.cos()) / 2.0;
+                cur = Some((a, b));
+            }
+            None => cur = Some((a, b)),
+        }
+    }
+    if let Some((ca, cb)) = cur {
+        covered += (ca.cos() - cb.cos()) / 2.0;
+    }
+    covered
+}
+
+/// Polar angle (degrees) where the first bound stretch from the start of the profile ends.
+pub fn contact_angle(profile: &[(f64, f64)], c: f64, rho: f64) -> Option<f64> {
+    if profile.is_empty() || distance(profile[0], c) >= rho {
+        return None;
+    }
+    for w in profile.windows(2) {
+        let (d0, d1) = (distance(w[0], c), distance(w[1], c));
+        if d1 >= rho {
+            let p = lerp(w[0], w[1], (rho - d0) / (d1 - d0));
+            return Some(polar(p, c).to_degrees());
+        }
+    }
+    profile.last().map(|&p| polar(p, c).to_degrees())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bound_cap_covers_its_area_fraction() {
+        // The sphere itself up to θ = 2 (d = 0 < ρ), then straight out radially (leaves).
+        let theta: f64 = 2.0;
+        let mut prof: Vec<(f64, f64)> = (0..=2000)
+            .map(|i| {
+                let t = theta * i as f64 / 2000.0;
+                (t.sin(), 1.0 - t.cos())
+            })
+            .collect();
+        prof.push((2.0 * theta.sin(), 1.0 - 2.0 * theta.cos()));
+        let x = wrapped_fraction(&prof, 1.0, 0.01);
+        // The outgoing segment stays within ρ for a length ρ: polar angle unchanged.
+        assert!((x - (1.0 - theta.cos()) / 2.0).abs() < 1e-6, "{x}");
+        let ca = contact_angle(&prof, 1.0, 0.01).unwrap();
+        assert!((ca - theta.to_degrees()).abs() < 1e-6);
+    }
+}

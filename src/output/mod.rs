@@ -1,0 +1,67 @@
+//! Writing results: files appear whole (written to a temporary file, then renamed), CSV
+//! tables, and plots (SVG and PNG).
+
+pub mod plot;
+
+use std::io::Write;
+use std::path::Path;
+
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename,
+/// so an interrupted run never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// A CSV table built in memory.
+#[derive(Clone, Debug, Default)]
+pub struct Csv {
+    text: String,
+}
+
+impl Csv {
+    pub fn new(header: &[&str]) -> Self {
+        Self {
+            text: header.join(",") + "\n",
+        }
+    }
+
+    /// Append a row of already formatted fields (quoted if they contain a comma).
+    pub fn row(&mut self, fields: &[String]) {
+        let quoted: Vec<String> = fields
+            .iter()
+            .map(|f| {
+                if f.contains(',') || f.contains('"') {
+                    format!("\"{}\"", f.replace('"', "\"\""))
+                } else {
+                    f.clone()
+                }
+            })
+            .collect();
+        self.text.push_str(&quoted.join(","));
+        self.text.push('\n');
+    }
+
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        write_atomic(path, self.text.as_bytes())
+    }
+}
+
+/// A number for a CSV field: full precision, empty when absent or not finite.
+pub fn num(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x}"),
+        _ => String::new(),
+    }
+}

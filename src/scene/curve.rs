@@ -1,0 +1,645 @@
+//! A membrane profile as a chain of chart pieces, discretised by finite differences.
+//!
+//! A piece is one chart — r(z) (chart 1) or z(r) (chart 2) — on a mapped grid: the chart
+//! coordinate runs from `start` to `end` (constants or problem variables) as
+//! p = start + φ(s)(end − start) for nodes s_i = i/n, and the other coordinate is a free
+//! value at every node. Every geometric quantity at a node (the point, and its first and
+//! second derivatives in s) is affine in the local variables, so one parametric formula
+//! ([`crate::physics::bending_parametric`]) serves both charts and every grid: central
+//! differences inside, second-order one-sided differences at the ends. Junctions between
+//! pieces share their end point and impose equal tangents and equal meridional curvature
+//! (C² matching), which keeps the scheme second order across the join.
+
+use crate::mesh::Mapping;
+use crate::nlp::{LocalTerm, Scalar};
+use crate::physics::{
+    CurvePoint, area_parametric, bending_parametric, meridional_curvature, morse, surface_distance,
+};
+
+/// A quantity that is either a problem variable or a constant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Src {
+    Var(usize),
+    Const(f64),
+}
+
+impl Src {
+    pub fn value(&self, x: &[f64]) -> f64 {
+        match *self {
+            Src::Var(i) => x[i],
+            Src::Const(c) => c,
+        }
+    }
+}
+
+/// Which coordinate a piece is parametrised by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Chart {
+    /// Chart 1: r(z), the free values are radii.
+    #[serde(rename = "r(z)")]
+    RofZ,
+    /// Chart 2: z(r), the free values are heights.
+    #[serde(rename = "z(r)")]
+    ZofR,
+}
+
+/// c + Σ w_k x_k over a term's local variables.
+#[derive(Clone, Debug, Default)]
+pub struct Lin {
+    pub c: f64,
+    pub w: Vec<(u8, f64)>,
+}
+
+impl Lin {
+    #[inline]
+    pub fn eval<D: Scalar>(&self, x: &[D]) -> D {
+        let mut acc = D::from(self.c);
+        for &(k, w) in &self.w {
+            acc += x[k as usize] * w;
+        }
+        acc
+    }
+}
+
+/// The local variables of one term, collected while its affine pieces are built.
+#[derive(Clone, Debug, Default)]
+pub struct Locals {
+    pub vars: Vec<usize>,
+}
+
+impl Locals {
+    fn slot(&mut self, var: usize) -> u8 {
+        match self.vars.iter().position(|&v| v == var) {
+            Some(k) => k as u8,
+            None => {
+                self.vars.push(var);
+                (self.vars.len() - 1) as u8
+            }
+        }
+    }
+
+    /// The affine combination Σ w·src.
+    pub fn lin(&mut self, terms: &[(Src, f64)]) -> Lin {
+        let mut out = Lin::default();
+        for &(s, w) in terms {
+            if w == 0.0 {
+                continue;
+            }
+            match s {
+                Src::Const(c) => out.c += w * c,
+                Src::Var(v) => {
+                    let k = self.slot(v);
+                    match out.w.iter_mut().find(|(kk, _)| *kk == k) {
+                        Some(e) => e.1 += w,
+                        None => out.w.push((k, w)),
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The point and its s-derivatives at one node, affine in the local variables.
+#[derive(Clone, Debug)]
+pub struct NodeGeom {
+    pub chart: Chart,
+    /// Free coordinate and its first and second s-derivatives.
+    pub f: [Lin; 3],
+    /// Chart coordinate and its first and second s-derivatives.
+    pub p: [Lin; 3],
+}
+
+impl NodeGeom {
+    #[inline]
+    pub fn eval<D: Scalar>(&self, x: &[D]) -> CurvePoint<D> {
+        let [f, fs, fss] = [self.f[0].eval(x), self.f[1].eval(x), self.f[2].eval(x)];
+        let [p, ps, pss] = [self.p[0].eval(x), self.p[1].eval(x), self.p[2].eval(x)];
+        match self.chart {
+            Chart::RofZ => CurvePoint {
+                r: f,
+                rs: fs,
+                rss: fss,
+                z: p,
+                zs: ps,
+                zss: pss,
+            },
+            Chart::ZofR => CurvePoint {
+                r: p,
+                rs: ps,
+                rss: pss,
+                z: f,
+                zs: fs,
+                zss: fss,
+            },
+        }
+    }
+}
+
+/// One chart piece of a profile.
+#[derive(Clone, Debug)]
+pub struct Piece {
+    pub chart: Chart,
+    /// The free coordinate at nodes 0..=n.
+    pub free: Vec<Src>,
+    /// The chart coordinate at s = 0 and s = 1.
+    pub start: Src,
+    pub end: Src,
+    pub mapping: Mapping,
+    /// Ghost values one spacing before s = 0 and after s = 1: with a ghost, the end node
+    /// uses central differences (its value is tied to the neighbouring piece's curve by an
+    /// [`OnCurve`] constraint).
+    pub ghosts: [Option<Src>; 2],
+    nodes: Vec<(f64, f64, f64)>,
+    ghost_map: [(f64, f64, f64); 2],
+}
+
+// Difference weights in s (times 1/h and 1/h²): central, and second order one-sided.
+const D1_CENTRAL: [(isize, f64); 2] = [(-1, -0.5), (1, 0.5)];
+const D2_CENTRAL: [(isize, f64); 3] = [(-1, 1.0), (0, -2.0), (1, 1.0)];
+const D1_FORWARD: [(isize, f64); 3] = [(0, -1.5), (1, 2.0), (2, -0.5)];
+const D2_FORWARD: [(isize, f64); 4] = [(0, 2.0), (1, -5.0), (2, 4.0), (3, -1.0)];
+
+impl Piece {
+    /// A piece with `free.len() − 1` intervals (at least 3).
+    pub fn new(chart: Chart, free: Vec<Src>, start: Src, end: Src, mapping: Mapping) -> Self {
+        assert!(free.len() >= 4, "a piece needs at least 3 intervals");
+        let n = free.len() - 1;
+        let nodes = mapping.nodes(n);
+        let h = 1.0 / n as f64;
+        Self {
+            chart,
+            free,
+            start,
+            end,
+            mapping,
+            ghosts: [None, None],
+            nodes,
+            ghost_map: [mapping.eval(-h), mapping.eval(1.0 + h)],
+        }
+    }
+
+    /// The same piece with ghost values at its start and/or end.
+    pub fn with_ghosts(mut self, start: Option<Src>, end: Option<Src>) -> Self {
+        self.ghosts = [start, end];
+        self
+    }
+
+    /// The free value at node j (−1 and n + 1 are the ghosts).
+    fn free_at(&self, j: isize) -> Src {
+        let n = self.n() as isize;
+        if j < 0 {
+            self.ghosts[0].expect("no ghost at the start")
+        } else if j > n {
+            self.ghosts[1].expect("no ghost at the end")
+        } else {
+            self.free[j as usize]
+        }
+    }
+
+    /// φ at node j (−1 and n + 1 included).
+    fn map_ext(&self, j: isize) -> (f64, f64, f64) {
+        let n = self.n() as isize;
+        if j < 0 {
+            self.ghost_map[0]
+        } else if j > n {
+            self.ghost_map[1]
+        } else {
+            self.nodes[j as usize]
+        }
+    }
+
+    /// The chart coordinate of ghost 0 (start) or 1 (end), with the piece's range given by
+    /// `x`-independent ends only when they are constants; otherwise from `start`/`end`
+    /// values supplied by the caller.
+    pub fn ghost_coordinate_at(&self, which: usize, start: f64, end: f64) -> f64 {
+        let phi = self.ghost_map[which].0;
+        start + phi * (end - start)
+    }
+
+    /// (free value, chart coordinate) of node j as affine forms.
+    pub fn node_lins(&self, j: isize, loc: &mut Locals) -> (Lin, Lin) {
+        let phi = self.map_ext(j).0;
+        (
+            loc.lin(&[(self.free_at(j), 1.0)]),
+            loc.lin(&[(self.start, 1.0 - phi), (self.end, phi)]),
+        )
+    }
+
+    /// Number of intervals.
+    pub fn n(&self) -> usize {
+        self.free.len() - 1
+    }
+
+    /// The grid spacing in s.
+    pub fn h(&self) -> f64 {
+        1.0 / self.n() as f64
+    }
+
+    /// Trapezoid weight of node i in s.
+    pub fn weight(&self, i: usize) -> f64 {
+        if i == 0 || i == self.n() {
+            0.5 * self.h()
+        } else {
+            self.h()
+        }
+    }
+
+    /// φ(s_i) etc.
+    pub fn map_at(&self, i: usize) -> (f64, f64, f64) {
+        self.nodes[i]
+    }
+
+    /// The geometry of node i, adding its variables to `loc`.
+    pub fn geom(&self, i: usize, loc: &mut Locals) -> NodeGeom {
+        let n = self.n() as isize;
+        let h = self.h();
+        let ii = i as isize;
+        let pick = |st: &[(isize, f64)], scale: f64, mirror: bool| -> Vec<(Src, f64)> {
+            st.iter()
+                .map(|&(o, w)| {
+                    let j = if mirror { ii - o } else { ii + o };
+                    (self.free_at(j), w * scale)
+                })
+                .collect()
+        };
+        let central = (ii > 0 || self.ghosts[0].is_some()) && (ii < n || self.ghosts[1].is_some());
+        let (d1, d2) = if central {
+            (
+                pick(&D1_CENTRAL, 1.0 / h, false),
+                pick(&D2_CENTRAL, 1.0 / (h * h), false),
+            )
+        } else if ii == 0 {
+            (
+                pick(&D1_FORWARD, 1.0 / h, false),
+                pick(&D2_FORWARD, 1.0 / (h * h), false),
+            )
+        } else if ii == n {
+            // Backward differences: mirror the forward ones (first derivative changes sign).
+            (
+                pick(&D1_FORWARD, -1.0 / h, true),
+                pick(&D2_FORWARD, 1.0 / (h * h), true),
+            )
+        } else {
+            (
+                pick(&D1_CENTRAL, 1.0 / h, false),
+                pick(&D2_CENTRAL, 1.0 / (h * h), false),
+            )
+        };
+        let f = [loc.lin(&[(self.free[i], 1.0)]), loc.lin(&d1), loc.lin(&d2)];
+        let (phi, dphi, ddphi) = self.nodes[i];
+        let p = [
+            loc.lin(&[(self.start, 1.0 - phi), (self.end, phi)]),
+            loc.lin(&[(self.start, -dphi), (self.end, dphi)]),
+            loc.lin(&[(self.start, -ddphi), (self.end, ddphi)]),
+        ];
+        NodeGeom {
+            chart: self.chart,
+            f,
+            p,
+        }
+    }
+
+    /// The point of node i only (no derivatives), adding its variables to `loc`.
+    pub fn geom_value(&self, i: usize, loc: &mut Locals) -> NodeGeom {
+        let phi = self.nodes[i].0;
+        NodeGeom {
+            chart: self.chart,
+            f: [
+                loc.lin(&[(self.free[i], 1.0)]),
+                Lin::default(),
+                Lin::default(),
+            ],
+            p: [
+                loc.lin(&[(self.start, 1.0 - phi), (self.end, phi)]),
+                Lin::default(),
+                Lin::default(),
+            ],
+        }
+    }
+
+    /// The point and derivatives of node i at the solution x.
+    pub fn point(&self, x: &[f64], i: usize) -> CurvePoint<f64> {
+        let mut loc = Locals::default();
+        let g = self.geom(i, &mut loc);
+        let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+        g.eval(&local)
+    }
+
+    /// Whether the node's energy density is defined: chart 2 at r = 0 (a pole) is not; its
+    /// density vanishes there (the integrand behaves like r), so it is left out.
+    pub fn is_pole(&self, i: usize) -> bool {
+        self.chart == Chart::ZofR && i == 0 && self.start == Src::Const(0.0)
+    }
+}
+
+/// The adhesion: Morse potentials of particles centred on the axis.
+#[derive(Clone, Debug)]
+pub struct Adhesion {
+    pub u: f64,
+    pub rho: f64,
+    /// Particle centres on the axis (radius 1).
+    pub centres: Vec<f64>,
+}
+
+impl Adhesion {
+    /// ΣV at a point.
+    #[inline]
+    pub fn potential<D: Scalar>(&self, r: D, z: D) -> D {
+        let mut v = D::from(0.0);
+        for &c in &self.centres {
+            v += morse(surface_distance(r, z, c, 1.0), self.u, self.rho);
+        }
+        v
+    }
+}
+
+/// Which part of the energy a term computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Total,
+    Bending,
+    Adhesion,
+}
+
+/// Energy of one node: trapezoid weight × (bending + adhesion) per unit s.
+#[derive(Clone, Debug)]
+pub struct NodeEnergy {
+    pub adhesion: Adhesion,
+    pub part: Part,
+}
+
+impl NodeEnergy {
+    /// The densities (bending, adhesion) per unit s at a point.
+    #[inline]
+    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>) -> (D, D) {
+        let be = bending_parametric(p);
+        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z);
+        (be, ad)
+    }
+}
+
+impl LocalTerm for NodeEnergy {
+    type Param = (NodeGeom, f64);
+    #[inline]
+    fn eval<D: Scalar>(&self, x: &[D], (g, w): &Self::Param) -> D {
+        let p = g.eval(x);
+        let (be, ad) = self.densities(p);
+        (match self.part {
+            Part::Total => be + ad,
+            Part::Bending => be,
+            Part::Adhesion => ad,
+        }) * *w
+    }
+}
+
+/// Tangent continuity at a junction: sin of the angle between the two tangents.
+#[derive(Clone, Copy, Debug)]
+pub struct SameTangent;
+
+impl LocalTerm for SameTangent {
+    type Param = (NodeGeom, NodeGeom);
+    fn eval<D: Scalar>(&self, x: &[D], (a, b): &Self::Param) -> D {
+        let (p, q) = (a.eval(x), b.eval(x));
+        let la = (p.rs * p.rs + p.zs * p.zs).sqrt();
+        let lb = (q.rs * q.rs + q.zs * q.zs).sqrt();
+        (p.rs * q.zs - p.zs * q.rs) / (la * lb)
+    }
+}
+
+/// Curvature continuity at a junction: κ₁ equal on both sides.
+#[derive(Clone, Copy, Debug)]
+pub struct SameCurvature;
+
+impl LocalTerm for SameCurvature {
+    type Param = (NodeGeom, NodeGeom);
+    fn eval<D: Scalar>(&self, x: &[D], (a, b): &Self::Param) -> D {
+        meridional_curvature(a.eval(x)) - meridional_curvature(b.eval(x))
+    }
+}
+
+/// The tangent at a node makes the angle α with the r axis: sin(γ − α) = 0, γ the tangent
+/// angle. Places a junction where both charts are well conditioned.
+#[derive(Clone, Copy, Debug)]
+pub struct TangentAngle;
+
+impl LocalTerm for TangentAngle {
+    type Param = (NodeGeom, f64);
+    fn eval<D: Scalar>(&self, x: &[D], (g, alpha): &Self::Param) -> D {
+        let p = g.eval(x);
+        let l = (p.rs * p.rs + p.zs * p.zs).sqrt();
+        (p.zs * alpha.cos() - p.rs * alpha.sin()) / l
+    }
+}
+
+/// Distance of a node from a particle's surface minus a floor: d − d_min ≥ 0.
+#[derive(Clone, Copy, Debug)]
+pub struct Clearance {
+    pub centre: f64,
+    pub d_min: f64,
+}
+
+impl LocalTerm for Clearance {
+    type Param = NodeGeom;
+    fn eval<D: Scalar>(&self, x: &[D], g: &NodeGeom) -> D {
+        let p = g.eval(x);
+        surface_distance(p.r, p.z, self.centre, 1.0) - self.d_min
+    }
+}
+
+/// A ghost point lies on the neighbouring piece's curve: the cubic through four of its
+/// nodes, in that piece's chart, evaluated at the ghost's coordinate. Ties two charts
+/// together to fourth order in position (second order in curvature), so a junction needs no
+/// one-sided differences.
+#[derive(Clone, Copy, Debug)]
+pub struct OnCurve;
+
+/// The ghost's (r, z) and the other piece's chart and nodes (free value, chart coordinate).
+#[derive(Clone, Debug)]
+pub struct OnCurveParam {
+    pub ghost_r: Lin,
+    pub ghost_z: Lin,
+    pub chart: Chart,
+    pub nodes: Vec<(Lin, Lin)>,
+}
+
+impl LocalTerm for OnCurve {
+    type Param = OnCurveParam;
+    fn eval<D: Scalar>(&self, x: &[D], p: &OnCurveParam) -> D {
+        let (gr, gz) = (p.ghost_r.eval(x), p.ghost_z.eval(x));
+        // In the other piece's chart: abscissa t (its chart coordinate), ordinate f.
+        let (t, f) = match p.chart {
+            Chart::RofZ => (gz, gr),
+            Chart::ZofR => (gr, gz),
+        };
+        let pts: Vec<(D, D)> = p
+            .nodes
+            .iter()
+            .map(|(fv, pv)| (pv.eval(x), fv.eval(x)))
+            .collect();
+        let mut acc = D::from(0.0);
+        for (k, &(tk, fk)) in pts.iter().enumerate() {
+            let mut l = D::from(1.0);
+            for (j, &(tj, _)) in pts.iter().enumerate() {
+                if j != k {
+                    l = l * (t - tj) / (tk - tj);
+                }
+            }
+            acc += l * fk;
+        }
+        acc - f
+    }
+}
+
+/// Join `a`'s end to `b`'s start through their ghosts: a's ghost lies on b's curve (through
+/// b's ghost and nodes 0..=2), b's ghost on a's curve (a's nodes n−2..=n and its ghost).
+/// Returns the two constraint instances.
+pub fn overlap_junction(a: &Piece, b: &Piece) -> Vec<(Vec<usize>, OnCurveParam)> {
+    let mut out = Vec::new();
+    let na = a.n() as isize;
+    for (ghost_of, gj, other, nodes) in [
+        (a, na + 1, b, [-1isize, 0, 1, 2]),
+        (b, -1, a, [na - 2, na - 1, na, na + 1]),
+    ] {
+        let mut loc = Locals::default();
+        let (gf, gp) = ghost_of.node_lins(gj, &mut loc);
+        let (ghost_r, ghost_z) = match ghost_of.chart {
+            Chart::RofZ => (gf, gp),
+            Chart::ZofR => (gp, gf),
+        };
+        let nodes = nodes
+            .iter()
+            .map(|&j| other.node_lins(j, &mut loc))
+            .collect();
+        out.push((
+            loc.vars,
+            OnCurveParam {
+                ghost_r,
+                ghost_z,
+                chart: other.chart,
+                nodes,
+            },
+        ));
+    }
+    out
+}
+
+/// A bound on a chart's slope between two nodes, |Δf| ≤ S·|Δp| written as
+/// S·Δp ∓ Δf ≥ 0 (Δp > 0 along a piece): chart 1 at steep slopes charges little bending
+/// for a jump between two nodes, a spurious mode this rules out.
+#[derive(Clone, Copy, Debug)]
+pub struct SlopeLimit {
+    pub max_slope: f64,
+    /// +1 bounds Δf from above, −1 from below.
+    pub sign: f64,
+}
+
+impl LocalTerm for SlopeLimit {
+    type Param = (Lin, Lin);
+    fn eval<D: Scalar>(&self, x: &[D], (df, dp): &(Lin, Lin)) -> D {
+        dp.eval(x) * self.max_slope - df.eval(x) * self.sign
+    }
+}
+
+/// An affine row c + Σ w x (pole symmetry, monotone heights, ordered junctions).
+#[derive(Clone, Copy, Debug)]
+pub struct Affine;
+
+impl LocalTerm for Affine {
+    type Param = Lin;
+    fn eval<D: Scalar>(&self, x: &[D], l: &Lin) -> D {
+        l.eval(x)
+    }
+    fn is_linear(&self) -> bool {
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chart-2 piece holding z = f(r) exactly at its nodes.
+    fn piece_z_of_r(
+        f: impl Fn(f64) -> f64,
+        r0: f64,
+        r1: f64,
+        n: usize,
+        m: Mapping,
+    ) -> (Piece, Vec<f64>) {
+        let nodes = m.nodes(n);
+        let x: Vec<f64> = nodes
+            .iter()
+            .map(|&(t, _, _)| f(r0 + t * (r1 - r0)))
+            .collect();
+        let free = (0..=n).map(Src::Var).collect();
+        (
+            Piece::new(Chart::ZofR, free, Src::Const(r0), Src::Const(r1), m),
+            x,
+        )
+    }
+
+    #[test]
+    fn differences_are_second_order_everywhere() {
+        // z = sin(r) on a clustered grid: derivatives at interior and end nodes.
+        let m = Mapping::clustered(0.4, 3.0);
+        let mut errs = Vec::new();
+        for n in [40, 80, 160] {
+            let (pc, x) = piece_z_of_r(f64::sin, 0.2, 1.4, n, m);
+            let mut e: f64 = 0.0;
+            for i in 0..=n {
+                let p = pc.point(&x, i);
+                let (z1, z2) = (p.r.cos(), -p.r.sin());
+                let zs_exact = z1 * p.rs;
+                let zss_exact = z2 * p.rs * p.rs + z1 * p.rss;
+                e = e
+                    .max((p.zs - zs_exact).abs())
+                    .max((p.zss - zss_exact).abs());
+            }
+            errs.push(e);
+        }
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(order > 1.8, "{errs:?}");
+        }
+    }
+
+    #[test]
+    fn cap_energy_converges_at_second_order() {
+        // Bending of a cap of polar angle 1 on one chart-2 piece, trapezoid in s.
+        let theta: f64 = 1.0;
+        let exact = 4.0 * std::f64::consts::PI * (1.0 - theta.cos());
+        let term = NodeEnergy {
+            adhesion: Adhesion {
+                u: 0.0,
+                rho: 0.1,
+                centres: vec![],
+            },
+            part: Part::Bending,
+        };
+        let mut errs = Vec::new();
+        for n in [200, 400, 800] {
+            let (pc, x) = piece_z_of_r(
+                |r| 1.0 - (1.0 - r * r).sqrt(),
+                0.0,
+                theta.sin(),
+                n,
+                Mapping::Uniform,
+            );
+            let mut e = 0.0;
+            for i in 0..=n {
+                if pc.is_pole(i) {
+                    continue;
+                }
+                let mut loc = Locals::default();
+                let g = pc.geom(i, &mut loc);
+                let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+                e += term.eval(&local, &(g, pc.weight(i)));
+            }
+            errs.push(e - exact);
+        }
+        // Pre-asymptotic below n ≈ 200 (the integrand's derivatives grow like (1 − r²)^(−k)).
+        let order = (errs[1] / errs[2]).log2();
+        assert!(order > 1.8 && order < 2.2, "{errs:?}");
+    }
+}

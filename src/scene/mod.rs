@@ -1,0 +1,7 @@
+//! Scenes: the arrangements that are minimised. A scene knows its charts, the particles in
+//! range and its symmetry; it builds an [`crate::nlp::Nlp`] from the physics and reads the
+//! solver's answer back as a profile.
+
+pub mod curve;
+pub mod shape;
+pub mod single;

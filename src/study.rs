@@ -1,0 +1,486 @@
+//! Studies: sweeps over (ρ, u) with continuation, an optional error estimate from the
+//! half-resolution grid, checkpoints that let an interrupted sweep resume, and the result
+//! files (CSV tables, summary.json).
+//!
+//! A sweep is split into branches, one per ρ, each continuing in u in the order given:
+//! the first state starts cold, every next one from the last state that converged. The
+//! branches are independent and run in parallel. Every finished state is appended to
+//! `checkpoint.jsonl` with what a continuation needs (grid and solution vector), so a rerun
+//! skips what is done and continues from the same states: the results are those of a run
+//! straight through.
+
+use crate::config::{Config, GridKind, SceneKind};
+use crate::error::Error;
+use crate::observe::{DensitySample, Observables};
+use crate::output::{Csv, num, write_atomic};
+use crate::scene::single::{Grid, SingleSpec, SingleState, Start, solve_cold, solve_single};
+use crate::sqp::{ActiveKind, Settings};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// An extrapolated energy from the grid and its half-resolution grid (order 2).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ErrorEstimate {
+    pub half_points: usize,
+    pub half_energy: f64,
+    /// Richardson: E + (E − E_half)/3.
+    pub extrapolated: f64,
+    /// Grid convergence index (Roache): 1.25 |E − E_half| / 3, a bound on |E − E∞|.
+    pub error_bar: f64,
+}
+
+impl ErrorEstimate {
+    pub fn new(points: usize, energy: f64, half_points: usize, half_energy: f64) -> Self {
+        let r = points as f64 / half_points as f64;
+        let denom = r * r - 1.0;
+        Self {
+            half_points,
+            half_energy,
+            extrapolated: energy + (energy - half_energy) / denom,
+            error_bar: 1.25 * (energy - half_energy).abs() / denom,
+        }
+    }
+}
+
+/// An active constraint as reported.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Active {
+    pub name: String,
+    pub kind: String,
+    pub multiplier: f64,
+}
+
+/// What a continuation needs to resume from a state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub grid: Grid,
+    pub x: Vec<f64>,
+    pub multipliers: Vec<f64>,
+}
+
+/// One solved state of a sweep.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StateRecord {
+    pub rho: f64,
+    pub u: f64,
+    pub points: usize,
+    pub status: String,
+    pub message: String,
+    pub energy: f64,
+    pub bending: f64,
+    pub adhesion: f64,
+    pub wrapped_fraction: f64,
+    pub contact_angle: Option<f64>,
+    pub neck_radius: Option<f64>,
+    pub charts: String,
+    pub iterations: usize,
+    pub time_s: f64,
+    pub kkt: Option<f64>,
+    pub active: Vec<Active>,
+    /// Wrapping constraints that are active (the state sits on a limit of the model).
+    pub wrapping_limits: Vec<String>,
+    pub error: Option<ErrorEstimate>,
+    pub path: Vec<String>,
+    pub profile: Vec<(f64, f64)>,
+    pub densities: Vec<DensitySample>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint: Option<Checkpoint>,
+}
+
+impl StateRecord {
+    pub fn converged(&self) -> bool {
+        self.status == "converged"
+    }
+
+    fn from_state(spec: &SingleSpec, st: &SingleState, obs: &Observables, time_s: f64) -> Self {
+        let sol = &st.solution;
+        Self {
+            rho: spec.rho,
+            u: spec.u,
+            points: spec.points,
+            status: sol.status.to_string(),
+            message: sol.message.clone(),
+            energy: sol.objective,
+            bending: obs.bending,
+            adhesion: obs.adhesion,
+            wrapped_fraction: obs.wrapped_fraction.first().copied().unwrap_or(0.0),
+            contact_angle: obs.contact_angle,
+            neck_radius: obs.neck_radius,
+            charts: st.layout().charts().into(),
+            iterations: sol.iterations,
+            time_s,
+            kkt: sol.kkt.map(|k| k.max()),
+            active: sol
+                .active
+                .iter()
+                .map(|a| Active {
+                    name: a.name.clone(),
+                    kind: match a.kind {
+                        ActiveKind::Inequality => "inequality",
+                        ActiveKind::LowerBound => "lower_bound",
+                        ActiveKind::UpperBound => "upper_bound",
+                    }
+                    .into(),
+                    multiplier: a.multiplier,
+                })
+                .collect(),
+            wrapping_limits: st.wrapping_limits(),
+            error: None,
+            path: st.path.clone(),
+            profile: obs.profile.clone(),
+            densities: obs.densities.clone(),
+            checkpoint: Some(Checkpoint {
+                grid: st.model.grid.clone(),
+                x: sol.x.clone(),
+                multipliers: sol.multipliers.clone(),
+            }),
+        }
+    }
+}
+
+/// The spec of one single-particle state from a config.
+pub fn single_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> SingleSpec {
+    let mut spec = SingleSpec::new(rho, u, points);
+    spec.graded = cfg.grid.kind == GridKind::Graded;
+    if let Some(r) = cfg.scene.outer_radius {
+        spec.outer_radius = r;
+    }
+    if let Some(r) = cfg.scene.neck_min {
+        spec.neck_min = r;
+    }
+    spec
+}
+
+/// Solve one single-particle state (cold or continued), with the error estimate if asked.
+pub fn solve_single_state(
+    cfg: &Config,
+    settings: &Settings,
+    rho: f64,
+    u: f64,
+    prev: Option<&SingleState>,
+) -> Result<(SingleState, StateRecord), String> {
+    let spec = single_spec(cfg, rho, u, cfg.grid.points);
+    let t = Instant::now();
+    let st = match prev {
+        Some(p) => {
+            let s = solve_single(&spec, settings, Start::From(p))?;
+            if s.converged() {
+                s
+            } else {
+                solve_cold(&spec, settings)?
+            }
+        }
+        None => solve_cold(&spec, settings)?,
+    };
+    let obs = st.observe();
+    let mut rec = StateRecord::from_state(&spec, &st, &obs, t.elapsed().as_secs_f64());
+    if cfg.output.error_estimate && st.converged() {
+        let half = SingleSpec {
+            points: (spec.points / 2).max(crate::config::MIN_POINTS),
+            ..spec.clone()
+        };
+        let hs = solve_single(&half, settings, Start::From(&st))?;
+        if hs.converged() {
+            rec.error = Some(ErrorEstimate::new(
+                spec.points,
+                st.solution.objective,
+                half.points,
+                hs.solution.objective,
+            ));
+        }
+    }
+    rec.time_s = t.elapsed().as_secs_f64();
+    Ok((st, rec))
+}
+
+/// Where a study writes and how it reports progress.
+pub struct RunOptions {
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// Key of a state in a sweep.
+fn key(rho: f64, u: f64) -> (u64, u64) {
+    (rho.to_bits(), u.to_bits())
+}
+
+/// Read a checkpoint file (ignoring a partly written last line).
+fn read_checkpoint(path: &Path) -> HashMap<(u64, u64), StateRecord> {
+    let mut map = HashMap::new();
+    if let Ok(f) = std::fs::File::open(path) {
+        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
+            if let Ok(r) = serde_json::from_str::<StateRecord>(&line) {
+                map.insert(key(r.rho, r.u), r);
+            }
+        }
+    }
+    map
+}
+
+/// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
+pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
+    if cfg.scene.kind != SceneKind::Single {
+        return Err(Error::Unavailable(format!(
+            "scene `{}` is not available in this version of tubewrap ({}): only `single` is \
+             built so far",
+            cfg.scene.kind,
+            env!("CARGO_PKG_VERSION")
+        )));
+    }
+    let io = |what: &str, p: &Path| {
+        let what = format!("{what} {}", p.display());
+        move |e| Error::io(what, e)
+    };
+    std::fs::create_dir_all(&opts.out).map_err(io("cannot create", &opts.out))?;
+    let ckpt_path = opts.out.join("checkpoint.jsonl");
+    let done = read_checkpoint(&ckpt_path);
+    let ckpt = Mutex::new(
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&ckpt_path)
+            .map_err(io("cannot open", &ckpt_path))?,
+    );
+    let rhos = cfg.model.rho.values();
+    let us = cfg.model.u.values();
+    let total = (rhos.len() * us.len()) as u64;
+    let bar = progress_bar(total, opts.progress);
+    let start = Instant::now();
+    let branches: Vec<Vec<StateRecord>> = rhos
+        .par_iter()
+        .map(|&rho| {
+            let mut out = Vec::new();
+            let mut prev: Option<SingleState> = None;
+            for &u in &us {
+                let rec = match done.get(&key(rho, u)) {
+                    Some(r) => r.clone(),
+                    None => {
+                        let rec = match solve_single_state(cfg, &cfg.solver, rho, u, prev.as_ref())
+                        {
+                            Ok((_, rec)) => rec,
+                            Err(msg) => failed_record(rho, u, cfg.grid.points, msg),
+                        };
+                        if let Ok(line) = serde_json::to_string(&rec) {
+                            let mut f = ckpt.lock().unwrap();
+                            let _ = writeln!(f, "{line}");
+                            let _ = f.flush();
+                        }
+                        rec
+                    }
+                };
+                // Continue from the last converged state.
+                if rec.converged()
+                    && let Some(c) = &rec.checkpoint
+                {
+                    let spec = single_spec(cfg, rho, u, cfg.grid.points);
+                    if let Some(s) =
+                        SingleState::restore(&spec, &c.grid, c.x.clone(), c.multipliers.clone())
+                    {
+                        prev = Some(s);
+                    }
+                }
+                bar.inc(1);
+                bar.set_message(format!(
+                    "ρ = {rho}, u = {u}: {} E = {:.6}",
+                    rec.status, rec.energy
+                ));
+                out.push(rec);
+            }
+            out
+        })
+        .collect();
+    bar.finish_and_clear();
+    let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
+    write_results(cfg, &opts.out, &records, start.elapsed().as_secs_f64())?;
+    Ok(records)
+}
+
+fn failed_record(rho: f64, u: f64, points: usize, msg: String) -> StateRecord {
+    StateRecord {
+        rho,
+        u,
+        points,
+        status: "failed".into(),
+        message: msg,
+        energy: f64::NAN,
+        bending: f64::NAN,
+        adhesion: f64::NAN,
+        wrapped_fraction: f64::NAN,
+        contact_angle: None,
+        neck_radius: None,
+        charts: String::new(),
+        iterations: 0,
+        time_s: 0.0,
+        kkt: None,
+        active: Vec::new(),
+        wrapping_limits: Vec::new(),
+        error: None,
+        path: Vec::new(),
+        profile: Vec::new(),
+        densities: Vec::new(),
+        checkpoint: None,
+    }
+}
+
+fn progress_bar(total: u64, show: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !show || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} states, eta {eta}  {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+/// How a study was run, next to its numbers.
+#[derive(Serialize)]
+struct Summary<'a> {
+    tubewrap_version: &'static str,
+    scene: String,
+    config: &'a Config,
+    points: usize,
+    grid: GridKind,
+    tolerance: f64,
+    states: usize,
+    converged: usize,
+    wall_time_s: f64,
+    per_state: Vec<StateSummary<'a>>,
+}
+
+#[derive(Serialize)]
+struct StateSummary<'a> {
+    rho: f64,
+    u: f64,
+    status: &'a str,
+    message: &'a str,
+    energy: f64,
+    error: Option<&'a ErrorEstimate>,
+    charts: &'a str,
+    iterations: usize,
+    time_s: f64,
+    kkt: Option<f64>,
+    active: &'a [Active],
+    wrapping_limits: &'a [String],
+    path: &'a [String],
+}
+
+/// results.csv, profiles.csv, densities.csv and summary.json.
+pub fn write_results(
+    cfg: &Config,
+    out: &Path,
+    records: &[StateRecord],
+    wall: f64,
+) -> Result<(), Error> {
+    let mut t = Csv::new(&[
+        "rho",
+        "u",
+        "points",
+        "status",
+        "energy",
+        "bending",
+        "adhesion",
+        "wrapped_fraction",
+        "contact_angle_deg",
+        "neck_radius",
+        "charts",
+        "energy_extrapolated",
+        "energy_error_bar",
+        "iterations",
+        "time_s",
+        "wrapping_limits",
+    ]);
+    let mut prof = Csv::new(&["rho", "u", "r", "z"]);
+    let mut dens = Csv::new(&["rho", "u", "z", "e_be", "e_ad", "e"]);
+    for r in records {
+        t.row(&[
+            r.rho.to_string(),
+            r.u.to_string(),
+            r.points.to_string(),
+            r.status.clone(),
+            num(Some(r.energy)),
+            num(Some(r.bending)),
+            num(Some(r.adhesion)),
+            num(Some(r.wrapped_fraction)),
+            num(r.contact_angle),
+            num(r.neck_radius),
+            r.charts.clone(),
+            num(r.error.as_ref().map(|e| e.extrapolated)),
+            num(r.error.as_ref().map(|e| e.error_bar)),
+            r.iterations.to_string(),
+            format!("{:.4}", r.time_s),
+            r.wrapping_limits.join(" "),
+        ]);
+        for &(x, z) in &r.profile {
+            prof.row(&[
+                r.rho.to_string(),
+                r.u.to_string(),
+                num(Some(x)),
+                num(Some(z)),
+            ]);
+        }
+        for d in &r.densities {
+            dens.row(&[
+                r.rho.to_string(),
+                r.u.to_string(),
+                num(Some(d.z)),
+                num(Some(d.e_be)),
+                num(Some(d.e_ad)),
+                num(Some(d.e)),
+            ]);
+        }
+    }
+    let w = |csv: &Csv, name: &str| {
+        let p = out.join(name);
+        csv.write(&p)
+            .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))
+    };
+    w(&t, "results.csv")?;
+    w(&prof, "profiles.csv")?;
+    w(&dens, "densities.csv")?;
+    let summary = Summary {
+        tubewrap_version: env!("CARGO_PKG_VERSION"),
+        scene: cfg.scene.kind.to_string(),
+        config: cfg,
+        points: cfg.grid.points,
+        grid: cfg.grid.kind,
+        tolerance: cfg.solver.tol,
+        states: records.len(),
+        converged: records.iter().filter(|r| r.converged()).count(),
+        wall_time_s: wall,
+        per_state: records
+            .iter()
+            .map(|r| StateSummary {
+                rho: r.rho,
+                u: r.u,
+                status: &r.status,
+                message: &r.message,
+                energy: r.energy,
+                error: r.error.as_ref(),
+                charts: &r.charts,
+                iterations: r.iterations,
+                time_s: r.time_s,
+                kkt: r.kkt,
+                active: &r.active,
+                wrapping_limits: &r.wrapping_limits,
+                path: &r.path,
+            })
+            .collect(),
+    };
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Error::io("cannot serialise the summary", std::io::Error::other(e)))?;
+    let p = out.join("summary.json");
+    write_atomic(&p, json.as_bytes())
+        .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))?;
+    Ok(())
+}
