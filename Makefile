@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures bench lint clean-results
+.PHONY: all build test figures bench lint clean-results $(FIGURES)
 
 all: build
 
@@ -15,10 +15,14 @@ test:
 
 # Every figure of the paper; each figure target writes results/<fig>/ (CSV, summary.json,
 # SVG, PNG). The scene issues add their targets here.
-FIGURES :=
-figures: build $(FIGURES)
-	@mkdir -p results
-	@echo "figures: $(if $(FIGURES),$(FIGURES),none yet (the scenes arrive with the next issues))"
+FIGURES := fig2 fig3 fig4
+figures: $(FIGURES)
+	@echo "figures: $(FIGURES) written under results/"
+
+# Each figure resumes from results/<fig>/checkpoint.jsonl if present; `make clean-results`
+# starts over.
+$(FIGURES): build
+	$(BIN) figure $@ --out results/$@
 
 bench:
 	$(CARGO) bench --locked
@@ -26,3 +30,6 @@ bench:
 lint:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --release --locked --all-targets -- -D warnings
+
+clean-results:
+	rm -f results/*/checkpoint.jsonl

@@ -70,7 +70,7 @@ pub struct SceneConfig {
     /// Radius where the free membrane is truncated, in units of R (default 3).
     #[serde(default)]
     pub outer_radius: Option<f64>,
-    /// Smallest neck radius the wrapping constraints allow, in units of R (default 0.02).
+    /// Smallest neck radius the wrapping constraints allow, in units of R (default 0.005).
     #[serde(default)]
     pub neck_min: Option<f64>,
 }

@@ -115,7 +115,7 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
     let us = Values::Range {
         from: 0.5,
         to: 6.0,
-        step: 0.1,
+        step: 0.25,
     };
     let cfg = single_sweep(vec![0.01, 0.03, 0.1, 0.2], us, 1000);
     let recs = run(
@@ -143,7 +143,7 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
         circles: vec![(0.0, 1.0, 1.0)],
         equal_aspect: true,
         x_range: Some((0.0, 2.0)),
-        y_range: Some((-0.1, 2.6)),
+        y_range: Some((-0.1, 3.0)),
         ..Plot::default()
     }
     .write(&out.join("fig3a"))

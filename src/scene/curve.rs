@@ -524,20 +524,21 @@ pub fn overlap_junction(a: &Piece, b: &Piece) -> Vec<(Vec<usize>, OnCurveParam)>
     out
 }
 
-/// A bound on a chart's slope between two nodes, |Δf| ≤ S·|Δp| written as
-/// S·Δp ∓ Δf ≥ 0 (Δp > 0 along a piece): chart 1 at steep slopes charges little bending
-/// for a jump between two nodes, a spurious mode this rules out.
+/// A bound on a chart's slope between two nodes, |Δf| ≤ S·Δp (Δp > 0 along a piece), in one
+/// row: S·Δp − Δf²/(S·Δp) ≥ 0. Chart 1 at steep slopes, and chart 2 likewise, charge little
+/// bending for a jump between two nodes while the adhesive area grows: a spurious mode this
+/// rules out.
 #[derive(Clone, Copy, Debug)]
 pub struct SlopeLimit {
     pub max_slope: f64,
-    /// +1 bounds Δf from above, −1 from below.
-    pub sign: f64,
 }
 
 impl LocalTerm for SlopeLimit {
     type Param = (Lin, Lin);
     fn eval<D: Scalar>(&self, x: &[D], (df, dp): &(Lin, Lin)) -> D {
-        dp.eval(x) * self.max_slope - df.eval(x) * self.sign
+        let sp = dp.eval(x) * self.max_slope;
+        let f = df.eval(x);
+        sp - f * f / sp
     }
 }
 

@@ -64,7 +64,7 @@ impl SingleSpec {
             points,
             graded: true,
             outer_radius: 3.0,
-            neck_min: 0.02,
+            neck_min: 0.005,
         }
     }
 }
@@ -304,36 +304,49 @@ impl SingleModel {
             // Clearance from the particle's core: one row per node with a variable.
             let mut rows = Vec::new();
             for i in 0..=pc.n() {
+                // Only where the membrane can reach the particle: chart-2 nodes beyond
+                // r = CLEARANCE_RADIUS (measured from the piece's start) cannot.
+                if pc.chart == Chart::ZofR {
+                    let r0 = match pc.start {
+                        Src::Const(c) => c,
+                        Src::Var(_) => 0.0,
+                    };
+                    let r1 = match pc.end {
+                        Src::Const(c) => c,
+                        Src::Var(_) => r_out,
+                    };
+                    if r0 + pc.map_at(i).0 * (r1 - r0) > CLEARANCE_RADIUS {
+                        continue;
+                    }
+                }
                 let mut loc = Locals::default();
                 let g = pc.geom_value(i, &mut loc);
                 if !loc.vars.is_empty() {
                     rows.push((loc.vars, g));
                 }
             }
-            // Group by arity (ends of pieces touch the junction variables too).
-            let mut by_k: Vec<(usize, Vec<_>)> = Vec::new();
-            for r in rows {
-                match by_k.iter_mut().find(|(k, _)| *k == r.0.len()) {
-                    Some((_, v)) => v.push(r),
-                    None => by_k.push((r.0.len(), vec![r])),
-                }
+            add_grouped(
+                &mut nlp,
+                &format!("clearance.{name}"),
+                Clearance {
+                    centre: CENTRE,
+                    d_min: -spec.rho,
+                },
+                rows,
+            );
+            // No chart runs near-perpendicular to its axis: a jump between two nodes
+            // would gain adhesion area for little bending (a spurious mode).
+            let mut rows = Vec::new();
+            for i in 0..pc.n() {
+                let mut loc = Locals::default();
+                let (f0, p0) = pc.node_lins(i as isize, &mut loc);
+                let (f1, p1) = pc.node_lins(i as isize + 1, &mut loc);
+                rows.push((loc.vars, (sub(&f1, &f0), sub(&p1, &p0))));
             }
-            for (j, (_, rows)) in by_k.into_iter().enumerate() {
-                let gname = if j == 0 {
-                    format!("clearance.{name}")
-                } else {
-                    format!("clearance.{name}.{j}")
-                };
-                nlp.add_local_constraints(
-                    gname,
-                    ConstraintKind::Inequality,
-                    Clearance {
-                        centre: CENTRE,
-                        d_min: -spec.rho,
-                    },
-                    rows,
-                );
-            }
+            let lim = SlopeLimit {
+                max_slope: MAX_CHART_SLOPE,
+            };
+            add_grouped(&mut nlp, &format!("slope.{name}"), lim, rows);
             for i in 0..=pc.n() {
                 if let Src::Var(v) = pc.free[i] {
                     let (_, dphi, _) = pc.map_at(i);
@@ -414,32 +427,6 @@ impl SingleModel {
                 Affine,
                 vec![(loc.vars, l)],
             );
-            // Chart 1 stays off near-horizontal stretches.
-            for (sign, name) in [(1.0, "belt_slope.up"), (-1.0, "belt_slope.down")] {
-                let mut rows = Vec::new();
-                for i in 0..belt.n() {
-                    let mut loc = Locals::default();
-                    let (f0, p0) = belt.node_lins(i as isize, &mut loc);
-                    let (f1, p1) = belt.node_lins(i as isize + 1, &mut loc);
-                    let df = sub(&f1, &f0);
-                    let dp = sub(&p1, &p0);
-                    rows.push((loc.vars, (df, dp)));
-                }
-                let arity = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
-                // Rows touch 3 or 4 variables (the first node's radius is a constant).
-                let (a, b): (Vec<_>, Vec<_>) = rows.into_iter().partition(|r| r.0.len() == arity);
-                let lim = SlopeLimit {
-                    max_slope: MAX_CHART1_SLOPE,
-                    sign,
-                };
-                nlp.add_local_constraints(name, ConstraintKind::Inequality, lim, a);
-                nlp.add_local_constraints(
-                    format!("{name}.first"),
-                    ConstraintKind::Inequality,
-                    lim,
-                    b,
-                );
-            }
             // The flare does not fold back: z non-decreasing outwards.
             let mut rows = Vec::new();
             for i in 0..flare.n() {
@@ -548,8 +535,44 @@ impl SingleModel {
     }
 }
 
-/// Largest |dr/dz| chart 1 may take (the physical states stay below about 8).
-pub const MAX_CHART1_SLOPE: f64 = 20.0;
+/// Largest slope |dr/dz| (chart 1) or |dz/dr| (chart 2) between two nodes; physical states
+/// stay well below (the layouts switch charts beyond 80°, a slope of 5.7).
+pub const MAX_CHART_SLOPE: f64 = 20.0;
+
+/// A grid is re-fitted when the solution would split its points among the pieces
+/// differently by more than this fraction (the energy at a given N then depends on the
+/// path to the state by much less than its discretisation error).
+pub const REFIT_SPLIT: f64 = 0.05;
+
+/// Chart-2 nodes farther from the axis than this are not given a clearance row.
+pub const CLEARANCE_RADIUS: f64 = 1.3;
+
+/// Add inequality rows of mixed arity as groups `name`, `name.1`, … (one per arity).
+fn add_grouped<T: crate::nlp::LocalTerm>(
+    nlp: &mut Nlp,
+    name: &str,
+    term: T,
+    rows: Vec<(Vec<usize>, T::Param)>,
+) {
+    let mut by_k: Vec<(usize, Vec<(Vec<usize>, T::Param)>)> = Vec::new();
+    for r in rows {
+        if r.0.is_empty() {
+            continue;
+        }
+        match by_k.iter_mut().find(|(k, _)| *k == r.0.len()) {
+            Some((_, v)) => v.push(r),
+            None => by_k.push((r.0.len(), vec![r])),
+        }
+    }
+    for (j, (_, rows)) in by_k.into_iter().enumerate() {
+        let gname = if j == 0 {
+            name.to_string()
+        } else {
+            format!("{name}.{j}")
+        };
+        nlp.add_local_constraints(gname, ConstraintKind::Inequality, term.clone(), rows);
+    }
+}
 
 fn sub(a: &Lin, b: &Lin) -> Lin {
     let mut out = a.clone();
@@ -621,7 +644,7 @@ impl SingleState {
             .iter()
             .filter(|a| {
                 a.name.starts_with("belt.r")
-                    || a.name.starts_with("belt_slope")
+                    || a.name.starts_with("slope.")
                     || a.name.starts_with("no_fold_back")
                     || a.name == "junction.flare.r"
             })
@@ -661,7 +684,7 @@ impl Grid {
             .intervals
             .iter()
             .zip(&other.intervals)
-            .any(|(&a, &b)| (a as f64 - b as f64).abs() > 0.01 * a as f64 + 1.0);
+            .any(|(&a, &b)| (a as f64 - b as f64).abs() > REFIT_SPLIT * a as f64 + 1.0);
         moved
             || match (self.bump(), other.bump()) {
                 (Some((c1, w1)), Some((c2, _))) => (c1 - c2).abs() > 0.5 * w1,
@@ -732,6 +755,10 @@ pub fn solve_layout(
         if !grid.should_refit(&g2) {
             return Ok(SingleState { path, ..state });
         }
+        path.push(format!(
+            "grid refit: {:?} → {:?}",
+            grid.intervals, g2.intervals
+        ));
         let m2 = SingleModel::build(spec, &g2);
         match m2.initial(&sh) {
             Ok(x) => {
@@ -796,6 +823,15 @@ pub fn solve_single(
         let retry = solve_layout(spec, settings, layout, &shape, None)?;
         best = better(best, retry);
     }
+    // A continuation step that leaves the physical branch is retried in smaller steps.
+    if let Some(prev) = warm
+        && !best.is_physical()
+        && prev.is_physical()
+    {
+        if let Some(sub) = substeps(spec, settings, prev, SUBSTEPS) {
+            best = better(best, sub);
+        }
+    }
     let other = match best.layout() {
         Layout::Cap if best.shape().max_angle() > SWITCH_TO_WRAPPED => Some(Layout::Wrapped),
         Layout::Wrapped if best.shape().max_angle() < SWITCH_TO_CAP => Some(Layout::Cap),
@@ -810,6 +846,37 @@ pub fn solve_single(
         }
     }
     Ok(best)
+}
+
+/// Sub-steps a continuation step is split into when it leaves the physical branch.
+pub const SUBSTEPS: usize = 4;
+
+/// Continue from `prev` to `spec` in `n` equal steps of (ρ, u); None if a step fails.
+fn substeps(
+    spec: &SingleSpec,
+    settings: &Settings,
+    prev: &SingleState,
+    n: usize,
+) -> Option<SingleState> {
+    let (u0, r0) = (prev.model.spec.u, prev.model.spec.rho);
+    let mut cur: Option<SingleState> = None;
+    for k in 1..=n {
+        let t = k as f64 / n as f64;
+        let s = SingleSpec {
+            u: u0 + t * (spec.u - u0),
+            rho: r0 + t * (spec.rho - r0),
+            ..spec.clone()
+        };
+        let from = cur.as_ref().unwrap_or(prev);
+        let next = solve_layout(&s, settings, from.layout(), &from.shape(), Some(from)).ok()?;
+        if !next.converged() {
+            return None;
+        }
+        cur = Some(next);
+    }
+    let mut st = cur?;
+    st.path.insert(0, format!("continued in {n} sub-steps"));
+    Some(st)
 }
 
 /// Points of the coarse grid a cold start first solves on.

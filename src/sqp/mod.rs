@@ -79,7 +79,16 @@ impl Sqp {
         if let Some(l0) = lambda0.filter(|l| l.len() == m) {
             lambda.copy_from_slice(l0);
         }
-        let mut z = vec![0.0; st.asm.rows.len()];
+        // QP-row duals; a warm start's inequality multipliers seed the active set.
+        let mut z: Vec<f64> = st
+            .asm
+            .rows
+            .iter()
+            .map(|r| match *r {
+                Row::Inequality(k) => lambda[k].max(0.0),
+                _ => 0.0,
+            })
+            .collect();
         if x0.len() != n {
             return self.finish(
                 st,
@@ -173,7 +182,7 @@ impl Sqp {
                 );
             };
             // 2. The QP step (elastic if the linearisation is inconsistent).
-            let qp = match self.step(st, &h, &g_model, &cx, &ev, &b, viol, &mut mu) {
+            let qp = match self.step(st, &h, &g_model, &cx, &ev, &b, viol, &mut mu, &z) {
                 Ok(qp) => qp,
                 Err(StepError::Infeasible) => {
                     return self.finish(
@@ -626,6 +635,7 @@ impl Sqp {
         b: &[f64],
         viol: f64,
         mu: &mut f64,
+        z_prev: &[f64],
     ) -> Result<Step, StepError> {
         let s = &self.settings;
         if st.asm.rows.is_empty() {
@@ -650,6 +660,30 @@ impl Sqp {
             max_iter: s.qp_max_iterations,
         };
         let t = Instant::now();
+        // First the active-set solve warm-started from the last duals: on these problems
+        // the active set rarely changes between iterations, and then one solve with the
+        // Hessian's Cholesky factor is the exact QP answer. Clarabel otherwise.
+        if s.polish
+            && viol <= DAMPING_MAX_VIOLATION
+            && let Some((p, z)) = qp::polish(
+                &st.asm,
+                &cx.factor,
+                g_model,
+                &ev.a,
+                b,
+                qp::ActiveGuess::Previous { z: z_prev },
+            )
+        {
+            st.timing.qp += t.elapsed().as_secs_f64();
+            return Ok(Step {
+                p,
+                z,
+                elastic: false,
+                linear_violation: 0.0,
+                iterations: 0,
+                qp_note: Some(" (active set)".into()),
+            });
+        }
         let outcome = qp::solve(&inp, Elastic::Off);
         st.timing.qp += t.elapsed().as_secs_f64();
         match outcome {
@@ -660,7 +694,8 @@ impl Sqp {
                 // Polish only what the interior point did not solve to tolerance.
                 if s.polish && q.status != clarabel::solver::SolverStatus::Solved {
                     let t = Instant::now();
-                    match qp::polish(&st.asm, &cx.factor, g_model, &ev.a, b, &p, &z) {
+                    let guess = qp::ActiveGuess::Interior { p: &p, z: &z };
+                    match qp::polish(&st.asm, &cx.factor, g_model, &ev.a, b, guess) {
                         Some((pp, zz)) => {
                             p = pp;
                             z = zz;
@@ -945,7 +980,9 @@ impl Sqp {
     }
 }
 
-/// Largest constraint violation at which cut steps raise the Levenberg–Marquardt damping.
+/// Largest constraint violation at which cut steps raise the Levenberg–Marquardt damping
+/// and the QP is first tried as an active-set solve (far from feasibility the linearised
+/// constraints may be nearly inconsistent, which the interior point detects better).
 const DAMPING_MAX_VIOLATION: f64 = 1e-4;
 
 /// A note on a QP that was not plainly solved.

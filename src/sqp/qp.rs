@@ -173,6 +173,15 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
     })
 }
 
+/// Where the active-set solve starts.
+#[derive(Clone, Copy)]
+pub(crate) enum ActiveGuess<'a> {
+    /// From an interior-point answer: rows whose dual exceeds their slack.
+    Interior { p: &'a [f64], z: &'a [f64] },
+    /// From the previous iteration's duals (rows with a positive dual): a warm start.
+    Previous { z: &'a [f64] },
+}
+
 /// Largest active set the polish handles (its Schur complement is dense).
 const POLISH_MAX_ACTIVE: usize = 400;
 
@@ -189,8 +198,7 @@ pub(crate) fn polish(
     g: &[f64],
     a: &[f64],
     b: &[f64],
-    p: &[f64],
-    z: &[f64],
+    guess: ActiveGuess,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     use nalgebra::{DMatrix, DVector};
     let n = asm.n;
@@ -204,9 +212,18 @@ pub(crate) fn polish(
     }
     let dot_row = |q: usize, v: &[f64]| rows[q].iter().map(|&(j, w)| w * v[j]).sum::<f64>();
     let scale = b.iter().fold(1.0f64, |s, v| s.max(v.abs()));
-    let mut active: Vec<bool> = (0..m)
-        .map(|q| q < asm.n_zero || z[q] > (b[q] - dot_row(q, p)).max(0.0))
-        .collect();
+    let mut active: Vec<bool> = match guess {
+        ActiveGuess::Interior { p, z } => (0..m)
+            .map(|q| q < asm.n_zero || z[q] > (b[q] - dot_row(q, p)).max(0.0))
+            .collect(),
+        ActiveGuess::Previous { z } => {
+            // Interior-point duals leave ~1e-10 on inactive rows: count clear ones only.
+            let zmax = z.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+            (0..m)
+                .map(|q| q < asm.n_zero || z.get(q).is_some_and(|&v| v > 1e-6 * zmax))
+                .collect()
+        }
+    };
     let p0: Vec<f64> = {
         let rhs = DVector::from_iterator(n, g.iter().map(|v| -v));
         factor.solve(&rhs).iter().copied().collect()

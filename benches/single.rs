@@ -1,0 +1,58 @@
+//! One single-particle state at 1000 points (ρ = 0.1): cold (`solve_cold`: coarse grid,
+//! then refined) and warm (continued from the converged state at a neighbouring u, the step
+//! a sweep takes), plus the bare SQP solve of a warm state on a fixed grid. Before timing,
+//! one solve of each prints where its time goes.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use tubewrap::scene::single::{SingleSpec, Start, solve_cold, solve_single};
+use tubewrap::sqp::{Settings, Sqp};
+
+fn bench(c: &mut Criterion) {
+    let s = Settings::default();
+    let base = solve_cold(&SingleSpec::new(0.1, 3.0, 1000), &s).expect("cold solve");
+    assert!(base.converged());
+    let next = SingleSpec::new(0.1, 3.05, 1000);
+    let sv = Settings {
+        verbose: std::env::var("V").is_ok(),
+        ..Settings::default()
+    };
+    let warm = solve_single(&next, &sv, Start::From(&base)).expect("warm solve");
+    let t = &warm.solution.timing;
+    eprintln!(
+        "warm u 3.0 → 3.05: {} in {} iterations, SQP {:.2} ms (derivatives {:.2}, convexify {:.2}, \
+         Clarabel {:.2}, line search {:.2}); path: {}",
+        warm.solution.status,
+        warm.solution.iterations,
+        t.total * 1e3,
+        t.derivatives * 1e3,
+        t.convexify * 1e3,
+        t.qp * 1e3,
+        t.line_search * 1e3,
+        warm.path.join("; ")
+    );
+    let mut g = c.benchmark_group("single_1000");
+    g.sample_size(10);
+    g.bench_function("cold", |b| {
+        b.iter(|| solve_cold(black_box(&SingleSpec::new(0.1, 3.0, 1000)), &s).unwrap())
+    });
+    g.bench_function("warm_continuation", |b| {
+        b.iter(|| solve_single(black_box(&next), &s, Start::From(&base)).unwrap())
+    });
+    // The SQP alone on the converged state's grid, from its x and multipliers.
+    let model = tubewrap::scene::single::SingleModel::build(&next, &base.model.grid);
+    let sqp = Sqp::new(s.clone());
+    g.bench_function("warm_sqp_only", |b| {
+        b.iter(|| {
+            sqp.solve_warm(
+                &model.nlp,
+                black_box(&base.solution.x),
+                Some(&base.solution.multipliers),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
