@@ -144,7 +144,6 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
         equal_aspect: true,
         x_range: Some((0.0, 2.0)),
         y_range: Some((-0.1, 3.0)),
-        ..Plot::default()
     }
     .write(&out.join("fig3a"))
     .map_err(plot_err)?;
@@ -199,7 +198,12 @@ fn fig4(out: &Path, progress: bool) -> Result<(), Error> {
             progress,
         },
     )?;
-    let panels: [(&str, &str, fn(&crate::observe::DensitySample) -> f64); 3] = [
+    type Panel = (
+        &'static str,
+        &'static str,
+        fn(&crate::observe::DensitySample) -> f64,
+    );
+    let panels: [Panel; 3] = [
         ("fig4a", "e_be", |d| d.e_be),
         ("fig4b", "e_ad", |d| d.e_ad),
         ("fig4c", "e", |d| d.e),

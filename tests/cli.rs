@@ -182,3 +182,61 @@ fn solve_rejects_an_unknown_scene_and_missing_flags() {
         .code(2)
         .stderr(predicate::str::contains("--rho"));
 }
+
+#[test]
+fn solve_single_reports_a_converged_state() {
+    let out = tubewrap()
+        .args([
+            "solve", "--scene", "single", "--rho", "0.1", "--u", "3", "--json",
+        ])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["status"], "converged");
+    // 1000 points: −15.76424 (the converged value −15.764 ± 0.001; discretisation 2e-4).
+    let e = v["energy"].as_f64().unwrap();
+    assert!((e - (-15.764)).abs() < 1.5e-3, "{e}");
+    assert_eq!(v["charts"], "z(r) | r(z) | z(r)");
+    assert!(v["wrapped_fraction"].as_f64().unwrap() > 0.5);
+}
+
+#[test]
+fn run_writes_tables_and_summary_and_resumes() {
+    let f = config(
+        "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0]\n[grid]\npoints = 400\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(dir.path())
+        .assert()
+        .success();
+    for name in [
+        "results.csv",
+        "profiles.csv",
+        "densities.csv",
+        "summary.json",
+        "checkpoint.jsonl",
+    ] {
+        assert!(dir.path().join(name).exists(), "{name}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["states"], 2);
+    assert_eq!(summary["converged"], 2);
+    assert_eq!(summary["tubewrap_version"], env!("CARGO_PKG_VERSION"));
+    let before = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    // A second run finds every state in the checkpoint and writes the same numbers.
+    tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let after = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    assert_eq!(before, after);
+}

@@ -11,6 +11,11 @@ use tubewrap::stencil;
 /// ε·|f|/h ≈ 2e-10·|f|; with values up to O(10) that bounds the disagreement by ≈ 2e-8
 /// (the largest seen over these cases: 2.4e-9).
 fn fd_mismatch(nlp: &Nlp, x: &[f64], lambda: &[f64]) -> f64 {
+    fd_mismatch_with(nlp, x, lambda, 1e-6)
+}
+
+/// The same with relative step `step`.
+fn fd_mismatch_with(nlp: &Nlp, x: &[f64], lambda: &[f64], step: f64) -> f64 {
     let d = nlp.dense_derivatives(x, lambda);
     let n = x.len();
     let lagrangian_grad = |x: &[f64]| {
@@ -27,7 +32,7 @@ fn fd_mismatch(nlp: &Nlp, x: &[f64], lambda: &[f64]) -> f64 {
     let mut worst = 0.0f64;
     let rel = |a: f64, b: f64| (a - b).abs() / (1.0 + a.abs().max(b.abs()));
     for j in 0..n {
-        let h = 1e-6 * (1.0 + x[j].abs());
+        let h = step * (1.0 + x[j].abs());
         let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
         xp[j] += h;
         xm[j] -= h;
@@ -94,5 +99,28 @@ proptest! {
         let (nlp, _) = hanging_chain(1.0, 3.0, 4.0, 8);
         let m = fd_mismatch(&nlp, &x, &lambda);
         prop_assert!(m < 2e-8, "mismatch {m}");
+    }
+}
+
+/// The single-particle problem (both layouts, every constraint kind: overlap junctions,
+/// clearance, slope limits, fold-back, pole symmetry) at a perturbed analytic start.
+#[test]
+fn single_particle_derivatives_match_differences() {
+    use tubewrap::scene::single::{Grid, Layout, SingleModel, SingleSpec, cap_and_catenoid};
+    for (layout, theta) in [(Layout::Wrapped, 2.4), (Layout::Cap, 0.9)] {
+        let spec = SingleSpec::new(0.1, 3.0, 150);
+        let shape = cap_and_catenoid(theta, spec.outer_radius);
+        let grid = Grid::fit(&spec, layout, &shape).unwrap();
+        let model = SingleModel::build(&spec, &grid);
+        let mut x = model.initial(&shape).unwrap();
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += 1e-3 * ((i as f64 * 0.7).sin());
+        }
+        let m = model.nlp.num_constraints();
+        let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
+        // Third derivatives are large here (bending ~ 1/h_grid⁵, Morse ~ u/ρ³): a step of
+        // 1e-7 keeps the truncation error h²f‴/6 near 1e-7; round-off ε|f|/h ≈ 4e-8.
+        let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
+        assert!(worst < 1e-6, "{layout:?}: {worst:e}");
     }
 }

@@ -62,7 +62,7 @@ impl SingleSpec {
             rho,
             u,
             points,
-            graded: true,
+            graded: false,
             outer_radius: 3.0,
             neck_min: 0.005,
         }
@@ -554,7 +554,8 @@ fn add_grouped<T: crate::nlp::LocalTerm>(
     term: T,
     rows: Vec<(Vec<usize>, T::Param)>,
 ) {
-    let mut by_k: Vec<(usize, Vec<(Vec<usize>, T::Param)>)> = Vec::new();
+    type Rows<P> = Vec<(Vec<usize>, P)>;
+    let mut by_k: Vec<(usize, Rows<T::Param>)> = Vec::new();
     for r in rows {
         if r.0.is_empty() {
             continue;
@@ -827,10 +828,9 @@ pub fn solve_single(
     if let Some(prev) = warm
         && !best.is_physical()
         && prev.is_physical()
+        && let Some(sub) = substeps(spec, settings, prev, SUBSTEPS)
     {
-        if let Some(sub) = substeps(spec, settings, prev, SUBSTEPS) {
-            best = better(best, sub);
-        }
+        best = better(best, sub);
     }
     let other = match best.layout() {
         Layout::Cap if best.shape().max_angle() > SWITCH_TO_WRAPPED => Some(Layout::Wrapped),

@@ -701,7 +701,9 @@ impl Sqp {
                             z = zz;
                             qp_note = Some(format!("{} polished", qp_note.unwrap_or_default()));
                         }
-                        None if q.status != clarabel::solver::SolverStatus::Solved => {
+                        None if q.status != clarabel::solver::SolverStatus::Solved
+                            && st.asm.n_zero <= qp::POLISH_MAX_ACTIVE =>
+                        {
                             // Neither the interior point nor the polish is accurate: retry
                             // with a larger shift (a better conditioned QP).
                             return Err(StepError::Failed(format!(

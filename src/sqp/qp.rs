@@ -182,8 +182,9 @@ pub(crate) enum ActiveGuess<'a> {
     Previous { z: &'a [f64] },
 }
 
-/// Largest active set the polish handles (its Schur complement is dense).
-const POLISH_MAX_ACTIVE: usize = 400;
+/// Largest active set the polish handles (its Schur complement is dense): membranes have a
+/// handful of junction rows; problems with many equalities go to the interior point.
+pub(crate) const POLISH_MAX_ACTIVE: usize = 100;
 
 /// Refine an interior-point QP answer by an active-set Newton solve: take the rows the
 /// interior point marks active (equalities, and inequalities whose dual exceeds their
