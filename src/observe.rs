@@ -58,7 +58,9 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
             let (b, a) = energy.densities(p);
             be += b * pc.weight(i);
             ad += a * pc.weight(i);
-            if p.zs.abs() > 1e-12 {
+            // Next to a pole e_s and z_s both vanish like r: their ratio is noise there.
+            let near_pole = pc.is_pole(0) && i == 1;
+            if p.zs.abs() > 1e-12 && !near_pole {
                 let (eb, ea) = (b / p.zs, a / p.zs);
                 densities.push(DensitySample {
                     z: p.z,
