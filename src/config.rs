@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 
 /// Fewest grid points any scene accepts.
 pub const MIN_POINTS: usize = 20;
+/// Fewest grid points the single-particle scene accepts.
+pub const MIN_POINTS_SINGLE: usize = 100;
 /// Most grid points any scene accepts.
 pub const MAX_POINTS: usize = 200_000;
 /// Most values one swept parameter may take.
@@ -244,6 +246,16 @@ impl Config {
                 "grid.points",
                 p.to_string(),
                 &format!("must be between {MIN_POINTS} and {MAX_POINTS}"),
+            );
+        }
+        if self.scene.kind == SceneKind::Single && p < MIN_POINTS_SINGLE {
+            return err(
+                "grid.points",
+                p.to_string(),
+                &format!(
+                    "must be at least {MIN_POINTS_SINGLE} for scene single (its wrapped layout \
+                     joins three chart pieces; coarser grids do not resolve the contact line)"
+                ),
             );
         }
         self.solver

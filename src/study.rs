@@ -179,9 +179,13 @@ pub fn solve_single_state(
     };
     let obs = st.observe();
     let mut rec = StateRecord::from_state(&spec, &st, &obs, t.elapsed().as_secs_f64());
-    if cfg.output.error_estimate && st.converged() {
+    // (Skipped when the half grid would be below the scene's minimum.)
+    if cfg.output.error_estimate
+        && st.converged()
+        && spec.points / 2 >= crate::config::MIN_POINTS_SINGLE
+    {
         let half = SingleSpec {
-            points: (spec.points / 2).max(crate::config::MIN_POINTS),
+            points: spec.points / 2,
             ..spec.clone()
         };
         let hs = solve_single(&half, settings, Start::From(&st))?;
