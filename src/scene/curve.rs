@@ -6,15 +6,14 @@
 //! value at every node. Every geometric quantity at a node (the point, and its first and
 //! second derivatives in s) is affine in the local variables, so one parametric formula
 //! ([`crate::physics::bending_parametric`]) serves both charts and every grid: central
-//! differences inside, second-order one-sided differences at the ends. Junctions between
-//! pieces share their end point and impose equal tangents and equal meridional curvature
-//! (C² matching), which keeps the scheme second order across the join.
+//! differences inside (and at a junction, through a ghost node tied to the neighbouring
+//! piece's curve by [`OnCurve`]), second-order one-sided differences at free ends. One-sided
+//! differences with C² matching at junctions converged only at first order: the minimiser
+//! kinks the join.
 
 use crate::mesh::Mapping;
 use crate::nlp::{LocalTerm, Scalar};
-use crate::physics::{
-    CurvePoint, area_parametric, bending_parametric, meridional_curvature, morse, surface_distance,
-};
+use crate::physics::{CurvePoint, area_parametric, bending_parametric, morse, surface_distance};
 
 /// A quantity that is either a problem variable or a constant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -209,9 +208,8 @@ impl Piece {
         }
     }
 
-    /// The chart coordinate of ghost 0 (start) or 1 (end), with the piece's range given by
-    /// `x`-independent ends only when they are constants; otherwise from `start`/`end`
-    /// values supplied by the caller.
+    /// The chart coordinate of ghost 0 (before the start) or 1 (after the end) when the
+    /// piece's range is `start`..`end` (the values of its end sources at some x).
     pub fn ghost_coordinate_at(&self, which: usize, start: f64, end: f64) -> f64 {
         let phi = self.ghost_map[which].0;
         start + phi * (end - start)
@@ -390,31 +388,6 @@ impl LocalTerm for NodeEnergy {
             Part::Bending => be,
             Part::Adhesion => ad,
         }) * *w
-    }
-}
-
-/// Tangent continuity at a junction: sin of the angle between the two tangents.
-#[derive(Clone, Copy, Debug)]
-pub struct SameTangent;
-
-impl LocalTerm for SameTangent {
-    type Param = (NodeGeom, NodeGeom);
-    fn eval<D: Scalar>(&self, x: &[D], (a, b): &Self::Param) -> D {
-        let (p, q) = (a.eval(x), b.eval(x));
-        let la = (p.rs * p.rs + p.zs * p.zs).sqrt();
-        let lb = (q.rs * q.rs + q.zs * q.zs).sqrt();
-        (p.rs * q.zs - p.zs * q.rs) / (la * lb)
-    }
-}
-
-/// Curvature continuity at a junction: κ₁ equal on both sides.
-#[derive(Clone, Copy, Debug)]
-pub struct SameCurvature;
-
-impl LocalTerm for SameCurvature {
-    type Param = (NodeGeom, NodeGeom);
-    fn eval<D: Scalar>(&self, x: &[D], (a, b): &Self::Param) -> D {
-        meridional_curvature(a.eval(x)) - meridional_curvature(b.eval(x))
     }
 }
 
