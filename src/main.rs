@@ -181,11 +181,17 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Solve(args) => {
             let cfg = args.config()?;
-            if cfg.scene.kind != SceneKind::Single {
-                return Err(unavailable(cfg.scene.kind));
-            }
-            let (_, mut rec) = study::solve_single_state(&cfg, &cfg.solver, args.rho, args.u, None)
-                .map_err(Error::Unavailable)?;
+            let mut rec = match cfg.scene.kind {
+                SceneKind::Single => {
+                    study::solve_single_state(&cfg, &cfg.solver, args.rho, args.u, None)
+                        .map_err(Error::Unavailable)?
+                        .1
+                }
+                SceneKind::Tube => {
+                    study::solve_tube_state(&cfg, &cfg.solver, args.rho, args.u, &[]).1
+                }
+                SceneKind::Chain => return Err(unavailable(cfg.scene.kind)),
+            };
             rec.checkpoint = None;
             if args.json {
                 let json = serde_json::to_string_pretty(&rec).expect("records serialise");
@@ -212,8 +218,13 @@ fn run(cli: Cli) -> Result<(), Error> {
 }
 
 fn print_state(r: &study::StateRecord) {
+    let scene = if r.spacing.is_some() {
+        "tube (energies per particle)"
+    } else {
+        "single"
+    };
     println!(
-        "scene single, rho = {}, u = {}, {} points",
+        "scene {scene}, rho = {}, u = {}, {} points",
         r.rho, r.u, r.points
     );
     println!(
@@ -238,6 +249,18 @@ fn print_state(r: &study::StateRecord) {
     }
     if let Some(n) = r.neck_radius {
         println!("neck       r = {n:.4}");
+    }
+    if let Some(l) = r.spacing {
+        println!(
+            "spacing    L = {l:.6}{}",
+            r.branch
+                .as_deref()
+                .map(|b| format!(" ({b} branch)"))
+                .unwrap_or_default()
+        );
+    }
+    if let Some(f) = r.contact_force {
+        println!("contact    L = 2R is active: dE/dL = {f:.6} (the force between neighbours)");
     }
     println!("charts     {}", r.charts);
     if r.active.is_empty() {

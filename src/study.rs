@@ -14,6 +14,7 @@ use crate::error::Error;
 use crate::observe::{DensitySample, Observables};
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::single::{Grid, SingleSpec, SingleState, Start, solve_cold, solve_single};
+use crate::scene::tube::{Spacing, TubeSpec, TubeStart, TubeState, solve_tube};
 use crate::sqp::{ActiveKind, Settings};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -85,6 +86,13 @@ pub struct StateRecord {
     /// Wrapping constraints that are active (the state sits on a limit of the model).
     pub wrapping_limits: Vec<String>,
     pub error: Option<ErrorEstimate>,
+    /// Tube: the spacing L, dE/dL at an active hard-sphere bound, and the branch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_force: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch: Option<String>,
     pub path: Vec<String>,
     pub profile: Vec<(f64, f64)>,
     pub densities: Vec<DensitySample>,
@@ -115,22 +123,12 @@ impl StateRecord {
             iterations: sol.iterations,
             time_s,
             kkt: sol.kkt.map(|k| k.max()),
-            active: sol
-                .active
-                .iter()
-                .map(|a| Active {
-                    name: a.name.clone(),
-                    kind: match a.kind {
-                        ActiveKind::Inequality => "inequality",
-                        ActiveKind::LowerBound => "lower_bound",
-                        ActiveKind::UpperBound => "upper_bound",
-                    }
-                    .into(),
-                    multiplier: a.multiplier,
-                })
-                .collect(),
+            active: active_list(sol),
             wrapping_limits: st.wrapping_limits(),
             error: None,
+            spacing: None,
+            contact_force: None,
+            branch: None,
             path: st.path.clone(),
             profile: obs.profile.clone(),
             densities: obs.densities.clone(),
@@ -200,6 +198,101 @@ pub fn solve_single_state(
     }
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
+}
+
+/// The spec of one tube state from a config.
+pub fn tube_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> TubeSpec {
+    let mut spec = TubeSpec::new(rho, u, points);
+    spec.spacing = match cfg.scene.pin_spacing {
+        Some(l) => Spacing::Pinned(l),
+        None => Spacing::Free {
+            hard_sphere: cfg.scene.hard_sphere,
+        },
+    };
+    if let Some(r) = cfg.scene.neck_min {
+        spec.neck_min = r;
+    }
+    spec
+}
+
+/// Solve one tube state (cold, or continued from the given states), with the error
+/// estimate if asked.
+pub fn solve_tube_state(
+    cfg: &Config,
+    settings: &Settings,
+    rho: f64,
+    u: f64,
+    prevs: &[&TubeState],
+) -> (TubeState, StateRecord) {
+    let spec = tube_spec(cfg, rho, u, cfg.grid.points);
+    let t = Instant::now();
+    let st = if prevs.is_empty() {
+        solve_tube(&spec, settings, TubeStart::Cold)
+    } else {
+        solve_tube(&spec, settings, TubeStart::From(prevs))
+    };
+    let obs = st.observe();
+    let sol = &st.solution;
+    let mut rec = StateRecord {
+        rho,
+        u,
+        points: spec.points,
+        status: sol.status.to_string(),
+        message: sol.message.clone(),
+        energy: sol.objective,
+        bending: obs.bending,
+        adhesion: obs.adhesion,
+        wrapped_fraction: obs.wrapped_fraction,
+        contact_angle: None,
+        neck_radius: Some(obs.neck_radius),
+        charts: "r(z)".into(),
+        iterations: sol.iterations,
+        time_s: 0.0,
+        kkt: sol.kkt.map(|k| k.max()),
+        active: active_list(sol),
+        wrapping_limits: st.wrapping_limits(),
+        error: None,
+        spacing: Some(obs.spacing),
+        contact_force: obs.contact_force,
+        branch: Some(format!("{:?}", st.branch).to_lowercase()),
+        path: st.path.clone(),
+        profile: obs.profile,
+        densities: obs.densities,
+        checkpoint: None,
+    };
+    if cfg.output.error_estimate && st.converged() && spec.points / 2 >= crate::config::MIN_POINTS {
+        let half = TubeSpec {
+            points: spec.points / 2,
+            ..spec.clone()
+        };
+        let hs = solve_tube(&half, settings, TubeStart::From(&[&st]));
+        if hs.converged() {
+            rec.error = Some(ErrorEstimate::new(
+                spec.points,
+                sol.objective,
+                half.points,
+                hs.solution.objective,
+            ));
+        }
+    }
+    rec.time_s = t.elapsed().as_secs_f64();
+    (st, rec)
+}
+
+fn active_list(sol: &crate::sqp::Solution) -> Vec<Active> {
+    sol.active
+        .iter()
+        .map(|a| Active {
+            name: a.name.clone(),
+            kind: match a.kind {
+                ActiveKind::Inequality => "inequality",
+                ActiveKind::LowerBound => "lower_bound",
+                ActiveKind::UpperBound => "upper_bound",
+            }
+            .into(),
+            multiplier: a.multiplier,
+        })
+        .collect()
 }
 
 /// Where a study writes and how it reports progress.
@@ -324,6 +417,9 @@ fn failed_record(rho: f64, u: f64, points: usize, msg: String) -> StateRecord {
         active: Vec::new(),
         wrapping_limits: Vec::new(),
         error: None,
+        spacing: None,
+        contact_force: None,
+        branch: None,
         path: Vec::new(),
         profile: Vec::new(),
         densities: Vec::new(),

@@ -107,9 +107,17 @@ pub struct NodeGeom {
     pub f: [Lin; 3],
     /// Chart coordinate and its first and second s-derivatives.
     pub p: [Lin; 3],
+    /// The particle spacing L of a periodic scene (None otherwise).
+    pub spacing: Option<Lin>,
 }
 
 impl NodeGeom {
+    /// L at the local variables, if the scene is periodic.
+    #[inline]
+    pub fn spacing<D: Scalar>(&self, x: &[D]) -> Option<D> {
+        self.spacing.as_ref().map(|l| l.eval(x))
+    }
+
     #[inline]
     pub fn eval<D: Scalar>(&self, x: &[D]) -> CurvePoint<D> {
         let [f, fs, fss] = [self.f[0].eval(x), self.f[1].eval(x), self.f[2].eval(x)];
@@ -149,6 +157,8 @@ pub struct Piece {
     /// uses central differences (its value is tied to the neighbouring piece's curve by an
     /// [`OnCurve`] constraint).
     pub ghosts: [Option<Src>; 2],
+    /// L = factor · x[var] for a periodic scene: the particle images' spacing.
+    pub spacing: Option<(usize, f64)>,
     nodes: Vec<(f64, f64, f64)>,
     ghost_map: [(f64, f64, f64); 2],
 }
@@ -173,6 +183,7 @@ impl Piece {
             end,
             mapping,
             ghosts: [None, None],
+            spacing: None,
             nodes,
             ghost_map: [mapping.eval(-h), mapping.eval(1.0 + h)],
         }
@@ -182,6 +193,21 @@ impl Piece {
     pub fn with_ghosts(mut self, start: Option<Src>, end: Option<Src>) -> Self {
         self.ghosts = [start, end];
         self
+    }
+
+    /// The same piece in a periodic scene with spacing L = factor · x[var].
+    pub fn with_spacing(mut self, var: usize, factor: f64) -> Self {
+        self.spacing = Some((var, factor));
+        self
+    }
+
+    /// L at x, if periodic.
+    pub fn spacing_value(&self, x: &[f64]) -> Option<f64> {
+        self.spacing.map(|(v, f)| f * x[v])
+    }
+
+    fn spacing_lin(&self, loc: &mut Locals) -> Option<Lin> {
+        self.spacing.map(|(v, f)| loc.lin(&[(Src::Var(v), f)]))
     }
 
     /// The free value at node j (−1 and n + 1 are the ghosts).
@@ -291,10 +317,12 @@ impl Piece {
             loc.lin(&[(self.start, -dphi), (self.end, dphi)]),
             loc.lin(&[(self.start, -ddphi), (self.end, ddphi)]),
         ];
+        let spacing = self.spacing_lin(loc);
         NodeGeom {
             chart: self.chart,
             f,
             p,
+            spacing,
         }
     }
 
@@ -313,6 +341,7 @@ impl Piece {
                 Lin::default(),
                 Lin::default(),
             ],
+            spacing: self.spacing_lin(loc),
         }
     }
 
@@ -338,15 +367,23 @@ pub struct Adhesion {
     pub rho: f64,
     /// Particle centres on the axis (radius 1).
     pub centres: Vec<f64>,
+    /// Periodic images: particles at k·L for each k listed (L from the node's geometry).
+    pub images: Vec<f64>,
 }
 
 impl Adhesion {
-    /// ΣV at a point.
+    /// ΣV at a point (`spacing`: L for the images).
     #[inline]
-    pub fn potential<D: Scalar>(&self, r: D, z: D) -> D {
+    pub fn potential<D: Scalar>(&self, r: D, z: D, spacing: Option<D>) -> D {
         let mut v = D::from(0.0);
         for &c in &self.centres {
             v += morse(surface_distance(r, z, c, 1.0), self.u, self.rho);
+        }
+        if let Some(l) = spacing {
+            for &k in &self.images {
+                let dz = z - l * k;
+                v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
+            }
         }
         v
     }
@@ -368,11 +405,12 @@ pub struct NodeEnergy {
 }
 
 impl NodeEnergy {
-    /// The densities (bending, adhesion) per unit s at a point.
+    /// The densities (bending, adhesion) per unit s at a point (`spacing`: L of a periodic
+    /// scene).
     #[inline]
-    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>) -> (D, D) {
+    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>, spacing: Option<D>) -> (D, D) {
         let be = bending_parametric(p);
-        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z);
+        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z, spacing);
         (be, ad)
     }
 }
@@ -382,7 +420,7 @@ impl LocalTerm for NodeEnergy {
     #[inline]
     fn eval<D: Scalar>(&self, x: &[D], (g, w): &Self::Param) -> D {
         let p = g.eval(x);
-        let (be, ad) = self.densities(p);
+        let (be, ad) = self.densities(p, g.spacing(x));
         (match self.part {
             Part::Total => be + ad,
             Part::Bending => be,
@@ -410,13 +448,19 @@ impl LocalTerm for TangentAngle {
 pub struct Clearance {
     pub centre: f64,
     pub d_min: f64,
+    /// For a periodic image: the particle at centre + k·L.
+    pub image: Option<f64>,
 }
 
 impl LocalTerm for Clearance {
     type Param = NodeGeom;
     fn eval<D: Scalar>(&self, x: &[D], g: &NodeGeom) -> D {
         let p = g.eval(x);
-        surface_distance(p.r, p.z, self.centre, 1.0) - self.d_min
+        let mut dz = p.z - self.centre;
+        if let (Some(k), Some(l)) = (self.image, g.spacing(x)) {
+            dz -= l * k;
+        }
+        (p.r * p.r + dz * dz).sqrt() - 1.0 - self.d_min
     }
 }
 
@@ -588,6 +632,7 @@ mod tests {
                 u: 0.0,
                 rho: 0.1,
                 centres: vec![],
+                images: vec![],
             },
             part: Part::Bending,
         };

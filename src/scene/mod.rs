@@ -5,3 +5,4 @@
 pub mod curve;
 pub mod shape;
 pub mod single;
+pub mod tube;

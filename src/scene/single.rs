@@ -280,6 +280,7 @@ impl SingleModel {
                 u: spec.u,
                 rho: spec.rho,
                 centres: vec![CENTRE],
+                images: Vec::new(),
             },
             part: Part::Total,
         };
@@ -331,6 +332,7 @@ impl SingleModel {
                 Clearance {
                     centre: CENTRE,
                     d_min: -spec.rho,
+                    image: None,
                 },
                 rows,
             );
@@ -341,7 +343,7 @@ impl SingleModel {
                 let mut loc = Locals::default();
                 let (f0, p0) = pc.node_lins(i as isize, &mut loc);
                 let (f1, p1) = pc.node_lins(i as isize + 1, &mut loc);
-                rows.push((loc.vars, (sub(&f1, &f0), sub(&p1, &p0))));
+                rows.push((loc.vars, (lin_sub(&f1, &f0), lin_sub(&p1, &p0))));
             }
             let lim = SlopeLimit {
                 max_slope: MAX_CHART_SLOPE,
@@ -575,7 +577,8 @@ fn add_grouped<T: crate::nlp::LocalTerm>(
     }
 }
 
-fn sub(a: &Lin, b: &Lin) -> Lin {
+/// a − b for affine forms.
+pub(crate) fn lin_sub(a: &Lin, b: &Lin) -> Lin {
     let mut out = a.clone();
     out.c -= b.c;
     for &(k, w) in &b.w {
