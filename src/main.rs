@@ -68,6 +68,9 @@ struct SolveArgs {
     /// Grid: uniform, or graded towards the contact line.
     #[arg(long, value_enum, default_value_t = GridKind::Uniform)]
     grid: GridKind,
+    /// Print one line per SQP iteration on stderr.
+    #[arg(long)]
+    verbose: bool,
     /// Also solve on the half-resolution grid: extrapolated energy and error bar.
     #[arg(long)]
     error_estimate: bool,
@@ -93,6 +96,7 @@ impl SolveArgs {
         if let Some(t) = self.tol {
             solver.tol = t;
         }
+        solver.verbose = self.verbose;
         let cfg = Config {
             scene: SceneConfig {
                 kind: self.scene,
@@ -260,7 +264,7 @@ fn print_state(r: &study::StateRecord) {
         );
     }
     if let Some(f) = r.contact_force {
-        println!("contact    L = 2R is active: dE/dL = {f:.6} (the force between neighbours)");
+        println!("held L     dE/dL = {f:.6} (at L = 2R: the force between neighbours)");
     }
     println!("charts     {}", r.charts);
     if r.active.is_empty() {

@@ -198,18 +198,42 @@ pub fn sphere_and_neck(zc: f64) -> (f64, impl Fn(f64) -> f64) {
     (half, r)
 }
 
-/// The z_c whose tangent neck closes the period at L/2 = `half` (bisection).
-pub fn contact_height_for(half: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 0.999);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if sphere_and_neck(mid).0 < half {
-            lo = mid;
-        } else {
-            hi = mid;
+/// A start closing the period at L/2 = `half`: the tangent sphere-and-neck profile when one
+/// reaches that far (L/2 up to ≈ 1.2), else the sphere up to z_c = 0.8 joined in value to
+/// the catenoid with its neck at L/2 (a wider spacing than any tangent neck reaches).
+pub fn start_profile(half: f64) -> Box<dyn Fn(f64) -> f64> {
+    // Tangent family: L/2(z_c) rises to its maximum near z_c ≈ 0.82, then falls.
+    let (mut lo, mut hi) = (0.0, 0.82);
+    if sphere_and_neck(hi).0 >= half {
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if sphere_and_neck(mid).0 < half {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
         }
+        let (_, r) = sphere_and_neck(0.5 * (lo + hi));
+        return Box::new(r);
     }
-    0.5 * (lo + hi)
+    // Beyond: the sphere up to z_c = 0.8, then a cubic Hermite arc leaving it tangentially
+    // and arriving flat at the neck (radius r_c/2) at L/2: smooth, if not a minimiser.
+    let zc: f64 = 0.8;
+    let rc = (1.0 - zc * zc).sqrt();
+    let slope = -zc / rc;
+    let neck = 0.5 * rc;
+    let len = half - zc;
+    Box::new(move |z: f64| {
+        if z <= zc {
+            (1.0 - z * z).max(0.0).sqrt()
+        } else {
+            let t = ((z - zc) / len).min(1.0);
+            let (t2, t3) = (t * t, t * t * t);
+            (2.0 * t3 - 3.0 * t2 + 1.0) * rc
+                + (t3 - 2.0 * t2 + t) * len * slope
+                + (-2.0 * t3 + 3.0 * t2) * neck
+        }
+    })
 }
 
 /// Which family of states a tube state belongs to (model.md, "Two tube branches").
@@ -240,7 +264,8 @@ pub struct TubeObservables {
     pub spacing: f64,
     pub neck_radius: f64,
     pub wrapped_fraction: f64,
-    /// dE/dL at the hard-sphere bound (the contact force between neighbours), if active.
+    /// dE/dL where the spacing is held — the hard-sphere bound active (the contact force
+    /// between neighbours) or a pinned L — else None.
     pub contact_force: Option<f64>,
     /// Three periods, (r, z) with the central particle at z = 0.
     pub profile: Vec<(f64, f64)>,
@@ -304,12 +329,12 @@ impl TubeState {
             .map(|d| DensitySample { z: -d.z, ..*d })
             .collect();
         densities.extend(dens.iter().skip(1).copied());
-        let contact_force = self
-            .solution
-            .active
-            .iter()
-            .find(|a| a.name == "hard_sphere")
-            .map(|a| 0.5 * a.multiplier);
+        // dE/dL where the spacing is held (hard-sphere bound active, or pinned): the bound
+        // multiplier on L/2, halved.
+        let held = self.solution.active.iter().any(|a| a.name == "hard_sphere")
+            || matches!(self.model.spec.spacing, Spacing::Pinned(_));
+        let contact_force =
+            held.then(|| 0.5 * self.solution.bound_multipliers[self.model.half_spacing]);
         TubeObservables {
             energy: self.solution.objective,
             bending: be,
@@ -400,9 +425,7 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
             };
             let mut best: Option<TubeState> = None;
             for (half, what) in halves {
-                let zc = contact_height_for(half);
-                let (h, r) = sphere_and_neck(zc);
-                let x0 = model.initial(h.max(model.nlp_lower_half()), r);
+                let x0 = model.initial(half, start_profile(half));
                 let st = solve_from(spec, settings, x0, None, what);
                 best = Some(match best {
                     None => st,

@@ -1,0 +1,87 @@
+//! The tube scene against the converged references of model.md: E_tube(ρ = 0.1, u = 3) =
+//! −18.530 (the paper and an independent computation agree), ΔE(0.1, 3) = −2.766, the
+//! constraint-active and inactive optima at ρ = 0.01, and pinned against free spacings.
+
+use tubewrap::scene::single::{SingleSpec, solve_cold};
+use tubewrap::scene::tube::{Spacing, TubeSpec, TubeStart, TubeState, solve_tube};
+use tubewrap::sqp::Settings;
+
+fn tube(rho: f64, u: f64, points: usize, spacing: Spacing) -> TubeState {
+    let spec = TubeSpec {
+        spacing,
+        ..TubeSpec::new(rho, u, points)
+    };
+    let st = solve_tube(&spec, &Settings::default(), TubeStart::Cold);
+    assert!(
+        st.is_physical(),
+        "ρ {rho} u {u} N {points}: {}",
+        st.solution.message
+    );
+    st
+}
+
+const FREE: Spacing = Spacing::Free { hard_sphere: true };
+
+/// E at N and 2N extrapolated at order 2, with the observed order from N/2, N, 2N.
+fn extrapolate(e: &[f64; 3]) -> (f64, f64) {
+    let order = ((e[0] - e[1]) / (e[1] - e[2])).log2();
+    (e[2] + (e[2] - e[1]) / 3.0, order)
+}
+
+#[test]
+fn tube_energy_matches_the_converged_reference() {
+    let e = [500, 1000, 2000].map(|n| tube(0.1, 3.0, n, FREE).solution.objective);
+    let (e_inf, order) = extrapolate(&e);
+    assert!((e_inf - (-18.530)).abs() < 0.003, "E∞ = {e_inf} from {e:?}");
+    // One chart, symmetric ends: the differences are already 3e-6 and 1e-6 (near the
+    // solver tolerance), so the order is not meaningful here; the spread is.
+    let _ = order;
+    assert!((e[2] - e[1]).abs() < 1e-5 && (e[1] - e[0]).abs() < 1e-5, "{e:?}");
+    // L = 2R with the hard-sphere bound active, pushed together: dE/dL > 0.
+    let st = tube(0.1, 3.0, 1000, FREE);
+    let obs = st.observe();
+    assert!((obs.spacing - 2.0).abs() < 1e-9);
+    assert!(obs.contact_force.unwrap() > 0.0);
+    // ΔE = E_tube − E_1p from the same grids: −2.766 ± 0.005.
+    let s = [500, 1000, 2000].map(|n| {
+        solve_cold(&SingleSpec::new(0.1, 3.0, n), &Settings::default())
+            .unwrap()
+            .solution
+            .objective
+    });
+    let (s_inf, _) = extrapolate(&s);
+    assert!(
+        (e_inf - s_inf - (-2.766)).abs() < 0.005,
+        "ΔE = {}",
+        e_inf - s_inf
+    );
+}
+
+#[test]
+fn at_short_range_the_spacing_bound_is_active_only_at_low_u() {
+    let st = tube(0.01, 2.0, 1000, FREE);
+    let obs = st.observe();
+    assert!((obs.spacing - 2.0).abs() < 1e-9 && obs.contact_force.unwrap() > 0.0);
+    assert!(st.solution.active("hard_sphere").is_some());
+    for u in [2.4, 3.0] {
+        let st = tube(0.01, u, 1000, FREE);
+        let l = st.spacing();
+        assert!(l > 2.1 && l < 2.6, "u {u}: L = {l}");
+        assert!(st.solution.active("hard_sphere").is_none());
+    }
+}
+
+#[test]
+fn a_pinned_spacing_never_beats_the_free_optimum() {
+    for (rho, u) in [(0.1, 3.0), (0.01, 2.0), (0.01, 3.0), (0.03, 2.5)] {
+        let free = tube(rho, u, 600, FREE).solution.objective;
+        for l in [2.0, 2.3, 2.6, 3.0] {
+            let pinned = tube(rho, u, 600, Spacing::Pinned(l)).solution.objective;
+            // Both are minima of the same discretisation; the pinned one is constrained.
+            assert!(
+                pinned >= free - 1e-8,
+                "ρ {rho} u {u} L {l}: {pinned} < {free}"
+            );
+        }
+    }
+}
