@@ -321,11 +321,10 @@ fn read_checkpoint(path: &Path) -> HashMap<(u64, u64), StateRecord> {
 
 /// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
 pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
-    if cfg.scene.kind != SceneKind::Single {
+    if cfg.scene.kind == SceneKind::Chain {
         return Err(Error::Unavailable(format!(
-            "scene `{}` is not available in this version of tubewrap ({}): only `single` is \
-             built so far",
-            cfg.scene.kind,
+            "scene `chain` is not available in this version of tubewrap ({}): `single` and \
+             `tube` are built so far",
             env!("CARGO_PKG_VERSION")
         )));
     }
@@ -351,6 +350,9 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     let branches: Vec<Vec<StateRecord>> = rhos
         .par_iter()
         .map(|&rho| {
+            if cfg.scene.kind == SceneKind::Tube {
+                return tube_branch(cfg, rho, &us, &done, &ckpt, &bar);
+            }
             let mut out = Vec::new();
             let mut prev: Option<SingleState> = None;
             for &u in &us {
@@ -395,6 +397,70 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
     write_results(cfg, &opts.out, &records, start.elapsed().as_secs_f64())?;
     Ok(records)
+}
+
+/// One ρ of a tube sweep: continued upwards and downwards in u (the tube has two branches
+/// and a one-way sweep can stay on the higher one, model.md), keeping at each u the better
+/// state. A branch whose states are all in the checkpoint is read back; otherwise it is
+/// recomputed whole (deterministically, so the results are those of a straight run).
+fn tube_branch(
+    cfg: &Config,
+    rho: f64,
+    us: &[f64],
+    done: &HashMap<(u64, u64), StateRecord>,
+    ckpt: &Mutex<std::fs::File>,
+    bar: &indicatif::ProgressBar,
+) -> Vec<StateRecord> {
+    if us.iter().all(|&u| done.contains_key(&key(rho, u))) {
+        bar.inc(us.len() as u64);
+        return us.iter().map(|&u| done[&key(rho, u)].clone()).collect();
+    }
+    let pass = |order: Vec<usize>| {
+        let mut out: Vec<Option<(TubeState, StateRecord)>> = (0..us.len()).map(|_| None).collect();
+        let mut prev: Option<usize> = None;
+        for k in order {
+            let from: Vec<&TubeState> = prev
+                .and_then(|p| out[p].as_ref())
+                .map(|(s, _)| s)
+                .into_iter()
+                .collect();
+            let (st, rec) = solve_tube_state(cfg, &cfg.solver, rho, us[k], &from);
+            let ok = st.converged();
+            out[k] = Some((st, rec));
+            if ok {
+                prev = Some(k);
+            }
+        }
+        out
+    };
+    let up = pass((0..us.len()).collect());
+    let down = pass((0..us.len()).rev().collect());
+    let mut recs = Vec::new();
+    for (a, b) in up.into_iter().zip(down) {
+        let (sa, mut ra) = a.expect("every u solved");
+        let (sb, mut rb) = b.expect("every u solved");
+        let (sa_phys, sb_phys) = (sa.is_physical(), sb.is_physical());
+        let pick_a = match (sa_phys, sb_phys) {
+            (true, false) => true,
+            (false, true) => false,
+            _ => !(sb.converged() && (!sa.converged() || rb.energy < ra.energy)),
+        };
+        let rec = if pick_a {
+            ra.path.insert(0, "upward sweep".into());
+            ra
+        } else {
+            rb.path.insert(0, "downward sweep".into());
+            rb
+        };
+        if let Ok(line) = serde_json::to_string(&rec) {
+            let mut f = ckpt.lock().unwrap();
+            let _ = writeln!(f, "{line}");
+            let _ = f.flush();
+        }
+        bar.inc(1);
+        recs.push(rec);
+    }
+    recs
 }
 
 fn failed_record(rho: f64, u: f64, points: usize, msg: String) -> StateRecord {

@@ -36,7 +36,10 @@ fn tube_energy_matches_the_converged_reference() {
     // One chart, symmetric ends: the differences are already 3e-6 and 1e-6 (near the
     // solver tolerance), so the order is not meaningful here; the spread is.
     let _ = order;
-    assert!((e[2] - e[1]).abs() < 1e-5 && (e[1] - e[0]).abs() < 1e-5, "{e:?}");
+    assert!(
+        (e[2] - e[1]).abs() < 1e-5 && (e[1] - e[0]).abs() < 1e-5,
+        "{e:?}"
+    );
     // L = 2R with the hard-sphere bound active, pushed together: dE/dL > 0.
     let st = tube(0.1, 3.0, 1000, FREE);
     let obs = st.observe();

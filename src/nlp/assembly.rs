@@ -64,6 +64,8 @@ pub(crate) struct Assembly {
 pub(crate) struct Evaluation {
     pub f: f64,
     pub g: Vec<f64>,
+    /// Σ |local gradient contributions| per variable: the scale of ∇f's round-off.
+    pub g_abs: Vec<f64>,
     pub c: Vec<f64>,
     /// Hessian of the Lagrangian on the full pattern.
     pub h: Vec<f64>,
@@ -310,6 +312,8 @@ impl Assembly {
         out.f = 0.0;
         out.g.clear();
         out.g.resize(self.n, 0.0);
+        out.g_abs.clear();
+        out.g_abs.resize(self.n, 0.0);
         out.c.clear();
         out.c.resize(self.m, 0.0);
         out.h.clear();
@@ -325,6 +329,7 @@ impl Assembly {
                 out.f += t.derivatives(k, x, &mut g, &mut h);
                 for (a, &i) in t.vars(k).iter().enumerate() {
                     out.g[i] += g[a];
+                    out.g_abs[i] += g[a].abs();
                 }
                 for (s, hv) in slots[k * k2..(k + 1) * k2].iter().zip(&h[..k2]) {
                     out.h[*s] += hv;

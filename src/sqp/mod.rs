@@ -225,7 +225,7 @@ impl Sqp {
             let feasible = kkt.feasibility <= s.tol && kkt.complementarity <= s.tol;
             // The round-off floor matters only once the rest of the KKT test passes.
             let floor = if feasible && kkt.stationarity > s.tol {
-                self.stationarity_floor(st, &x, &ev, &h)
+                self.stationarity_floor(st, &ev, &z)
             } else {
                 0.0
             };
@@ -518,20 +518,19 @@ impl Sqp {
 
     /// The round-off floor of the scaled stationarity residual: the gradient cannot be
     /// resolved below ε·Σ_j |H_ij x_j| (large for fine grids of high-order energies).
-    fn stationarity_floor(&self, st: &State, x: &[f64], ev: &Evaluation, h: &[f64]) -> f64 {
+    /// The round-off floor of the scaled stationarity residual: ε times the magnitude of the
+    /// terms summed into ∇f − Aᵀz (each variable's local gradient contributions and
+    /// multiplier-weighted Jacobian entries), with a safety factor 1e3.
+    fn stationarity_floor(&self, st: &State, ev: &Evaluation, z: &[f64]) -> f64 {
         let nlp = st.nlp;
-        let off = st.asm.h_pattern.major_offsets();
-        let idx = st.asm.h_pattern.minor_indices();
+        let abs_a: Vec<f64> = ev.a.iter().map(|v| v.abs()).collect();
+        let abs_z: Vec<f64> = z.iter().map(|v| v.abs()).collect();
         let mut acc = vec![0.0; st.asm.n];
-        for j in 0..st.asm.n {
-            for s in off[j]..off[j + 1] {
-                acc[idx[s]] += (h[s] * x[j]).abs();
-            }
-        }
+        st.asm.a_transpose_mul(&abs_a, &abs_z, &mut acc);
         let mut floor = 0.0f64;
         let mut gnorm = 0.0f64;
         for i in 0..st.asm.n {
-            floor = floor.max(acc[i] / nlp.metric[i]);
+            floor = floor.max((acc[i] + ev.g_abs[i]) / nlp.metric[i]);
             gnorm = gnorm.max((ev.g[i] / nlp.metric[i]).abs());
         }
         1e3 * f64::EPSILON * floor / (1.0 + gnorm)
