@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 /// Names of the figures `tubewrap figure` knows.
-pub const FIGURES: [&str; 3] = ["fig2", "fig3", "fig4"];
+pub const FIGURES: [&str; 6] = ["fig2", "fig3", "fig4", "fig5", "fig6", "constraints"];
 
 /// Draw figure `name` into `out`.
 pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
@@ -22,6 +22,9 @@ pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
         "fig2" => fig2(out),
         "fig3" => fig3(out, progress),
         "fig4" => fig4(out, progress),
+        "fig5" => fig5(out, progress),
+        "fig6" => fig6(out, progress),
+        "constraints" => constraints(out),
         other => Err(Error::Unavailable(format!(
             "no figure `{other}` (known: {})",
             FIGURES.join(", ")
@@ -31,6 +34,13 @@ pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
 
 fn plot_err(e: String) -> Error {
     Error::io("cannot draw a plot", std::io::Error::other(e))
+}
+
+/// A tube sweep config (L free, hard-sphere bound).
+pub fn tube_sweep(rho: Vec<f64>, u: Values, points: usize) -> Config {
+    let mut c = single_sweep(rho, u, points);
+    c.scene.kind = SceneKind::Tube;
+    c
 }
 
 /// A single-particle sweep config.
@@ -239,4 +249,281 @@ fn fig4(out: &Path, progress: bool) -> Result<(), Error> {
         .map_err(plot_err)?;
     }
     Ok(())
+}
+
+/// The ρ values of the tube figures.
+const TUBE_RHOS: [f64; 4] = [0.01, 0.03, 0.1, 0.2];
+
+fn find(recs: &[StateRecord], rho: f64, u: f64) -> Option<&StateRecord> {
+    recs.iter()
+        .find(|r| r.rho == rho && (r.u - u).abs() < 1e-9 && r.converged())
+}
+
+/// Fig. 5: (a) three central particles of the tube at ρ = 0.01 for u = 2, 2.4, 3; (b) the
+/// optimal spacing L against u; (c) ΔE = E_tube − E_1p against u (the same grids).
+fn fig5(out: &Path, progress: bool) -> Result<(), Error> {
+    let us = Values::Range {
+        from: 1.0,
+        to: 4.0,
+        step: 0.2,
+    };
+    let tube = run(
+        &tube_sweep(TUBE_RHOS.to_vec(), us.clone(), 1000),
+        &RunOptions {
+            out: out.join("tube"),
+            progress,
+        },
+    )?;
+    let single = run(
+        &single_sweep(TUBE_RHOS.to_vec(), us, 1000),
+        &RunOptions {
+            out: out.join("single"),
+            progress,
+        },
+    )?;
+    let mut csv = Csv::new(&[
+        "rho",
+        "u",
+        "E_tube",
+        "E_1p",
+        "delta_E",
+        "L",
+        "branch",
+        "hard_sphere_active",
+    ]);
+    let mut ls = Vec::new();
+    let mut des = Vec::new();
+    for rho in TUBE_RHOS {
+        let mut lp = Vec::new();
+        let mut dp = Vec::new();
+        for t in tube.iter().filter(|r| r.rho == rho && r.converged()) {
+            let Some(s) = find(&single, rho, t.u) else {
+                continue;
+            };
+            let de = t.energy - s.energy;
+            csv.row(&[
+                rho.to_string(),
+                t.u.to_string(),
+                num(Some(t.energy)),
+                num(Some(s.energy)),
+                num(Some(de)),
+                num(t.spacing),
+                t.branch.clone().unwrap_or_default(),
+                t.active.iter().any(|a| a.name == "hard_sphere").to_string(),
+            ]);
+            lp.push((t.u, t.spacing.unwrap_or(f64::NAN)));
+            dp.push((t.u, de));
+        }
+        ls.push(Series::line(format!("ρ = {rho}"), lp));
+        des.push(Series::line(format!("ρ = {rho}"), dp));
+    }
+    csv.write(&out.join("delta_e.csv"))
+        .map_err(|e| Error::io("cannot write fig5", e))?;
+    // (a): three periods, one above the other.
+    let mut series = Vec::new();
+    let mut circles = Vec::new();
+    for (k, u) in [2.0, 2.4, 3.0].into_iter().enumerate() {
+        let Some(t) = find(&tube, 0.01, u) else {
+            continue;
+        };
+        let off = 3.0 * k as f64;
+        let l = t.spacing.unwrap_or(2.0);
+        let upper: Vec<(f64, f64)> = t.profile.iter().map(|&(r, z)| (z, off + r)).collect();
+        let lower: Vec<(f64, f64)> = t.profile.iter().map(|&(r, z)| (z, off - r)).collect();
+        series.push(Series {
+            color: Some(k),
+            ..Series::line(format!("u = {u}, L = {l:.3}R"), upper)
+        });
+        series.push(Series {
+            color: Some(k),
+            ..Series::line("", lower)
+        });
+        for j in [-1.0, 0.0, 1.0] {
+            circles.push((j * l, off, 1.0));
+        }
+    }
+    Plot {
+        title: "Fig. 5a: three central particles of a tube, ρ = 0.01R".into(),
+        x_label: "z/R".into(),
+        y_label: "r/R (offset by 3 per u)".into(),
+        series,
+        circles,
+        equal_aspect: true,
+        ..Plot::default()
+    }
+    .write(&out.join("fig5a"))
+    .map_err(plot_err)?;
+    Plot {
+        title: "Fig. 5b: optimal spacing".into(),
+        x_label: "u".into(),
+        y_label: "L/R".into(),
+        series: ls,
+        ..Plot::default()
+    }
+    .write(&out.join("fig5b"))
+    .map_err(plot_err)?;
+    des.push(Series::dashed("", vec![(1.0, 0.0), (4.0, 0.0)]));
+    Plot {
+        title: "Fig. 5c: energy gain of cooperative wrapping".into(),
+        x_label: "u".into(),
+        y_label: "ΔE = E_tube − E_1p (κ)".into(),
+        series: des,
+        ..Plot::default()
+    }
+    .write(&out.join("fig5c"))
+    .map_err(plot_err)
+}
+
+/// Fig. 6: energy densities of one period: (a) ρ = 0.01, u = 2, 2.4, 3; (b) u = 2, all ρ.
+fn fig6(out: &Path, progress: bool) -> Result<(), Error> {
+    let a = run(
+        &tube_sweep(vec![0.01], Values::List(vec![2.0, 2.4, 3.0]), 1000),
+        &RunOptions {
+            out: out.join("a"),
+            progress,
+        },
+    )?;
+    let b = run(
+        &tube_sweep(TUBE_RHOS.to_vec(), Values::List(vec![2.0]), 1000),
+        &RunOptions {
+            out: out.join("b"),
+            progress,
+        },
+    )?;
+    let curves = |recs: &[StateRecord], label: &dyn Fn(&StateRecord) -> String| -> Vec<Series> {
+        recs.iter()
+            .filter(|r| r.converged())
+            .map(|r| Series::line(label(r), r.densities.iter().map(|d| (d.z, d.e)).collect()))
+            .collect()
+    };
+    Plot {
+        title: "Fig. 6a: e(z) over one period, ρ = 0.01R".into(),
+        x_label: "z/R".into(),
+        y_label: "e · R/κ".into(),
+        series: curves(&a, &|r| format!("u = {}", r.u)),
+        ..Plot::default()
+    }
+    .write(&out.join("fig6a"))
+    .map_err(plot_err)?;
+    Plot {
+        title: "Fig. 6b: e(z) over one period, u = 2".into(),
+        x_label: "z/R".into(),
+        y_label: "e · R/κ".into(),
+        series: curves(&b, &|r| format!("ρ = {}", r.rho)),
+        ..Plot::default()
+    }
+    .write(&out.join("fig6b"))
+    .map_err(plot_err)
+}
+
+/// Constraint-active against inactive optima: E and L with L free (L ≥ 2R), pinned at 2R,
+/// and without the hard-sphere bound, at ρ = 0.01 and 0.1 for u = 2, 2.4, 3, with the
+/// multipliers; and the membrane-mediated interaction E_tube(L) at u = 3 for L = 2R … 4R.
+fn constraints(out: &Path) -> Result<(), Error> {
+    use crate::scene::tube::{Spacing, TubeSpec, TubeStart, solve_tube};
+    let s = Settings::default();
+    let mut csv = Csv::new(&[
+        "rho",
+        "u",
+        "case",
+        "status",
+        "E",
+        "L",
+        "dE_dL_at_held_L",
+        "active",
+    ]);
+    let mut json = Vec::new();
+    for rho in [0.01, 0.1] {
+        for u in [2.0, 2.4, 3.0] {
+            for (case, spacing) in [
+                ("L free, L >= 2R", Spacing::Free { hard_sphere: true }),
+                ("L pinned at 2R", Spacing::Pinned(2.0)),
+                ("no hard-sphere bound", Spacing::Free { hard_sphere: false }),
+            ] {
+                let spec = TubeSpec {
+                    spacing,
+                    ..TubeSpec::new(rho, u, 1000)
+                };
+                let st = solve_tube(&spec, &s, TubeStart::Cold);
+                let o = st.observe();
+                let active: Vec<String> = st
+                    .solution
+                    .active
+                    .iter()
+                    .map(|a| format!("{} ({:.4})", a.name, a.multiplier))
+                    .collect();
+                csv.row(&[
+                    rho.to_string(),
+                    u.to_string(),
+                    case.into(),
+                    st.solution.status.to_string(),
+                    num(Some(o.energy)),
+                    num(Some(o.spacing)),
+                    num(o.contact_force),
+                    active.join(" "),
+                ]);
+                json.push(serde_json::json!({
+                    "rho": rho, "u": u, "case": case, "status": st.solution.status,
+                    "energy": o.energy, "spacing": o.spacing, "dE_dL": o.contact_force,
+                    "active": active, "iterations": st.solution.iterations,
+                }));
+            }
+        }
+    }
+    csv.write(&out.join("constraints.csv"))
+        .map_err(|e| Error::io("cannot write constraints", e))?;
+    // E_tube(L) at u = 3.
+    let mut series = Vec::new();
+    let mut el = Csv::new(&["rho", "u", "L", "E", "dE_dL"]);
+    for rho in [0.01, 0.1] {
+        let mut pts = Vec::new();
+        let mut prev: Option<crate::scene::tube::TubeState> = None;
+        for k in 0..=20 {
+            let l = 2.0 + 0.1 * k as f64;
+            let spec = TubeSpec {
+                spacing: Spacing::Pinned(l),
+                ..TubeSpec::new(rho, 3.0, 1000)
+            };
+            let st = match &prev {
+                Some(p) => solve_tube(&spec, &s, TubeStart::From(&[p])),
+                None => solve_tube(&spec, &s, TubeStart::Cold),
+            };
+            if st.converged() {
+                let o = st.observe();
+                el.row(&[
+                    rho.to_string(),
+                    "3".into(),
+                    num(Some(l)),
+                    num(Some(o.energy)),
+                    num(o.contact_force),
+                ]);
+                pts.push((l, o.energy));
+                prev = Some(st);
+            }
+        }
+        series.push(Series::markers(format!("ρ = {rho}"), pts));
+    }
+    el.write(&out.join("interaction.csv"))
+        .map_err(|e| Error::io("cannot write constraints", e))?;
+    let summary = serde_json::json!({
+        "tubewrap_version": env!("CARGO_PKG_VERSION"),
+        "what": "tube optima with L free (L >= 2R), pinned at 2R, and without the hard-sphere bound; E_tube(L) at u = 3",
+        "points": 1000, "tolerance": s.tol, "states": json,
+    });
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)
+            .unwrap_or_default()
+            .as_bytes(),
+    )
+    .map_err(|e| Error::io("cannot write constraints", e))?;
+    Plot {
+        title: "Membrane-mediated interaction in a tube, u = 3".into(),
+        x_label: "L/R (pinned)".into(),
+        y_label: "E_tube per particle (κ)".into(),
+        series,
+        ..Plot::default()
+    }
+    .write(&out.join("interaction"))
+    .map_err(plot_err)
 }

@@ -88,3 +88,61 @@ fn a_pinned_spacing_never_beats_the_free_optimum() {
         }
     }
 }
+
+/// ΔE(u) = E_tube − E_1p, each extrapolated from N = 1000 and 2000 (order 2).
+fn delta_e(rho: f64, u: f64) -> f64 {
+    let t = [1000, 2000].map(|n| tube(rho, u, n, FREE).solution.objective);
+    let s = [1000, 2000].map(|n| {
+        solve_cold(&SingleSpec::new(rho, u, n), &Settings::default())
+            .unwrap()
+            .solution
+            .objective
+    });
+    let ext = |e: [f64; 2]| e[1] + (e[1] - e[0]) / 3.0;
+    ext(t) - ext(s)
+}
+
+/// The minimum of a parabola through the lowest sample and its neighbours: (u*, value).
+fn parabola_min(us: &[f64], vs: &[f64]) -> (f64, f64) {
+    let k = (1..us.len() - 1)
+        .min_by(|&a, &b| vs[a].total_cmp(&vs[b]))
+        .expect("an interior sample");
+    let (h, a, b, c) = (us[k + 1] - us[k], vs[k - 1], vs[k], vs[k + 1]);
+    let curv = (a - 2.0 * b + c) / (h * h);
+    let slope = (c - a) / (2.0 * h);
+    let du = -slope / curv;
+    (us[k] + du, b + slope * du + 0.5 * curv * du * du)
+}
+
+#[test]
+fn the_energy_gain_has_its_minimum_between_u_2_and_3() {
+    for (rho, us, reference) in [
+        (0.1, [2.2, 2.3, 2.4, 2.5, 2.6], -3.32),
+        (0.03, [2.0, 2.1, 2.2, 2.3, 2.4], -1.78),
+    ] {
+        let de: Vec<f64> = us.iter().map(|&u| delta_e(rho, u)).collect();
+        let (u_min, de_min) = parabola_min(&us, &de);
+        assert!((2.0..3.0).contains(&u_min), "ρ {rho}: u* = {u_min}");
+        assert!(
+            (de_min - reference).abs() < 0.02,
+            "ρ {rho}: min ΔE = {de_min} ({de:?})"
+        );
+        // ΔE changes sign between u = 1 and 2.
+        assert!(delta_e(rho, 1.0) > 0.0 && delta_e(rho, 2.0) < 0.0);
+    }
+}
+
+#[test]
+fn the_largest_optimal_spacing_at_short_range_is_between_2_4_and_2_6() {
+    let us = [2.3, 2.4, 2.5, 2.6, 2.7];
+    let ls: Vec<f64> = us
+        .iter()
+        .map(|&u| tube(0.01, u, 1000, FREE).spacing())
+        .collect();
+    let (_, l_max) = parabola_min(&us, &ls.iter().map(|l| -l).collect::<Vec<_>>());
+    assert!(
+        (2.4..2.6).contains(&-l_max),
+        "max L = {} from {ls:?}",
+        -l_max
+    );
+}

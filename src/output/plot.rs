@@ -24,6 +24,8 @@ pub struct Series {
     pub dashed: bool,
     /// Draw markers instead of a line.
     pub markers: bool,
+    /// Palette index (default: the series' position).
+    pub color: Option<usize>,
 }
 
 impl Series {
@@ -33,6 +35,7 @@ impl Series {
             points,
             dashed: false,
             markers: false,
+            color: None,
         }
     }
     pub fn dashed(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
@@ -41,6 +44,7 @@ impl Series {
             points,
             dashed: true,
             markers: false,
+            color: None,
         }
     }
     pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
@@ -49,6 +53,7 @@ impl Series {
             points,
             dashed: false,
             markers: true,
+            color: None,
         }
     }
 }

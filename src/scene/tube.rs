@@ -46,6 +46,9 @@ impl TubeSpec {
     }
 }
 
+/// Where a failed cold start continues from.
+pub const FALLBACK_U: f64 = 2.0;
+
 /// Largest slope |dr/dz| between two nodes (rules out the steep-chart spurious mode).
 pub const MAX_SLOPE: f64 = 20.0;
 
@@ -432,7 +435,31 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                     Some(b) => better(b, st),
                 });
             }
-            best.expect("at least one start")
+            let best = best.expect("at least one start");
+            if best.is_physical() || spec.u == FALLBACK_U {
+                return best;
+            }
+            // Neither start converged to a physical state: continue from u = 2 (both
+            // branches meet the hard-sphere bound there) in steps of 0.1.
+            let mut s = TubeSpec {
+                u: FALLBACK_U,
+                ..spec.clone()
+            };
+            let mut cur = solve_tube(&s, settings, TubeStart::Cold);
+            let steps = ((spec.u - FALLBACK_U).abs() / 0.1).ceil().max(1.0) as usize;
+            for k in 1..=steps {
+                if !cur.converged() {
+                    break;
+                }
+                s.u = FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64;
+                let next = solve_tube(&s, settings, TubeStart::From(&[&cur]));
+                cur = next;
+            }
+            cur.path.insert(
+                0,
+                format!("continued from u = {FALLBACK_U} in {steps} steps"),
+            );
+            better(best, cur)
         }
         TubeStart::From(prevs) => {
             let mut best: Option<TubeState> = None;

@@ -259,6 +259,22 @@ impl Sqp {
                 );
             }
             st.history.push(record);
+            if !(kkt.stationarity < 1e30) {
+                return self.finish(
+                    st,
+                    Status::NumericalFailure,
+                    format!(
+                        "the multipliers diverged at iteration {iteration} (stationarity \
+                         {:.1e}): the linearised constraints are nearly dependent here; start \
+                         elsewhere or continue from a nearby state",
+                        kkt.stationarity
+                    ),
+                    x,
+                    &lambda,
+                    &z,
+                    Some(&ev),
+                );
+            }
             if feasible && kkt.stationarity <= s.tol.max(floor) {
                 return self.finish(
                     st,
