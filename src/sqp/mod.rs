@@ -259,7 +259,7 @@ impl Sqp {
                 );
             }
             st.history.push(record);
-            if !(kkt.stationarity < 1e30) {
+            if kkt.stationarity.is_nan() || kkt.stationarity >= 1e30 {
                 return self.finish(
                     st,
                     Status::NumericalFailure,
