@@ -240,3 +240,20 @@ fn run_writes_tables_and_summary_and_resumes() {
     let after = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
     assert_eq!(before, after);
 }
+
+#[test]
+fn solve_tube_reports_the_spacing_and_its_multiplier() {
+    let out = tubewrap()
+        .args([
+            "solve", "--scene", "tube", "--rho", "0.1", "--u", "3", "--json",
+        ])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["status"], "converged");
+    // −18.530 (paper and converged agree); this grid is converged to 4e-6.
+    assert!((v["energy"].as_f64().unwrap() - (-18.530)).abs() < 1e-3);
+    assert!((v["spacing"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!(v["contact_force"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["branch"], "shallow");
+}

@@ -167,7 +167,7 @@ impl Plot {
             let color = if s.dashed {
                 BLACK
             } else {
-                PALETTE[k % PALETTE.len()]
+                PALETTE[s.color.unwrap_or(k) % PALETTE.len()]
             };
             let style = color.stroke_width(2);
             let pts: Vec<(f64, f64)> = s

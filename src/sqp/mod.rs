@@ -259,7 +259,9 @@ impl Sqp {
                 );
             }
             st.history.push(record);
-            if kkt.stationarity.is_nan() || kkt.stationarity >= 1e30 {
+            if (kkt.stationarity.is_nan() || kkt.stationarity >= 1e30) && viol <= s.tol.sqrt() {
+                // (Far from feasibility diverging multipliers are the infeasibility's sign;
+                // the elastic and line-search logic below reports that.)
                 return self.finish(
                     st,
                     Status::NumericalFailure,

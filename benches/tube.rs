@@ -1,0 +1,38 @@
+//! One tube state at 1000 points (ρ = 0.1, u = 3, and the deep branch at ρ = 0.01): cold
+//! (both starts, the lower kept) and warm (continued from the converged state at u − 0.05,
+//! a sweep step).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use tubewrap::scene::tube::{TubeSpec, TubeStart, solve_tube};
+use tubewrap::sqp::Settings;
+
+fn bench(c: &mut Criterion) {
+    let s = Settings::default();
+    let mut g = c.benchmark_group("tube_1000");
+    g.sample_size(10);
+    for rho in [0.1, 0.01] {
+        let base = solve_tube(&TubeSpec::new(rho, 2.95, 1000), &s, TubeStart::Cold);
+        assert!(base.converged());
+        let next = TubeSpec::new(rho, 3.0, 1000);
+        let warm = solve_tube(&next, &s, TubeStart::From(&[&base]));
+        eprintln!(
+            "ρ = {rho}: warm {} in {} iterations, {:.2} ms (Clarabel and active-set QPs {:.2} ms), L = {:.4}",
+            warm.solution.status,
+            warm.solution.iterations,
+            warm.solution.timing.total * 1e3,
+            warm.solution.timing.qp * 1e3,
+            warm.spacing()
+        );
+        g.bench_function(format!("cold_rho_{rho}"), |b| {
+            b.iter(|| solve_tube(black_box(&next), &s, TubeStart::Cold))
+        });
+        g.bench_function(format!("warm_rho_{rho}"), |b| {
+            b.iter(|| solve_tube(black_box(&next), &s, TubeStart::From(&[&base])))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
