@@ -46,6 +46,10 @@ impl TubeSpec {
     }
 }
 
+/// The clearance floor d ≥ −CLEARANCE_DEPTH·ρ: deep in the Morse wall (V(−3ρ) ≈ 360u), so
+/// that the energy, not a linearised row the QP runs into, stops a step into the particle.
+pub const CLEARANCE_DEPTH: f64 = 3.0;
+
 /// Where a failed cold start continues from.
 pub const FALLBACK_U: f64 = 2.0;
 
@@ -127,7 +131,7 @@ impl TubeModel {
                 .collect();
             let term = Clearance {
                 centre: 0.0,
-                d_min: -spec.rho,
+                d_min: -CLEARANCE_DEPTH * spec.rho,
                 image,
             };
             nlp.add_local_constraints(name, ConstraintKind::Inequality, term, rows);
