@@ -331,7 +331,7 @@ impl SingleModel {
                 &format!("clearance.{name}"),
                 Clearance {
                     centre: CENTRE,
-                    d_min: -spec.rho,
+                    d_min: -super::tube::CLEARANCE_DEPTH * spec.rho,
                     image: None,
                 },
                 rows,
