@@ -533,6 +533,12 @@ struct StateSummary<'a> {
     energy: f64,
     error: Option<&'a ErrorEstimate>,
     charts: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    spacing: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    contact_force: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    branch: Option<&'a str>,
     iterations: usize,
     time_s: f64,
     kkt: Option<f64>,
@@ -565,6 +571,9 @@ pub fn write_results(
         "iterations",
         "time_s",
         "wrapping_limits",
+        "spacing",
+        "dE_dL_at_held_L",
+        "branch",
     ]);
     let mut prof = Csv::new(&["rho", "u", "r", "z"]);
     let mut dens = Csv::new(&["rho", "u", "z", "e_be", "e_ad", "e"]);
@@ -586,6 +595,9 @@ pub fn write_results(
             r.iterations.to_string(),
             format!("{:.4}", r.time_s),
             r.wrapping_limits.join(" "),
+            num(r.spacing),
+            num(r.contact_force),
+            r.branch.clone().unwrap_or_default(),
         ]);
         for &(x, z) in &r.profile {
             prof.row(&[
@@ -634,6 +646,9 @@ pub fn write_results(
                 energy: r.energy,
                 error: r.error.as_ref(),
                 charts: &r.charts,
+                spacing: r.spacing,
+                contact_force: r.contact_force,
+                branch: r.branch.as_deref(),
                 iterations: r.iterations,
                 time_s: r.time_s,
                 kkt: r.kkt,
