@@ -9,9 +9,6 @@
 pub enum Mapping {
     /// φ(s) = s.
     Uniform,
-    /// Nodes gathered around t = `centre` with strength `beta` (Roberts' sinh stretching:
-    /// the spacing there is smaller than the largest by about cosh(β/2)…cosh(β)).
-    Clustered { centre: f64, beta: f64 },
     /// Node density g(t) = 1 + gain·sech²((t − centre)/width): `1 + gain` times denser at
     /// the centre, uniform away from it (so the end spacings are known and can be matched
     /// to a neighbouring piece).
@@ -19,17 +16,6 @@ pub enum Mapping {
 }
 
 impl Mapping {
-    /// A clustered map with the centre kept inside (0, 1).
-    pub fn clustered(centre: f64, beta: f64) -> Self {
-        if beta <= 0.0 || !centre.is_finite() {
-            return Mapping::Uniform;
-        }
-        Mapping::Clustered {
-            centre: centre.clamp(0.01, 0.99),
-            beta,
-        }
-    }
-
     /// A bump map (uniform if the gain or width is not positive).
     pub fn bump(centre: f64, width: f64, gain: f64) -> Self {
         if gain <= 0.0 || width <= 0.0 || !centre.is_finite() {
@@ -100,13 +86,6 @@ impl Mapping {
                 let (g, dg) = self.density(t);
                 (t, total / g, -total * total * dg / (g * g * g))
             }
-            Mapping::Clustered { centre: c, beta: b } => {
-                let big_b =
-                    0.5 / b * ((1.0 + (b.exp() - 1.0) * c) / (1.0 + ((-b).exp() - 1.0) * c)).ln();
-                let k = c / (b * big_b).sinh();
-                let a = b * (s - big_b);
-                (c + k * a.sinh(), k * b * a.cosh(), k * b * b * a.sinh())
-            }
         }
     }
 
@@ -135,10 +114,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn clustered_map_is_onto_and_increasing() {
+    fn bump_map_is_onto_increasing_and_densest_at_its_centre() {
         for c in [0.05, 0.3, 0.8] {
-            for b in [1.0, 4.0, 8.0] {
-                let m = Mapping::clustered(c, b);
+            for b in [1.0, 4.0, 9.0] {
+                let m = Mapping::bump(c, 0.1, b);
                 let (p0, _, _) = m.eval(0.0);
                 let (p1, _, _) = m.eval(1.0);
                 assert!(p0.abs() < 1e-12 && (p1 - 1.0).abs() < 1e-12, "{c} {b}");
@@ -163,7 +142,7 @@ mod tests {
 
     #[test]
     fn derivatives_match_differences() {
-        for m in [Mapping::clustered(0.3, 5.0), Mapping::bump(0.4, 0.1, 5.0)] {
+        for m in [Mapping::bump(0.3, 0.05, 9.0), Mapping::bump(0.4, 0.1, 5.0)] {
             check_derivatives(m);
         }
     }

@@ -600,7 +600,7 @@ mod tests {
     #[test]
     fn differences_are_second_order_everywhere() {
         // z = sin(r) on a clustered grid: derivatives at interior and end nodes.
-        let m = Mapping::clustered(0.4, 3.0);
+        let m = Mapping::bump(0.4, 0.1, 3.0);
         let mut errs = Vec::new();
         for n in [40, 80, 160] {
             let (pc, x) = piece_z_of_r(f64::sin, 0.2, 1.4, n, m);
