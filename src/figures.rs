@@ -32,6 +32,26 @@ pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
     }
 }
 
+/// A plain line plot `<out>/<name>.{svg,png}`.
+fn draw(
+    out: &Path,
+    name: &str,
+    title: impl Into<String>,
+    x_label: &str,
+    y_label: impl Into<String>,
+    series: Vec<Series>,
+) -> Result<(), Error> {
+    Plot {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series,
+        ..Plot::default()
+    }
+    .write(&out.join(name))
+    .map_err(plot_err)
+}
+
 fn plot_err(e: String) -> Error {
     Error::io("cannot draw a plot", std::io::Error::other(e))
 }
@@ -187,15 +207,14 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
         "ρ → 0",
         vec![(0.5, 0.0), (2.0, 0.0), (6.0, 4.0 * PI * (2.0 - 6.0))],
     ));
-    Plot {
-        title: "Fig. 3c: energy of a single particle".into(),
-        x_label: "u".into(),
-        y_label: "E_1p / κ".into(),
-        series: es,
-        ..Plot::default()
-    }
-    .write(&out.join("fig3c"))
-    .map_err(plot_err)
+    draw(
+        out,
+        "fig3c",
+        "Fig. 3c: energy of a single particle",
+        "u",
+        "E_1p / κ",
+        es,
+    )
 }
 
 /// Fig. 4: energy densities e_be, e_ad, e along z at ρ = 0.01 for u = 2.0, 2.2, 2.8.
@@ -353,25 +372,16 @@ fn fig5(out: &Path, progress: bool) -> Result<(), Error> {
     }
     .write(&out.join("fig5a"))
     .map_err(plot_err)?;
-    Plot {
-        title: "Fig. 5b: optimal spacing".into(),
-        x_label: "u".into(),
-        y_label: "L/R".into(),
-        series: ls,
-        ..Plot::default()
-    }
-    .write(&out.join("fig5b"))
-    .map_err(plot_err)?;
+    draw(out, "fig5b", "Fig. 5b: optimal spacing", "u", "L/R", ls)?;
     des.push(Series::dashed("", vec![(1.0, 0.0), (4.0, 0.0)]));
-    Plot {
-        title: "Fig. 5c: energy gain of cooperative wrapping".into(),
-        x_label: "u".into(),
-        y_label: "ΔE = E_tube − E_1p (κ)".into(),
-        series: des,
-        ..Plot::default()
-    }
-    .write(&out.join("fig5c"))
-    .map_err(plot_err)
+    draw(
+        out,
+        "fig5c",
+        "Fig. 5c: energy gain of cooperative wrapping",
+        "u",
+        "ΔE = E_tube − E_1p (κ)",
+        des,
+    )
 }
 
 /// Fig. 6: energy densities of one period: (a) ρ = 0.01, u = 2, 2.4, 3; (b) u = 2, all ρ.
@@ -396,24 +406,22 @@ fn fig6(out: &Path, progress: bool) -> Result<(), Error> {
             .map(|r| Series::line(label(r), r.densities.iter().map(|d| (d.z, d.e)).collect()))
             .collect()
     };
-    Plot {
-        title: "Fig. 6a: e(z) over one period, ρ = 0.01R".into(),
-        x_label: "z/R".into(),
-        y_label: "e · R/κ".into(),
-        series: curves(&a, &|r| format!("u = {}", r.u)),
-        ..Plot::default()
-    }
-    .write(&out.join("fig6a"))
-    .map_err(plot_err)?;
-    Plot {
-        title: "Fig. 6b: e(z) over one period, u = 2".into(),
-        x_label: "z/R".into(),
-        y_label: "e · R/κ".into(),
-        series: curves(&b, &|r| format!("ρ = {}", r.rho)),
-        ..Plot::default()
-    }
-    .write(&out.join("fig6b"))
-    .map_err(plot_err)
+    draw(
+        out,
+        "fig6a",
+        "Fig. 6a: e(z) over one period, ρ = 0.01R",
+        "z/R",
+        "e · R/κ",
+        curves(&a, &|r| format!("u = {}", r.u)),
+    )?;
+    draw(
+        out,
+        "fig6b",
+        "Fig. 6b: e(z) over one period, u = 2",
+        "z/R",
+        "e · R/κ",
+        curves(&b, &|r| format!("ρ = {}", r.rho)),
+    )
 }
 
 /// Constraint-active against inactive optima: E and L with L free (L ≥ 2R), pinned at 2R,
@@ -517,13 +525,12 @@ fn constraints(out: &Path) -> Result<(), Error> {
             .as_bytes(),
     )
     .map_err(|e| Error::io("cannot write constraints", e))?;
-    Plot {
-        title: "Membrane-mediated interaction in a tube, u = 3".into(),
-        x_label: "L/R (pinned)".into(),
-        y_label: "E_tube per particle (κ)".into(),
+    draw(
+        out,
+        "interaction",
+        "Membrane-mediated interaction in a tube, u = 3",
+        "L/R (pinned)",
+        "E_tube per particle (κ)",
         series,
-        ..Plot::default()
-    }
-    .write(&out.join("interaction"))
-    .map_err(plot_err)
+    )
 }

@@ -108,27 +108,14 @@ impl StateRecord {
     fn from_state(spec: &SingleSpec, st: &SingleState, obs: &Observables, time_s: f64) -> Self {
         let sol = &st.solution;
         Self {
-            rho: spec.rho,
-            u: spec.u,
-            points: spec.points,
-            status: sol.status.to_string(),
-            message: sol.message.clone(),
-            energy: sol.objective,
             bending: obs.bending,
             adhesion: obs.adhesion,
             wrapped_fraction: obs.wrapped_fraction.first().copied().unwrap_or(0.0),
             contact_angle: obs.contact_angle,
             neck_radius: obs.neck_radius,
             charts: st.layout().charts().into(),
-            iterations: sol.iterations,
             time_s,
-            kkt: sol.kkt.map(|k| k.max()),
-            active: active_list(sol),
             wrapping_limits: st.wrapping_limits(),
-            error: None,
-            spacing: None,
-            contact_force: None,
-            branch: None,
             path: st.path.clone(),
             profile: obs.profile.clone(),
             densities: obs.densities.clone(),
@@ -137,6 +124,7 @@ impl StateRecord {
                 x: sol.x.clone(),
                 multipliers: sol.multipliers.clone(),
             }),
+            ..Self::from_solution(spec.rho, spec.u, spec.points, sol)
         }
     }
 }
@@ -234,31 +222,19 @@ pub fn solve_tube_state(
     let obs = st.observe();
     let sol = &st.solution;
     let mut rec = StateRecord {
-        rho,
-        u,
-        points: spec.points,
-        status: sol.status.to_string(),
-        message: sol.message.clone(),
-        energy: sol.objective,
         bending: obs.bending,
         adhesion: obs.adhesion,
         wrapped_fraction: obs.wrapped_fraction,
-        contact_angle: None,
         neck_radius: Some(obs.neck_radius),
         charts: "r(z)".into(),
-        iterations: sol.iterations,
-        time_s: 0.0,
-        kkt: sol.kkt.map(|k| k.max()),
-        active: active_list(sol),
         wrapping_limits: st.wrapping_limits(),
-        error: None,
         spacing: Some(obs.spacing),
         contact_force: obs.contact_force,
         branch: Some(format!("{:?}", st.branch).to_lowercase()),
         path: st.path.clone(),
         profile: obs.profile,
         densities: obs.densities,
-        checkpoint: None,
+        ..StateRecord::from_solution(rho, u, spec.points, &st.solution)
     };
     if cfg.output.error_estimate && st.converged() && spec.points / 2 >= crate::config::MIN_POINTS {
         let half = TubeSpec {
@@ -304,6 +280,16 @@ pub struct RunOptions {
 /// Key of a state in a sweep.
 fn key(rho: f64, u: f64) -> (u64, u64) {
     (rho.to_bits(), u.to_bits())
+}
+
+/// Append one finished state to the checkpoint (one JSON line, flushed at once; a line cut
+/// short by a kill is skipped when read back).
+fn append_checkpoint(ckpt: &Mutex<std::fs::File>, rec: &StateRecord) {
+    if let Ok(line) = serde_json::to_string(rec) {
+        let mut f = ckpt.lock().unwrap_or_else(|e| e.into_inner());
+        let _ = writeln!(f, "{line}");
+        let _ = f.flush();
+    }
 }
 
 /// Read a checkpoint file (ignoring a partly written last line).
@@ -364,11 +350,7 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
                             Ok((_, rec)) => rec,
                             Err(msg) => failed_record(rho, u, cfg.grid.points, msg),
                         };
-                        if let Ok(line) = serde_json::to_string(&rec) {
-                            let mut f = ckpt.lock().unwrap();
-                            let _ = writeln!(f, "{line}");
-                            let _ = f.flush();
-                        }
+                        append_checkpoint(&ckpt, &rec);
                         rec
                     }
                 };
@@ -452,11 +434,7 @@ fn tube_branch(
             rb.path.insert(0, "downward sweep".into());
             rb
         };
-        if let Ok(line) = serde_json::to_string(&rec) {
-            let mut f = ckpt.lock().unwrap();
-            let _ = writeln!(f, "{line}");
-            let _ = f.flush();
-        }
+        append_checkpoint(ckpt, &rec);
         bar.inc(1);
         recs.push(rec);
     }
@@ -470,26 +448,56 @@ fn failed_record(rho: f64, u: f64, points: usize, msg: String) -> StateRecord {
         points,
         status: "failed".into(),
         message: msg,
-        energy: f64::NAN,
-        bending: f64::NAN,
-        adhesion: f64::NAN,
-        wrapped_fraction: f64::NAN,
-        contact_angle: None,
-        neck_radius: None,
-        charts: String::new(),
-        iterations: 0,
-        time_s: 0.0,
-        kkt: None,
-        active: Vec::new(),
-        wrapping_limits: Vec::new(),
-        error: None,
-        spacing: None,
-        contact_force: None,
-        branch: None,
-        path: Vec::new(),
-        profile: Vec::new(),
-        densities: Vec::new(),
-        checkpoint: None,
+        ..StateRecord::blank()
+    }
+}
+
+impl StateRecord {
+    /// A record with no state in it (NaN energies, nothing active), for struct updates.
+    fn blank() -> Self {
+        Self {
+            rho: f64::NAN,
+            u: f64::NAN,
+            points: 0,
+            status: String::new(),
+            message: String::new(),
+            energy: f64::NAN,
+            bending: f64::NAN,
+            adhesion: f64::NAN,
+            wrapped_fraction: f64::NAN,
+            contact_angle: None,
+            neck_radius: None,
+            charts: String::new(),
+            iterations: 0,
+            time_s: 0.0,
+            kkt: None,
+            active: Vec::new(),
+            wrapping_limits: Vec::new(),
+            error: None,
+            spacing: None,
+            contact_force: None,
+            branch: None,
+            path: Vec::new(),
+            profile: Vec::new(),
+            densities: Vec::new(),
+            checkpoint: None,
+        }
+    }
+
+    /// The fields every scene fills the same way from a solution.
+    fn from_solution(rho: f64, u: f64, points: usize, sol: &crate::sqp::Solution) -> Self {
+        Self {
+            rho,
+            u,
+            points,
+            status: sol.status.to_string(),
+            message: sol.message.clone(),
+            energy: sol.objective,
+            iterations: sol.iterations,
+            kkt: sol.kkt.map(|k| k.max()),
+            active: active_list(sol),
+            ..Self::blank()
+        }
     }
 }
 

@@ -183,15 +183,19 @@ fn solve_rejects_an_unknown_scene_and_missing_flags() {
         .stderr(predicate::str::contains("--rho"));
 }
 
-#[test]
-fn solve_single_reports_a_converged_state() {
+/// `solve --json` for a state that must converge; its record.
+fn solve_json(scene: &str, rho: f64, u: f64) -> serde_json::Value {
     let out = tubewrap()
-        .args([
-            "solve", "--scene", "single", "--rho", "0.1", "--u", "3", "--json",
-        ])
+        .args(["solve", "--scene", scene, "--json"])
+        .args(["--rho", &rho.to_string(), "--u", &u.to_string()])
         .assert()
         .success();
-    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    serde_json::from_slice(&out.get_output().stdout).unwrap()
+}
+
+#[test]
+fn solve_single_reports_a_converged_state() {
+    let v = solve_json("single", 0.1, 3.0);
     assert_eq!(v["status"], "converged");
     // 1000 points: −15.76424 (the converged value −15.764 ± 0.001; discretisation 2e-4).
     let e = v["energy"].as_f64().unwrap();
@@ -243,13 +247,7 @@ fn run_writes_tables_and_summary_and_resumes() {
 
 #[test]
 fn solve_tube_reports_the_spacing_and_its_multiplier() {
-    let out = tubewrap()
-        .args([
-            "solve", "--scene", "tube", "--rho", "0.1", "--u", "3", "--json",
-        ])
-        .assert()
-        .success();
-    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let v = solve_json("tube", 0.1, 3.0);
     assert_eq!(v["status"], "converged");
     // −18.530 (paper and converged agree); this grid is converged to 4e-6.
     assert!((v["energy"].as_f64().unwrap() - (-18.530)).abs() < 1e-3);

@@ -22,20 +22,18 @@ fn tube(rho: f64, u: f64, points: usize, spacing: Spacing) -> TubeState {
 
 const FREE: Spacing = Spacing::Free { hard_sphere: true };
 
-/// E at N and 2N extrapolated at order 2, with the observed order from N/2, N, 2N.
-fn extrapolate(e: &[f64; 3]) -> (f64, f64) {
-    let order = ((e[0] - e[1]) / (e[1] - e[2])).log2();
-    (e[2] + (e[2] - e[1]) / 3.0, order)
+/// Richardson extrapolation at order 2 from N and 2N.
+fn extrapolate(coarse: f64, fine: f64) -> f64 {
+    fine + (fine - coarse) / 3.0
 }
 
 #[test]
 fn tube_energy_matches_the_converged_reference() {
     let e = [500, 1000, 2000].map(|n| tube(0.1, 3.0, n, FREE).solution.objective);
-    let (e_inf, order) = extrapolate(&e);
+    let e_inf = extrapolate(e[1], e[2]);
     assert!((e_inf - (-18.530)).abs() < 0.003, "E∞ = {e_inf} from {e:?}");
     // One chart, symmetric ends: the differences are already 3e-6 and 1e-6 (near the
-    // solver tolerance), so the order is not meaningful here; the spread is.
-    let _ = order;
+    // solver tolerance), so an observed order would be noise; the spread is the check.
     assert!(
         (e[2] - e[1]).abs() < 1e-5 && (e[1] - e[0]).abs() < 1e-5,
         "{e:?}"
@@ -52,7 +50,7 @@ fn tube_energy_matches_the_converged_reference() {
             .solution
             .objective
     });
-    let (s_inf, _) = extrapolate(&s);
+    let s_inf = extrapolate(s[1], s[2]);
     assert!(
         (e_inf - s_inf - (-2.766)).abs() < 0.005,
         "ΔE = {}",
@@ -98,8 +96,7 @@ fn delta_e(rho: f64, u: f64) -> f64 {
             .solution
             .objective
     });
-    let ext = |e: [f64; 2]| e[1] + (e[1] - e[0]) / 3.0;
-    ext(t) - ext(s)
+    extrapolate(t[0], t[1]) - extrapolate(s[0], s[1])
 }
 
 /// The minimum of a parabola through the lowest sample and its neighbours: (u*, value).

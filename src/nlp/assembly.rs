@@ -49,6 +49,8 @@ pub(crate) struct Assembly {
     /// The QP constraint matrix structure, values of the bound rows pre-filled.
     pub a_colptr: Vec<usize>,
     pub a_rowval: Vec<usize>,
+    /// The same structure by rows: (column, value slot) of every entry of each QP row.
+    pub a_rows: Vec<Vec<(usize, usize)>>,
     pub a_template: Vec<f64>,
     con_aslots: Vec<Vec<usize>>,
     pub rows: Vec<Row>,
@@ -211,13 +213,15 @@ impl Assembly {
                 }
             }
         }
-        // Rows of A with few entries may be added to the Hessian as ρ·aᵀa (augmentation).
-        let mut row_entries: Vec<Vec<(usize, usize)>> = vec![Vec::new(); rows.len()];
+        // A by rows; rows with few entries may be added to the Hessian as ρ·aᵀa
+        // (augmentation).
+        let mut a_rows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); rows.len()];
         for j in 0..n {
             for s in a_colptr[j]..a_colptr[j + 1] {
-                row_entries[a_rowval[s]].push((j, s));
+                a_rows[a_rowval[s]].push((j, s));
             }
         }
+        let mut row_entries = a_rows.clone();
         for e in row_entries.iter_mut() {
             if e.len() > MAX_AUGMENT {
                 e.clear();
@@ -281,7 +285,6 @@ impl Assembly {
         }
         let h_pattern = SparsityPattern::try_from_offsets_and_indices(n, n, hcol, hrow)
             .expect("valid Hessian pattern");
-
         Self {
             n,
             m,
@@ -296,6 +299,7 @@ impl Assembly {
             con_first,
             a_colptr,
             a_rowval,
+            a_rows,
             a_template,
             con_aslots,
             rows,

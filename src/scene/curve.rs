@@ -50,6 +50,19 @@ pub struct Lin {
 }
 
 impl Lin {
+    /// self − other.
+    pub fn sub(&self, other: &Lin) -> Lin {
+        let mut out = self.clone();
+        out.c -= other.c;
+        for &(k, w) in &other.w {
+            match out.w.iter_mut().find(|(kk, _)| *kk == k) {
+                Some(e) => e.1 -= w,
+                None => out.w.push((k, -w)),
+            }
+        }
+        out
+    }
+
     #[inline]
     pub fn eval<D: Scalar>(&self, x: &[D]) -> D {
         let mut acc = D::from(self.c);
@@ -59,6 +72,16 @@ impl Lin {
         acc
     }
 }
+
+/// Every scene keeps its nodes at d ≥ −CLEARANCE_DEPTH·ρ: deep in the Morse wall
+/// (V(−3ρ) ≈ 360u), so that the energy, not a linearised row the QP runs into, stops a step
+/// into a particle.
+pub const CLEARANCE_DEPTH: f64 = 3.0;
+
+/// Largest slope |dr/dz| (chart 1) or |dz/dr| (chart 2) between two nodes in any scene
+/// (physical states stay well below: the single scene switches charts beyond 80°, a slope of
+/// 5.7).
+pub const MAX_CHART_SLOPE: f64 = 20.0;
 
 /// The local variables of one term, collected while its affine pieces are built.
 #[derive(Clone, Debug, Default)]
@@ -343,6 +366,18 @@ impl Piece {
             ],
             spacing: self.spacing_lin(loc),
         }
+    }
+
+    /// One [`SlopeLimit`] row per interval: (variables, (Δ free value, Δ chart coordinate)).
+    pub fn slope_rows(&self) -> Vec<(Vec<usize>, (Lin, Lin))> {
+        (0..self.n())
+            .map(|i| {
+                let mut loc = Locals::default();
+                let (f0, p0) = self.node_lins(i as isize, &mut loc);
+                let (f1, p1) = self.node_lins(i as isize + 1, &mut loc);
+                (loc.vars, (f1.sub(&f0), p1.sub(&p0)))
+            })
+            .collect()
     }
 
     /// The point and derivatives of node i at the solution x.

@@ -16,8 +16,8 @@
 //! never turns back down onto the particle (z non-decreasing outwards).
 
 use super::curve::{
-    Adhesion, Affine, Chart, Clearance, Lin, Locals, NodeEnergy, OnCurve, Part, Piece, SlopeLimit,
-    Src, TangentAngle, overlap_junction,
+    Adhesion, Affine, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy,
+    OnCurve, Part, Piece, SlopeLimit, Src, TangentAngle, overlap_junction,
 };
 use super::shape::Shape;
 use crate::mesh::Mapping;
@@ -331,24 +331,17 @@ impl SingleModel {
                 &format!("clearance.{name}"),
                 Clearance {
                     centre: CENTRE,
-                    d_min: -super::tube::CLEARANCE_DEPTH * spec.rho,
+                    d_min: -CLEARANCE_DEPTH * spec.rho,
                     image: None,
                 },
                 rows,
             );
             // No chart runs near-perpendicular to its axis: a jump between two nodes
             // would gain adhesion area for little bending (a spurious mode).
-            let mut rows = Vec::new();
-            for i in 0..pc.n() {
-                let mut loc = Locals::default();
-                let (f0, p0) = pc.node_lins(i as isize, &mut loc);
-                let (f1, p1) = pc.node_lins(i as isize + 1, &mut loc);
-                rows.push((loc.vars, (lin_sub(&f1, &f0), lin_sub(&p1, &p0))));
-            }
             let lim = SlopeLimit {
                 max_slope: MAX_CHART_SLOPE,
             };
-            add_grouped(&mut nlp, &format!("slope.{name}"), lim, rows);
+            add_grouped(&mut nlp, &format!("slope.{name}"), lim, pc.slope_rows());
             for i in 0..=pc.n() {
                 if let Src::Var(v) = pc.free[i] {
                     let (_, dphi, _) = pc.map_at(i);
@@ -537,10 +530,6 @@ impl SingleModel {
     }
 }
 
-/// Largest slope |dr/dz| (chart 1) or |dz/dr| (chart 2) between two nodes; physical states
-/// stay well below (the layouts switch charts beyond 80°, a slope of 5.7).
-pub const MAX_CHART_SLOPE: f64 = 20.0;
-
 /// A grid is re-fitted when the solution would split its points among the pieces
 /// differently by more than this fraction (the energy at a given N then depends on the
 /// path to the state by much less than its discretisation error).
@@ -575,19 +564,6 @@ fn add_grouped<T: crate::nlp::LocalTerm>(
         };
         nlp.add_local_constraints(gname, ConstraintKind::Inequality, term.clone(), rows);
     }
-}
-
-/// a − b for affine forms.
-pub(crate) fn lin_sub(a: &Lin, b: &Lin) -> Lin {
-    let mut out = a.clone();
-    out.c -= b.c;
-    for &(k, w) in &b.w {
-        match out.w.iter_mut().find(|(kk, _)| *kk == k) {
-            Some(e) => e.1 -= w,
-            None => out.w.push((k, -w)),
-        }
-    }
-    out
 }
 
 fn set(x: &mut [f64], s: Src, v: f64) {
@@ -714,25 +690,26 @@ pub fn solve_layout(
             && w.model.spec.graded == spec.graded
             && w.model.spec.outer_radius == spec.outer_radius
     });
-    let (mut grid, mut x0, mut lambda) = match reuse {
+    // Each model is built once: the one a start vector is interpolated onto is the one
+    // solved.
+    let (mut model, mut x0, mut lambda) = match reuse {
         Some(w) => {
             path.push(format!("warm start in {}", layout.charts()));
             (
-                w.model.grid.clone(),
+                SingleModel::build(spec, &w.model.grid),
                 w.solution.x.clone(),
                 Some(w.solution.multipliers.clone()),
             )
         }
         None => {
-            let g = Grid::fit(spec, layout, shape)?;
-            let m = SingleModel::build(spec, &g);
+            let m = SingleModel::build(spec, &Grid::fit(spec, layout, shape)?);
             let x = m.initial(shape)?;
             path.push(format!("start from a shape in {}", layout.charts()));
-            (g, x, None)
+            (m, x, None)
         }
     };
-    for refit in 0..=3 {
-        let model = SingleModel::build(spec, &grid);
+    let mut refit = 0;
+    loop {
         let solution = sqp.solve_warm(&model.nlp, &x0, lambda.as_deref());
         path.push(format!(
             "{}: {} in {} iterations",
@@ -753,27 +730,23 @@ pub fn solve_layout(
             return Ok(SingleState { path, ..state });
         }
         let sh = state.shape();
-        let Ok(g2) = Grid::fit(spec, layout, &sh) else {
+        let refitted = Grid::fit(spec, layout, &sh)
+            .ok()
+            .filter(|g2| state.model.grid.should_refit(g2))
+            .map(|g2| SingleModel::build(spec, &g2))
+            .and_then(|m2| m2.initial(&sh).ok().map(|x| (m2, x)));
+        let Some((m2, x)) = refitted else {
             return Ok(SingleState { path, ..state });
         };
-        if !grid.should_refit(&g2) {
-            return Ok(SingleState { path, ..state });
-        }
         path.push(format!(
             "grid refit: {:?} → {:?}",
-            grid.intervals, g2.intervals
+            state.model.grid.intervals, m2.grid.intervals
         ));
-        let m2 = SingleModel::build(spec, &g2);
-        match m2.initial(&sh) {
-            Ok(x) => {
-                grid = g2;
-                x0 = x;
-                lambda = None;
-            }
-            Err(_) => return Ok(SingleState { path, ..state }),
-        }
+        model = m2;
+        x0 = x;
+        lambda = None;
+        refit += 1;
     }
-    unreachable!()
 }
 
 /// Where a solve starts.

@@ -5,7 +5,10 @@
 //! or pinned; the adhesion includes every image particle whose potential can reach the half
 //! period (d < 20ρ at L = 2R). Energy per particle = energy of one period.
 
-use super::curve::{Adhesion, Chart, Clearance, Locals, NodeEnergy, Part, Piece, SlopeLimit, Src};
+use super::curve::{
+    Adhesion, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy, Part, Piece,
+    SlopeLimit, Src,
+};
 use super::shape::Shape;
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, Nlp};
@@ -46,15 +49,8 @@ impl TubeSpec {
     }
 }
 
-/// The clearance floor d ≥ −CLEARANCE_DEPTH·ρ: deep in the Morse wall (V(−3ρ) ≈ 360u), so
-/// that the energy, not a linearised row the QP runs into, stops a step into the particle.
-pub const CLEARANCE_DEPTH: f64 = 3.0;
-
 /// Where a failed cold start continues from.
 pub const FALLBACK_U: f64 = 2.0;
-
-/// Largest slope |dr/dz| between two nodes (rules out the steep-chart spurious mode).
-pub const MAX_SLOPE: f64 = 20.0;
 
 /// The image particles (multiples k of L, k ≠ 0) within 20ρ of the half period at L = 2R.
 pub fn images(rho: f64) -> Vec<f64> {
@@ -136,38 +132,20 @@ impl TubeModel {
             };
             nlp.add_local_constraints(name, ConstraintKind::Inequality, term, rows);
         }
-        let rows: Vec<_> = (0..n)
-            .map(|i| {
-                let mut loc = Locals::default();
-                let (f0, p0) = piece.node_lins(i as isize, &mut loc);
-                let (f1, p1) = piece.node_lins(i as isize + 1, &mut loc);
-                (
-                    loc.vars,
-                    (
-                        super::single::lin_sub(&f1, &f0),
-                        super::single::lin_sub(&p1, &p0),
-                    ),
-                )
-            })
-            .collect();
         nlp.add_local_constraints(
             "slope",
             ConstraintKind::Inequality,
             SlopeLimit {
-                max_slope: MAX_SLOPE,
+                max_slope: MAX_CHART_SLOPE,
             },
-            rows,
+            piece.slope_rows(),
         );
         for i in 0..=n {
             nlp.set_bounds(i, spec.neck_min, f64::INFINITY)
                 .set_name(i, format!("r[{i}]"))
                 .set_metric(i, 2.0 * piece.weight(i));
         }
-        let (lo, hi, name) = match spec.spacing {
-            Spacing::Free { hard_sphere: true } => (1.0, f64::INFINITY, "hard_sphere"),
-            Spacing::Free { hard_sphere: false } => (0.5, f64::INFINITY, "spacing_floor"),
-            Spacing::Pinned(l) => (0.5 * l, 0.5 * l, "pinned_spacing"),
-        };
+        let (lo, hi, name) = half_spacing_bounds(spec.spacing);
         nlp.set_bounds(hl, lo, hi).set_name(hl, name);
         TubeModel {
             spec: spec.clone(),
@@ -186,6 +164,15 @@ impl TubeModel {
             .collect();
         x.push(half);
         x
+    }
+}
+
+/// Bounds on L/2 and their name in the active set.
+fn half_spacing_bounds(spacing: Spacing) -> (f64, f64, &'static str) {
+    match spacing {
+        Spacing::Free { hard_sphere: true } => (1.0, f64::INFINITY, "hard_sphere"),
+        Spacing::Free { hard_sphere: false } => (0.5, f64::INFINITY, "spacing_floor"),
+        Spacing::Pinned(l) => (0.5 * l, 0.5 * l, "pinned_spacing"),
     }
 }
 
@@ -376,14 +363,13 @@ fn branch_of(l: f64) -> Branch {
     }
 }
 
-fn solve_from(
-    spec: &TubeSpec,
+fn solve_on(
+    model: TubeModel,
     settings: &Settings,
     x0: Vec<f64>,
     lambda: Option<&[f64]>,
     what: &str,
 ) -> TubeState {
-    let model = TubeModel::build(spec);
     let solution = Sqp::new(settings.clone()).solve_warm(&model.nlp, &x0, lambda);
     let l = 2.0 * solution.x[model.half_spacing];
     let path = vec![format!(
@@ -422,7 +408,6 @@ pub enum TubeStart<'a> {
 pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> TubeState {
     match start {
         TubeStart::Cold => {
-            let model = TubeModel::build(spec);
             let halves: Vec<(f64, &str)> = match spec.spacing {
                 Spacing::Pinned(l) => vec![(0.5 * l, "start at the pinned spacing")],
                 Spacing::Free { .. } => vec![
@@ -432,8 +417,9 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
             };
             let mut best: Option<TubeState> = None;
             for (half, what) in halves {
+                let model = TubeModel::build(spec);
                 let x0 = model.initial(half, start_profile(half));
-                let st = solve_from(spec, settings, x0, None, what);
+                let st = solve_on(model, settings, x0, None, what);
                 best = Some(match best {
                     None => st,
                     Some(b) => better(b, st),
@@ -473,10 +459,10 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                     let mut x0 = prev.solution.x.clone();
                     // Respect a changed pin or bound.
                     let hl = prev.model.half_spacing;
-                    let m = TubeModel::build(spec);
-                    x0[hl] = x0[hl].clamp(m.nlp_lower_half(), m.nlp_upper_half());
-                    solve_from(
-                        spec,
+                    let (lo, hi, _) = half_spacing_bounds(spec.spacing);
+                    x0[hl] = x0[hl].clamp(lo, hi);
+                    solve_on(
+                        TubeModel::build(spec),
                         settings,
                         x0,
                         Some(&prev.solution.multipliers),
@@ -487,7 +473,7 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                     let half = prev.solution.x[prev.model.half_spacing];
                     let m = TubeModel::build(spec);
                     let x0 = m.initial(half, |z| sh.crossing(1, z, 0).map_or(1.0, |c| c.2));
-                    solve_from(spec, settings, x0, None, "continued on a new grid")
+                    solve_on(m, settings, x0, None, "continued on a new grid")
                 };
                 best = Some(match best {
                     None => st,
@@ -505,14 +491,5 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                 }
             }
         }
-    }
-}
-
-impl TubeModel {
-    fn nlp_lower_half(&self) -> f64 {
-        self.nlp.lower[self.half_spacing]
-    }
-    fn nlp_upper_half(&self) -> f64 {
-        self.nlp.upper[self.half_spacing]
     }
 }

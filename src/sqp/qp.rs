@@ -204,14 +204,8 @@ pub(crate) fn polish(
     use nalgebra::{DMatrix, DVector};
     let n = asm.n;
     let m = asm.rows.len();
-    // Rows of A as sparse lists.
-    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
-    for j in 0..n {
-        for k in asm.a_colptr[j]..asm.a_colptr[j + 1] {
-            rows[asm.a_rowval[k]].push((j, a[k]));
-        }
-    }
-    let dot_row = |q: usize, v: &[f64]| rows[q].iter().map(|&(j, w)| w * v[j]).sum::<f64>();
+    let rows = &asm.a_rows;
+    let dot_row = |q: usize, v: &[f64]| rows[q].iter().map(|&(j, s)| a[s] * v[j]).sum::<f64>();
     let scale = b.iter().fold(1.0f64, |s, v| s.max(v.abs()));
     let mut active: Vec<bool> = match guess {
         ActiveGuess::Interior { p, z } => (0..m)
@@ -240,15 +234,18 @@ pub(crate) fn polish(
         } else {
             let mut at = DMatrix::<f64>::zeros(n, mw);
             for (c, &q) in w.iter().enumerate() {
-                for &(j, v) in &rows[q] {
-                    at[(j, c)] += v;
+                for &(j, sl) in &rows[q] {
+                    at[(j, c)] += a[sl];
                 }
             }
             let v = factor.solve(&at); // H⁻¹ A_Wᵀ
             let mut s = DMatrix::<f64>::zeros(mw, mw);
             for (r, &q) in w.iter().enumerate() {
                 for c in 0..mw {
-                    s[(r, c)] = rows[q].iter().map(|&(j, val)| val * v[(j, c)]).sum::<f64>();
+                    s[(r, c)] = rows[q]
+                        .iter()
+                        .map(|&(j, sl)| a[sl] * v[(j, c)])
+                        .sum::<f64>();
                 }
             }
             let rhs = DVector::from_iterator(mw, w.iter().map(|&q| dot_row(q, &p0) - b[q]));
