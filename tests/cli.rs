@@ -197,9 +197,10 @@ fn solve_json(scene: &str, rho: f64, u: f64) -> serde_json::Value {
 fn solve_single_reports_a_converged_state() {
     let v = solve_json("single", 0.1, 3.0);
     assert_eq!(v["status"], "converged");
-    // 1000 points: −15.76424 (the converged value −15.764 ± 0.001; discretisation 2e-4).
+    // The reference −15.764 ± 0.001 plus the 1000-point discretisation error (≤ 3e-4: the
+    // energy differs from the 500-point one by 5e-4, a quarter of that remains at order 2).
     let e = v["energy"].as_f64().unwrap();
-    assert!((e - (-15.764)).abs() < 1.5e-3, "{e}");
+    assert!((e - (-15.764)).abs() < 1.3e-3, "{e}");
     assert_eq!(v["charts"], "z(r) | r(z) | z(r)");
     assert!(v["wrapped_fraction"].as_f64().unwrap() > 0.5);
 }
@@ -249,8 +250,9 @@ fn run_writes_tables_and_summary_and_resumes() {
 fn solve_tube_reports_the_spacing_and_its_multiplier() {
     let v = solve_json("tube", 0.1, 3.0);
     assert_eq!(v["status"], "converged");
-    // −18.530 (paper and converged agree); this grid is converged to 4e-6.
-    assert!((v["energy"].as_f64().unwrap() - (-18.530)).abs() < 1e-3);
+    // −18.530 (paper and converged agree, to its rounding ±5e-4); this grid is converged to
+    // 4e-6.
+    assert!((v["energy"].as_f64().unwrap() - (-18.530)).abs() < 5.1e-4);
     assert!((v["spacing"].as_f64().unwrap() - 2.0).abs() < 1e-9);
     assert!(v["contact_force"].as_f64().unwrap() > 0.0);
     assert_eq!(v["branch"], "shallow");
