@@ -33,13 +33,18 @@ pub struct Observables {
 }
 
 /// The observables at `x` for a profile made of `pieces` and an energy with particles at
-/// `energy.adhesion.centres`.
+/// `energy.adhesion.centres` and at the pieces' moving centres.
 pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables {
     let (mut be, mut ad) = (0.0, 0.0);
     let mut profile = Vec::new();
     let mut densities = Vec::new();
     let mut neck: Option<f64> = None;
-    let first_centre = energy.adhesion.centres.first().copied().unwrap_or(1.0);
+    // Fixed centres, then those that move with the variables (a chain's).
+    let mut centres = energy.adhesion.centres.clone();
+    if let Some(pc) = pieces.first() {
+        centres.extend(pc.centre_values(x));
+    }
+    let first_centre = centres.first().copied().unwrap_or(1.0);
     for pc in pieces {
         for i in 0..=pc.n() {
             let p = pc.point(x, i);
@@ -55,7 +60,7 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
             if pc.is_pole(i) {
                 continue;
             }
-            let (b, a) = energy.densities(p, pc.spacing_value(x));
+            let (b, a) = energy.densities(p, &pc.frame_value(x));
             be += b * pc.weight(i);
             ad += a * pc.weight(i);
             // Next to a pole e_s and z_s both vanish like r: their ratio is noise there.
@@ -72,9 +77,7 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
         }
     }
     let rho = energy.adhesion.rho;
-    let wrapped_fraction = energy
-        .adhesion
-        .centres
+    let wrapped_fraction = centres
         .iter()
         .map(|&c| wrapped_fraction(&profile, c, rho))
         .collect();

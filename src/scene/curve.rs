@@ -122,6 +122,39 @@ impl Locals {
     }
 }
 
+/// Most particles whose centres move with the problem's variables (a chain's).
+pub const MAX_MOVING: usize = 8;
+
+/// Where the particles are, seen from one node: the spacing L of a periodic scene and the
+/// centres that are problem variables (a chain's particles sit at 1 + L_1 + … + L_k).
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<D> {
+    pub spacing: Option<D>,
+    centres: [D; MAX_MOVING],
+    count: usize,
+}
+
+impl<D: Copy> Frame<D> {
+    pub fn new(spacing: Option<D>, moving: &[D], zero: D) -> Self {
+        assert!(
+            moving.len() <= MAX_MOVING,
+            "at most {MAX_MOVING} moving particles"
+        );
+        let mut centres = [zero; MAX_MOVING];
+        centres[..moving.len()].copy_from_slice(moving);
+        Self {
+            spacing,
+            centres,
+            count: moving.len(),
+        }
+    }
+
+    /// The moving centres.
+    pub fn moving(&self) -> &[D] {
+        &self.centres[..self.count]
+    }
+}
+
 /// The point and its s-derivatives at one node, affine in the local variables.
 #[derive(Clone, Debug)]
 pub struct NodeGeom {
@@ -132,6 +165,8 @@ pub struct NodeGeom {
     pub p: [Lin; 3],
     /// The particle spacing L of a periodic scene (None otherwise).
     pub spacing: Option<Lin>,
+    /// Centres of particles that move with the variables.
+    pub centres: Vec<Lin>,
 }
 
 impl NodeGeom {
@@ -139,6 +174,16 @@ impl NodeGeom {
     #[inline]
     pub fn spacing<D: Scalar>(&self, x: &[D]) -> Option<D> {
         self.spacing.as_ref().map(|l| l.eval(x))
+    }
+
+    /// The particles' frame at the local variables.
+    #[inline]
+    pub fn frame<D: Scalar>(&self, x: &[D]) -> Frame<D> {
+        let mut c = [D::from(0.0); MAX_MOVING];
+        for (k, l) in self.centres.iter().enumerate() {
+            c[k] = l.eval(x);
+        }
+        Frame::new(self.spacing(x), &c[..self.centres.len()], D::from(0.0))
     }
 
     #[inline]
@@ -182,6 +227,8 @@ pub struct Piece {
     pub ghosts: [Option<Src>; 2],
     /// L = factor · x[var] for a periodic scene: the particle images' spacing.
     pub spacing: Option<(usize, f64)>,
+    /// Centres of particles that move with the variables, each Σ w·src.
+    pub centres: Vec<Vec<(Src, f64)>>,
     nodes: Vec<(f64, f64, f64)>,
     ghost_map: [(f64, f64, f64); 2],
 }
@@ -207,6 +254,7 @@ impl Piece {
             mapping,
             ghosts: [None, None],
             spacing: None,
+            centres: Vec::new(),
             nodes,
             ghost_map: [mapping.eval(-h), mapping.eval(1.0 + h)],
         }
@@ -224,13 +272,36 @@ impl Piece {
         self
     }
 
+    /// The same piece with particles whose centres move with the variables.
+    pub fn with_centres(mut self, centres: Vec<Vec<(Src, f64)>>) -> Self {
+        self.centres = centres;
+        self
+    }
+
     /// L at x, if periodic.
     pub fn spacing_value(&self, x: &[f64]) -> Option<f64> {
         self.spacing.map(|(v, f)| f * x[v])
     }
 
+    /// The moving centres at x.
+    pub fn centre_values(&self, x: &[f64]) -> Vec<f64> {
+        self.centres
+            .iter()
+            .map(|c| c.iter().map(|&(s, w)| w * s.value(x)).sum())
+            .collect()
+    }
+
+    /// The particles' frame at x.
+    pub fn frame_value(&self, x: &[f64]) -> Frame<f64> {
+        Frame::new(self.spacing_value(x), &self.centre_values(x), 0.0)
+    }
+
     fn spacing_lin(&self, loc: &mut Locals) -> Option<Lin> {
         self.spacing.map(|(v, f)| loc.lin(&[(Src::Var(v), f)]))
+    }
+
+    fn centre_lins(&self, loc: &mut Locals) -> Vec<Lin> {
+        self.centres.iter().map(|c| loc.lin(c)).collect()
     }
 
     /// The free value at node j (−1 and n + 1 are the ghosts).
@@ -341,11 +412,13 @@ impl Piece {
             loc.lin(&[(self.start, -ddphi), (self.end, ddphi)]),
         ];
         let spacing = self.spacing_lin(loc);
+        let centres = self.centre_lins(loc);
         NodeGeom {
             chart: self.chart,
             f,
             p,
             spacing,
+            centres,
         }
     }
 
@@ -365,6 +438,7 @@ impl Piece {
                 Lin::default(),
             ],
             spacing: self.spacing_lin(loc),
+            centres: self.centre_lins(loc),
         }
     }
 
@@ -407,14 +481,18 @@ pub struct Adhesion {
 }
 
 impl Adhesion {
-    /// ΣV at a point (`spacing`: L for the images).
+    /// ΣV at a point (`frame`: L for the images, and the moving centres).
     #[inline]
-    pub fn potential<D: Scalar>(&self, r: D, z: D, spacing: Option<D>) -> D {
+    pub fn potential<D: Scalar>(&self, r: D, z: D, frame: &Frame<D>) -> D {
         let mut v = D::from(0.0);
         for &c in &self.centres {
             v += morse(surface_distance(r, z, c, 1.0), self.u, self.rho);
         }
-        if let Some(l) = spacing {
+        for &c in frame.moving() {
+            let dz = z - c;
+            v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
+        }
+        if let Some(l) = frame.spacing {
             for &k in &self.images {
                 let dz = z - l * k;
                 v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
@@ -440,12 +518,11 @@ pub struct NodeEnergy {
 }
 
 impl NodeEnergy {
-    /// The densities (bending, adhesion) per unit s at a point (`spacing`: L of a periodic
-    /// scene).
+    /// The densities (bending, adhesion) per unit s at a point seen in `frame`.
     #[inline]
-    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>, spacing: Option<D>) -> (D, D) {
+    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>, frame: &Frame<D>) -> (D, D) {
         let be = bending_parametric(p);
-        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z, spacing);
+        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z, frame);
         (be, ad)
     }
 }
@@ -455,7 +532,7 @@ impl LocalTerm for NodeEnergy {
     #[inline]
     fn eval<D: Scalar>(&self, x: &[D], (g, w): &Self::Param) -> D {
         let p = g.eval(x);
-        let (be, ad) = self.densities(p, g.spacing(x));
+        let (be, ad) = self.densities(p, &g.frame(x));
         (match self.part {
             Part::Total => be + ad,
             Part::Bending => be,
@@ -485,6 +562,8 @@ pub struct Clearance {
     pub d_min: f64,
     /// For a periodic image: the particle at centre + k·L.
     pub image: Option<f64>,
+    /// For a moving particle: its index among the node's moving centres (added to `centre`).
+    pub moving: Option<usize>,
 }
 
 impl LocalTerm for Clearance {
@@ -492,6 +571,9 @@ impl LocalTerm for Clearance {
     fn eval<D: Scalar>(&self, x: &[D], g: &NodeGeom) -> D {
         let p = g.eval(x);
         let mut dz = p.z - self.centre;
+        if let Some(j) = self.moving {
+            dz -= g.centres[j].eval(x);
+        }
         if let (Some(k), Some(l)) = (self.image, g.spacing(x)) {
             dz -= l * k;
         }

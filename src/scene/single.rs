@@ -193,24 +193,244 @@ impl Grid {
                 }
                 let zc = contact.map_or(0.5 * (za + zb), |p| p.1);
                 let belt = Mapping::bump((zc - za) / span, width / span, gain);
-                // Spacing in z of the belt at its ends: span·G/(n g(end)).
-                let total = belt.total_density();
-                let (g0, g1) = (belt.density(0.0).0, belt.density(1.0).0);
-                let cot_a = 1.0 / shape.angle(ka).tan().max(0.2);
-                // n_p = r_a g0 n_c/(span G cot α_a), n_o = (r_out − r_b) g1 n_c/(span G).
-                let fp = JUNCTION_RADIUS * g0 / (span * total * cot_a);
-                let fo = (r_out - rb) * g1 / (span * total);
-                let avail = spec.points.saturating_sub(1) as f64;
-                let nc = ((avail / (1.0 + fp + fo)).round() as usize).max(8);
-                let np = ((fp * nc as f64).round() as usize).max(4);
-                let no = spec.points.saturating_sub(1 + np + nc).max(4);
-                Ok(Grid {
-                    layout,
-                    intervals: vec![np, nc, no],
-                    mappings: vec![Mapping::Uniform, belt, Mapping::Uniform],
-                })
+                Ok(wrapped_grid(
+                    spec.points,
+                    shape.angle(ka),
+                    span,
+                    r_out - rb,
+                    belt,
+                ))
             }
         }
+    }
+}
+
+/// The wrapped layout's grid for `points` in all: the pole and flare pieces get as many
+/// points as make their spacing at the junctions equal to the belt's. `alpha`: the tangent
+/// angle at the pole junction; `span`: the belt's length in z; `flare`: the flare's length
+/// in r.
+pub(crate) fn wrapped_grid(
+    points: usize,
+    alpha: f64,
+    span: f64,
+    flare: f64,
+    belt: Mapping,
+) -> Grid {
+    // Spacing in z of the belt at its ends: span·G/(n g(end)).
+    let total = belt.total_density();
+    let (g0, g1) = (belt.density(0.0).0, belt.density(1.0).0);
+    let cot_a = 1.0 / alpha.tan().max(0.2);
+    // n_p = r_a g0 n_c/(span G cot α_a), n_o = (r_out − r_b) g1 n_c/(span G).
+    let fp = JUNCTION_RADIUS * g0 / (span * total * cot_a);
+    let fo = flare * g1 / (span * total);
+    let avail = points.saturating_sub(1) as f64;
+    let nc = ((avail / (1.0 + fp + fo)).round() as usize).max(8);
+    let np = ((fp * nc as f64).round() as usize).max(4);
+    let no = points.saturating_sub(1 + np + nc).max(4);
+    Grid {
+        layout: Layout::Wrapped,
+        intervals: vec![np, nc, no],
+        mappings: vec![Mapping::Uniform, belt, Mapping::Uniform],
+    }
+}
+
+/// The wrapped layout's three pieces on `grid` (pole z(r), belt r(z), flare z(r) out to
+/// `r_out`) and the number of variables they use. Locals come first, in profile order (each
+/// junction's two ghosts between the pieces they join), then the three junction variables
+/// z_a, r_b, z_b.
+pub(crate) fn wrapped_pieces(grid: &Grid, r_out: f64) -> (Vec<Piece>, usize) {
+    let (np, nc, no) = (grid.intervals[0], grid.intervals[1], grid.intervals[2]);
+    let (gp, gc0) = (np, np + 1);
+    let c0 = np + 2;
+    let (gc1, go) = (c0 + nc - 1, c0 + nc);
+    let o0 = go + 1;
+    let g = o0 + no;
+    let (za, rb, zb) = (g, g + 1, g + 2);
+    let mut fp: Vec<Src> = (0..np).map(Src::Var).collect();
+    fp.push(Src::Var(za));
+    let mut fc = vec![Src::Const(JUNCTION_RADIUS)];
+    fc.extend((0..nc - 1).map(|k| Src::Var(c0 + k)));
+    fc.push(Src::Var(rb));
+    let mut fo = vec![Src::Var(zb)];
+    fo.extend((0..no).map(|k| Src::Var(o0 + k)));
+    let pole = Piece::new(
+        Chart::ZofR,
+        fp,
+        Src::Const(0.0),
+        Src::Const(JUNCTION_RADIUS),
+        grid.mappings[0],
+    )
+    .with_ghosts(None, Some(Src::Var(gp)));
+    let belt = Piece::new(
+        Chart::RofZ,
+        fc,
+        Src::Var(za),
+        Src::Var(zb),
+        grid.mappings[1],
+    )
+    .with_ghosts(Some(Src::Var(gc0)), Some(Src::Var(gc1)));
+    let flare = Piece::new(
+        Chart::ZofR,
+        fo,
+        Src::Var(rb),
+        Src::Const(r_out),
+        grid.mappings[2],
+    )
+    .with_ghosts(Some(Src::Var(go)), None);
+    (vec![pole, belt, flare], g + 3)
+}
+
+/// The objective and the constraints of a profile of `pieces` in `layout` (one name per
+/// piece): node energies; per piece the clearance rows (one group per particle that
+/// `clearances(piece)` lists, with a label for the group name), the slope limit, metric and names; the pole symmetry; and in
+/// the wrapped layout the junctions, the 45° flare junction, the neck floor, the belt's
+/// length and the flare's no-fold-back rows.
+pub(crate) fn add_profile_terms(
+    nlp: &mut Nlp,
+    pieces: &[Piece],
+    layout: Layout,
+    energy: &NodeEnergy,
+    neck_min: f64,
+    r_out: f64,
+    clearances: &dyn Fn(usize) -> Vec<(String, Clearance)>,
+) {
+    let piece_names = match layout {
+        Layout::Cap => vec!["cap"],
+        Layout::Wrapped => vec!["pole", "belt", "flare"],
+    };
+    // Objective: every node's energy; metric: the node's quadrature weight in its chart
+    // coordinate.
+    for (k, (pc, name)) in pieces.iter().zip(&piece_names).enumerate() {
+        let mut inst = Vec::new();
+        for i in 0..=pc.n() {
+            if pc.is_pole(i) {
+                continue;
+            }
+            let mut loc = Locals::default();
+            let g = pc.geom(i, &mut loc);
+            inst.push((loc.vars, (g, pc.weight(i))));
+        }
+        nlp.add_local_objective(energy.clone(), inst);
+        // Clearance from the particle's core: one row per node with a variable.
+        let mut rows = Vec::new();
+        for i in 0..=pc.n() {
+            // Only where the membrane can reach the particle: chart-2 nodes beyond
+            // r = CLEARANCE_RADIUS (measured from the piece's start) cannot.
+            if pc.chart == Chart::ZofR {
+                let r0 = match pc.start {
+                    Src::Const(c) => c,
+                    Src::Var(_) => 0.0,
+                };
+                let r1 = match pc.end {
+                    Src::Const(c) => c,
+                    Src::Var(_) => r_out,
+                };
+                if r0 + pc.map_at(i).0 * (r1 - r0) > CLEARANCE_RADIUS {
+                    continue;
+                }
+            }
+            let mut loc = Locals::default();
+            let g = pc.geom_value(i, &mut loc);
+            if !loc.vars.is_empty() {
+                rows.push((loc.vars, g));
+            }
+        }
+        for (label, term) in clearances(k) {
+            add_grouped(nlp, &format!("clearance.{name}{label}"), term, rows.clone());
+        }
+        // No chart runs near-perpendicular to its axis: a jump between two nodes
+        // would gain adhesion area for little bending (a spurious mode).
+        let lim = SlopeLimit {
+            max_slope: MAX_CHART_SLOPE,
+        };
+        add_grouped(nlp, &format!("slope.{name}"), lim, pc.slope_rows());
+        for i in 0..=pc.n() {
+            if let Src::Var(v) = pc.free[i] {
+                let (_, dphi, _) = pc.map_at(i);
+                let span = match layout {
+                    Layout::Cap => r_out,
+                    Layout::Wrapped => 1.0,
+                };
+                nlp.set_metric(v, (pc.weight(i) * dphi * span).max(1e-6));
+                nlp.set_name(
+                    v,
+                    format!(
+                        "{name}.{}[{i}]",
+                        if pc.chart == Chart::RofZ { "r" } else { "z" }
+                    ),
+                );
+            }
+        }
+    }
+    // Pole symmetry z′(0) = 0.
+    {
+        let pc = &pieces[0];
+        let mut loc = Locals::default();
+        let g = pc.geom(0, &mut loc);
+        nlp.add_local_constraints(
+            "pole_symmetry",
+            ConstraintKind::Equality,
+            Affine,
+            vec![(loc.vars, g.f[1].clone())],
+        );
+    }
+    if layout == Layout::Wrapped {
+        let (pole, belt, flare) = (&pieces[0], &pieces[1], &pieces[2]);
+        for (name, a, b) in [
+            ("junction.pole", pole, belt),
+            ("junction.flare", belt, flare),
+        ] {
+            nlp.add_local_constraints(
+                name,
+                ConstraintKind::Equality,
+                OnCurve,
+                overlap_junction(a, b),
+            );
+        }
+        {
+            let mut loc = Locals::default();
+            let g = belt.geom(belt.n(), &mut loc);
+            nlp.add_local_constraints(
+                "junction.flare.angle",
+                ConstraintKind::Equality,
+                TangentAngle,
+                vec![(loc.vars, (g, FLARE_JUNCTION_ANGLE))],
+            );
+        }
+        // Chart-1 radii stay above the neck floor.
+        for i in 1..=belt.n() {
+            if let Src::Var(v) = belt.free[i] {
+                nlp.set_bounds(v, neck_min, f64::INFINITY);
+            }
+        }
+        let (Src::Var(za), Src::Var(zb), Src::Var(rb)) = (belt.start, belt.end, flare.start) else {
+            unreachable!()
+        };
+        nlp.set_name(za, "junction.pole.z")
+            .set_name(zb, "junction.flare.z")
+            .set_name(rb, "junction.flare.r");
+        nlp.set_bounds(rb, neck_min, r_out - 0.25);
+        // Chart 1 keeps a positive length.
+        let mut loc = Locals::default();
+        let l = loc.lin(&[
+            (Src::Var(zb), 1.0),
+            (Src::Var(za), -1.0),
+            (Src::Const(1.0), -0.05),
+        ]);
+        nlp.add_local_constraints(
+            "belt_length",
+            ConstraintKind::Inequality,
+            Affine,
+            vec![(loc.vars, l)],
+        );
+        // The flare does not fold back: z non-decreasing outwards.
+        let mut rows = Vec::new();
+        for i in 0..flare.n() {
+            let mut loc = Locals::default();
+            let l = loc.lin(&[(flare.free[i + 1], 1.0), (flare.free[i], -1.0)]);
+            rows.push((loc.vars, l));
+        }
+        nlp.add_local_constraints("no_fold_back", ConstraintKind::Inequality, Affine, rows);
     }
 }
 
@@ -231,49 +451,7 @@ impl SingleModel {
                 );
                 (vec![p], n + 1)
             }
-            Layout::Wrapped => {
-                let (np, nc, no) = (grid.intervals[0], grid.intervals[1], grid.intervals[2]);
-                // Locals first, in profile order (each junction's two ghosts between the
-                // pieces they join); the three junction variables last.
-                let (gp, gc0) = (np, np + 1);
-                let c0 = np + 2;
-                let (gc1, go) = (c0 + nc - 1, c0 + nc);
-                let o0 = go + 1;
-                let g = o0 + no;
-                let (za, rb, zb) = (g, g + 1, g + 2);
-                let mut fp: Vec<Src> = (0..np).map(Src::Var).collect();
-                fp.push(Src::Var(za));
-                let mut fc = vec![Src::Const(JUNCTION_RADIUS)];
-                fc.extend((0..nc - 1).map(|k| Src::Var(c0 + k)));
-                fc.push(Src::Var(rb));
-                let mut fo = vec![Src::Var(zb)];
-                fo.extend((0..no).map(|k| Src::Var(o0 + k)));
-                let pole = Piece::new(
-                    Chart::ZofR,
-                    fp,
-                    Src::Const(0.0),
-                    Src::Const(JUNCTION_RADIUS),
-                    grid.mappings[0],
-                )
-                .with_ghosts(None, Some(Src::Var(gp)));
-                let belt = Piece::new(
-                    Chart::RofZ,
-                    fc,
-                    Src::Var(za),
-                    Src::Var(zb),
-                    grid.mappings[1],
-                )
-                .with_ghosts(Some(Src::Var(gc0)), Some(Src::Var(gc1)));
-                let flare = Piece::new(
-                    Chart::ZofR,
-                    fo,
-                    Src::Var(rb),
-                    Src::Const(r_out),
-                    grid.mappings[2],
-                )
-                .with_ghosts(Some(Src::Var(go)), None);
-                (vec![pole, belt, flare], g + 3)
-            }
+            Layout::Wrapped => wrapped_pieces(grid, r_out),
         };
         let energy = NodeEnergy {
             adhesion: Adhesion {
@@ -285,152 +463,27 @@ impl SingleModel {
             part: Part::Total,
         };
         let mut nlp = Nlp::new(nvars);
-        let piece_names = match grid.layout {
-            Layout::Cap => vec!["cap"],
-            Layout::Wrapped => vec!["pole", "belt", "flare"],
-        };
-        // Objective: every node's energy; metric: the node's quadrature weight in its chart
-        // coordinate.
-        for (pc, name) in pieces.iter().zip(&piece_names) {
-            let mut inst = Vec::new();
-            for i in 0..=pc.n() {
-                if pc.is_pole(i) {
-                    continue;
-                }
-                let mut loc = Locals::default();
-                let g = pc.geom(i, &mut loc);
-                inst.push((loc.vars, (g, pc.weight(i))));
-            }
-            nlp.add_local_objective(energy.clone(), inst);
-            // Clearance from the particle's core: one row per node with a variable.
-            let mut rows = Vec::new();
-            for i in 0..=pc.n() {
-                // Only where the membrane can reach the particle: chart-2 nodes beyond
-                // r = CLEARANCE_RADIUS (measured from the piece's start) cannot.
-                if pc.chart == Chart::ZofR {
-                    let r0 = match pc.start {
-                        Src::Const(c) => c,
-                        Src::Var(_) => 0.0,
-                    };
-                    let r1 = match pc.end {
-                        Src::Const(c) => c,
-                        Src::Var(_) => r_out,
-                    };
-                    if r0 + pc.map_at(i).0 * (r1 - r0) > CLEARANCE_RADIUS {
-                        continue;
-                    }
-                }
-                let mut loc = Locals::default();
-                let g = pc.geom_value(i, &mut loc);
-                if !loc.vars.is_empty() {
-                    rows.push((loc.vars, g));
-                }
-            }
-            add_grouped(
-                &mut nlp,
-                &format!("clearance.{name}"),
+        let rho = spec.rho;
+        let clearance = |_: usize| {
+            vec![(
+                String::new(),
                 Clearance {
                     centre: CENTRE,
-                    d_min: -CLEARANCE_DEPTH * spec.rho,
+                    d_min: -CLEARANCE_DEPTH * rho,
                     image: None,
+                    moving: None,
                 },
-                rows,
-            );
-            // No chart runs near-perpendicular to its axis: a jump between two nodes
-            // would gain adhesion area for little bending (a spurious mode).
-            let lim = SlopeLimit {
-                max_slope: MAX_CHART_SLOPE,
-            };
-            add_grouped(&mut nlp, &format!("slope.{name}"), lim, pc.slope_rows());
-            for i in 0..=pc.n() {
-                if let Src::Var(v) = pc.free[i] {
-                    let (_, dphi, _) = pc.map_at(i);
-                    let span = match grid.layout {
-                        Layout::Cap => r_out,
-                        Layout::Wrapped => 1.0,
-                    };
-                    nlp.set_metric(v, (pc.weight(i) * dphi * span).max(1e-6));
-                    nlp.set_name(
-                        v,
-                        format!(
-                            "{name}.{}[{i}]",
-                            if pc.chart == Chart::RofZ { "r" } else { "z" }
-                        ),
-                    );
-                }
-            }
-        }
-        // Pole symmetry z′(0) = 0.
-        {
-            let pc = &pieces[0];
-            let mut loc = Locals::default();
-            let g = pc.geom(0, &mut loc);
-            nlp.add_local_constraints(
-                "pole_symmetry",
-                ConstraintKind::Equality,
-                Affine,
-                vec![(loc.vars, g.f[1].clone())],
-            );
-        }
-        if grid.layout == Layout::Wrapped {
-            let (pole, belt, flare) = (&pieces[0], &pieces[1], &pieces[2]);
-            for (name, a, b) in [
-                ("junction.pole", pole, belt),
-                ("junction.flare", belt, flare),
-            ] {
-                nlp.add_local_constraints(
-                    name,
-                    ConstraintKind::Equality,
-                    OnCurve,
-                    overlap_junction(a, b),
-                );
-            }
-            {
-                let mut loc = Locals::default();
-                let g = belt.geom(belt.n(), &mut loc);
-                nlp.add_local_constraints(
-                    "junction.flare.angle",
-                    ConstraintKind::Equality,
-                    TangentAngle,
-                    vec![(loc.vars, (g, FLARE_JUNCTION_ANGLE))],
-                );
-            }
-            // Chart-1 radii stay above the neck floor.
-            for i in 1..=belt.n() {
-                if let Src::Var(v) = belt.free[i] {
-                    nlp.set_bounds(v, spec.neck_min, f64::INFINITY);
-                }
-            }
-            let (Src::Var(za), Src::Var(zb), Src::Var(rb)) = (belt.start, belt.end, flare.start)
-            else {
-                unreachable!()
-            };
-            nlp.set_name(za, "junction.pole.z")
-                .set_name(zb, "junction.flare.z")
-                .set_name(rb, "junction.flare.r");
-            nlp.set_bounds(rb, spec.neck_min, r_out - 0.25);
-            // Chart 1 keeps a positive length.
-            let mut loc = Locals::default();
-            let l = loc.lin(&[
-                (Src::Var(zb), 1.0),
-                (Src::Var(za), -1.0),
-                (Src::Const(1.0), -0.05),
-            ]);
-            nlp.add_local_constraints(
-                "belt_length",
-                ConstraintKind::Inequality,
-                Affine,
-                vec![(loc.vars, l)],
-            );
-            // The flare does not fold back: z non-decreasing outwards.
-            let mut rows = Vec::new();
-            for i in 0..flare.n() {
-                let mut loc = Locals::default();
-                let l = loc.lin(&[(flare.free[i + 1], 1.0), (flare.free[i], -1.0)]);
-                rows.push((loc.vars, l));
-            }
-            nlp.add_local_constraints("no_fold_back", ConstraintKind::Inequality, Affine, rows);
-        }
+            )]
+        };
+        add_profile_terms(
+            &mut nlp,
+            &pieces,
+            grid.layout,
+            &energy,
+            spec.neck_min,
+            r_out,
+            &clearance,
+        );
         SingleModel {
             spec: spec.clone(),
             grid: grid.clone(),
@@ -464,54 +517,10 @@ impl SingleModel {
                 }
             }
             Layout::Wrapped => {
-                let (pole, belt, flare) = (&self.pieces[0], &self.pieces[1], &self.pieces[2]);
-                let (ka, za) = z_at(JUNCTION_RADIUS, 0)?;
-                let (kb, (rb, zb)) = shape
+                let fj = shape
                     .angle_point_after_steepest(FLARE_JUNCTION_ANGLE)
                     .ok_or("the start shape never turns steeper than 45°")?;
-                for i in 0..=pole.n() {
-                    let r = pole.map_at(i).0 * JUNCTION_RADIUS;
-                    let z = if i == 0 {
-                        shape.points[0].1
-                    } else {
-                        z_at(r, 0)?.1
-                    };
-                    set(&mut x, pole.free[i], z);
-                }
-                set(&mut x, pole.free[pole.n()], za);
-                set(&mut x, belt.start, za);
-                set(&mut x, belt.end, zb);
-                for i in 1..belt.n() {
-                    let z = za + belt.map_at(i).0 * (zb - za);
-                    let (_, _, r) = shape
-                        .crossing(1, z, ka)
-                        .ok_or_else(|| format!("the start shape does not reach z = {z:.3}"))?;
-                    set(&mut x, belt.free[i], r);
-                }
-                set(&mut x, belt.free[belt.n()], rb);
-                set(&mut x, flare.start, rb);
-                for i in 1..=flare.n() {
-                    let r = rb + flare.map_at(i).0 * (r_out - rb);
-                    set(&mut x, flare.free[i], z_at(r, kb)?.1);
-                }
-                set(&mut x, flare.free[0], zb);
-                // Ghosts: the shape one spacing beyond each junction.
-                let (_, _, zg) = shape
-                    .crossing(0, pole.ghost_coordinate_at(1, 0.0, JUNCTION_RADIUS), 0)
-                    .ok_or("start shape too short")?;
-                set(&mut x, pole.ghosts[1].unwrap(), zg);
-                let (_, _, rg) = shape
-                    .crossing(1, belt.ghost_coordinate_at(0, za, zb), 0)
-                    .ok_or("start shape too short")?;
-                set(&mut x, belt.ghosts[0].unwrap(), rg);
-                let (_, _, rg) = shape
-                    .crossing(1, belt.ghost_coordinate_at(1, za, zb), ka)
-                    .ok_or("start shape too short")?;
-                set(&mut x, belt.ghosts[1].unwrap(), rg);
-                let (_, _, zg) = shape
-                    .crossing_back(0, flare.ghost_coordinate_at(0, rb, r_out), kb + 1)
-                    .ok_or("start shape too short")?;
-                set(&mut x, flare.ghosts[0].unwrap(), zg);
+                initial_wrapped(&self.pieces, shape, r_out, fj, &mut x)?;
             }
         }
         Ok(x)
@@ -528,6 +537,70 @@ impl SingleModel {
         }
         Shape::new(pts)
     }
+}
+
+/// Interpolate `shape` onto the wrapped layout's `pieces` (the flare out to `r_out`), with
+/// the flare junction at `flare_junction` (segment, point) of the shape.
+pub(crate) fn initial_wrapped(
+    pieces: &[Piece],
+    shape: &Shape,
+    r_out: f64,
+    flare_junction: (usize, (f64, f64)),
+    x: &mut [f64],
+) -> Result<(), String> {
+    let z_at = |r: f64, from: usize| -> Result<(usize, f64), String> {
+        shape
+            .crossing(0, r, from)
+            .map(|(k, _, z)| (k, z))
+            .ok_or_else(|| format!("the start shape does not reach r = {r:.3}"))
+    };
+    let (pole, belt, flare) = (&pieces[0], &pieces[1], &pieces[2]);
+    let (ka, za) = z_at(JUNCTION_RADIUS, 0)?;
+    let (kb, (rb, zb)) = flare_junction;
+    for i in 0..=pole.n() {
+        let r = pole.map_at(i).0 * JUNCTION_RADIUS;
+        let z = if i == 0 {
+            shape.points[0].1
+        } else {
+            z_at(r, 0)?.1
+        };
+        set(x, pole.free[i], z);
+    }
+    set(x, pole.free[pole.n()], za);
+    set(x, belt.start, za);
+    set(x, belt.end, zb);
+    for i in 1..belt.n() {
+        let z = za + belt.map_at(i).0 * (zb - za);
+        let (_, _, r) = shape
+            .crossing(1, z, ka)
+            .ok_or_else(|| format!("the start shape does not reach z = {z:.3}"))?;
+        set(x, belt.free[i], r);
+    }
+    set(x, belt.free[belt.n()], rb);
+    set(x, flare.start, rb);
+    for i in 1..=flare.n() {
+        let r = rb + flare.map_at(i).0 * (r_out - rb);
+        set(x, flare.free[i], z_at(r, kb)?.1);
+    }
+    set(x, flare.free[0], zb);
+    // Ghosts: the shape one spacing beyond each junction.
+    let (_, _, zg) = shape
+        .crossing(0, pole.ghost_coordinate_at(1, 0.0, JUNCTION_RADIUS), 0)
+        .ok_or("start shape too short")?;
+    set(x, pole.ghosts[1].unwrap(), zg);
+    let (_, _, rg) = shape
+        .crossing(1, belt.ghost_coordinate_at(0, za, zb), 0)
+        .ok_or("start shape too short")?;
+    set(x, belt.ghosts[0].unwrap(), rg);
+    let (_, _, rg) = shape
+        .crossing(1, belt.ghost_coordinate_at(1, za, zb), ka)
+        .ok_or("start shape too short")?;
+    set(x, belt.ghosts[1].unwrap(), rg);
+    let (_, _, zg) = shape
+        .crossing_back(0, flare.ghost_coordinate_at(0, rb, r_out), kb + 1)
+        .ok_or("start shape too short")?;
+    set(x, flare.ghosts[0].unwrap(), zg);
+    Ok(())
 }
 
 /// A grid is re-fitted when the solution would split its points among the pieces

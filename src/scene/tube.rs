@@ -129,6 +129,7 @@ impl TubeModel {
                 centre: 0.0,
                 d_min: -CLEARANCE_DEPTH * spec.rho,
                 image,
+                moving: None,
             };
             nlp.add_local_constraints(name, ConstraintKind::Inequality, term, rows);
         }
@@ -299,7 +300,7 @@ impl TubeState {
         let mut dens = Vec::new();
         for i in 0..=pc.n() {
             let p = pc.point(x, i);
-            let (b, a) = self.model.energy.densities(p, Some(l));
+            let (b, a) = self.model.energy.densities(p, &pc.frame_value(x));
             be += 2.0 * b * pc.weight(i);
             ad += 2.0 * a * pc.weight(i);
             half.push((p.r, p.z));
