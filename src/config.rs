@@ -248,6 +248,19 @@ impl Config {
                 &format!("must be between {MIN_POINTS} and {MAX_POINTS}"),
             );
         }
+        if self.scene.kind == SceneKind::Chain
+            && let Some(n) = self.scene.particles
+            && p < MIN_POINTS_SINGLE * n
+        {
+            return err(
+                "grid.points",
+                p.to_string(),
+                &format!(
+                    "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
+                     must resolve every contact line)"
+                ),
+            );
+        }
         if self.scene.kind == SceneKind::Single && p < MIN_POINTS_SINGLE {
             return err(
                 "grid.points",
@@ -270,8 +283,18 @@ impl Config {
                     "missing: a chain needs the number of particles (≥ 2)",
                 ));
             }
-            (SceneKind::Chain, Some(n)) if !(2..=50).contains(&n) => {
-                return err("scene.particles", n.to_string(), "must be between 2 and 50");
+            (SceneKind::Chain, Some(n))
+                if !(2..=crate::scene::chain::MAX_PARTICLES).contains(&n) =>
+            {
+                return err(
+                    "scene.particles",
+                    n.to_string(),
+                    &format!(
+                        "must be between 2 and {} (every spacing is a local variable of every \
+                         node)",
+                        crate::scene::chain::MAX_PARTICLES
+                    ),
+                );
             }
             (SceneKind::Single | SceneKind::Tube, Some(n)) if n != 1 => {
                 return err(

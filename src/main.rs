@@ -138,14 +138,6 @@ impl SolveArgs {
     }
 }
 
-fn unavailable(kind: SceneKind) -> Error {
-    Error::Unavailable(format!(
-        "scene `{kind}` is not available in this version of tubewrap ({}): only the solver \
-         foundation is built so far",
-        env!("CARGO_PKG_VERSION")
-    ))
-}
-
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Check { config } => {
@@ -194,7 +186,11 @@ fn run(cli: Cli) -> Result<(), Error> {
                 SceneKind::Tube => {
                     study::solve_tube_state(&cfg, &cfg.solver, args.rho, args.u, &[]).1
                 }
-                SceneKind::Chain => return Err(unavailable(cfg.scene.kind)),
+                SceneKind::Chain => {
+                    study::solve_chain_state(&cfg, &cfg.solver, args.rho, args.u, None)
+                        .map_err(Error::Unavailable)?
+                        .1
+                }
             };
             rec.checkpoint = None;
             if args.json {
@@ -222,10 +218,13 @@ fn run(cli: Cli) -> Result<(), Error> {
 }
 
 fn print_state(r: &study::StateRecord) {
-    let scene = if r.spacing.is_some() {
-        "tube (energies per particle)"
-    } else {
-        "single"
+    let scene = match (&r.chain, r.spacing) {
+        (Some(c), _) => format!(
+            "chain of {} particles (energies of the whole chain)",
+            c.particles
+        ),
+        (None, Some(_)) => "tube (energies per particle)".to_string(),
+        _ => "single".to_string(),
     };
     println!(
         "scene {scene}, rho = {}, u = {}, {} points",
@@ -265,6 +264,26 @@ fn print_state(r: &study::StateRecord) {
     }
     if let Some(f) = r.contact_force {
         println!("held L     dE/dL = {f:.6} (at L = 2R: the force between neighbours)");
+    }
+    if let Some(c) = &r.chain {
+        println!("E/n        {:.6}", c.energy_per_particle);
+        for (k, l) in c.spacings.iter().enumerate() {
+            let held = c.contact_forces[k]
+                .map(|f| format!(", held: dE/dL = {f:.6}"))
+                .unwrap_or_default();
+            println!("spacing    L_{} = {l:.6}{held}", k + 1);
+        }
+        let w: Vec<String> = c
+            .wrapped_fractions
+            .iter()
+            .map(|w| format!("{w:.4}"))
+            .collect();
+        println!("wrapped    {} (each particle)", w.join(", "));
+        let n: Vec<String> = c.necks.iter().map(|w| format!("{w:.4}")).collect();
+        println!(
+            "necks      {} (between neighbours, then the exit)",
+            n.join(", ")
+        );
     }
     println!("charts     {}", r.charts);
     if r.active.is_empty() {

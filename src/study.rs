@@ -13,6 +13,7 @@ use crate::config::{Config, GridKind, SceneKind};
 use crate::error::Error;
 use crate::observe::{DensitySample, Observables};
 use crate::output::{Csv, num, write_atomic};
+use crate::scene::chain::{ChainSpec, ChainStart, ChainState, solve_chain};
 use crate::scene::single::{Grid, SingleSpec, SingleState, Start, solve_cold, solve_single};
 use crate::scene::tube::{Spacing, TubeSpec, TubeStart, TubeState, solve_tube};
 use crate::sqp::{ActiveKind, Settings};
@@ -64,6 +65,23 @@ pub struct Checkpoint {
     pub multipliers: Vec<f64>,
 }
 
+/// What a chain state adds to a record.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ChainRecord {
+    pub particles: usize,
+    /// E_np / n.
+    pub energy_per_particle: f64,
+    /// L_1 … L_(n−1).
+    pub spacings: Vec<f64>,
+    /// dE/dL_k where L_k is held (hard-sphere bound active, or pinned), else None.
+    pub contact_forces: Vec<Option<f64>>,
+    /// Each particle's wrapped fraction.
+    pub wrapped_fractions: Vec<f64>,
+    /// Narrowest radius between neighbours, then of the exit neck.
+    pub necks: Vec<f64>,
+    pub centres: Vec<f64>,
+}
+
 /// One solved state of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StateRecord {
@@ -93,6 +111,9 @@ pub struct StateRecord {
     pub contact_force: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub branch: Option<String>,
+    /// Chain: spacings, contact forces and wrapped fractions of every particle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chain: Option<ChainRecord>,
     pub path: Vec<String>,
     pub profile: Vec<(f64, f64)>,
     pub densities: Vec<DensitySample>,
@@ -255,6 +276,93 @@ pub fn solve_tube_state(
     (st, rec)
 }
 
+/// The spec of one chain state from a config.
+pub fn chain_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> ChainSpec {
+    let mut spec = ChainSpec::new(rho, u, cfg.scene.particles.unwrap_or(2), points);
+    spec.spacing = match cfg.scene.pin_spacing {
+        Some(l) => Spacing::Pinned(l),
+        None => Spacing::Free {
+            hard_sphere: cfg.scene.hard_sphere,
+        },
+    };
+    if let Some(r) = cfg.scene.outer_radius {
+        spec.outer_radius = r;
+    }
+    if let Some(r) = cfg.scene.neck_min {
+        spec.neck_min = r;
+    }
+    spec
+}
+
+/// The record of a chain state.
+pub fn chain_record(spec: &ChainSpec, st: &ChainState, time_s: f64) -> StateRecord {
+    let obs = st.observe();
+    let sol = &st.solution;
+    StateRecord {
+        bending: obs.bending,
+        adhesion: obs.adhesion,
+        wrapped_fraction: obs.wrapped_fraction.first().copied().unwrap_or(f64::NAN),
+        contact_angle: obs.contact_angle,
+        neck_radius: obs.necks.first().copied(),
+        charts: st.model.grid.layout.charts().into(),
+        time_s,
+        wrapping_limits: st.wrapping_limits(),
+        chain: Some(ChainRecord {
+            particles: spec.particles,
+            energy_per_particle: obs.energy_per_particle,
+            spacings: obs.spacings,
+            contact_forces: obs.contact_forces,
+            wrapped_fractions: obs.wrapped_fraction,
+            necks: obs.necks,
+            centres: obs.centres,
+        }),
+        path: st.path.clone(),
+        profile: obs.profile,
+        densities: obs.densities,
+        checkpoint: Some(Checkpoint {
+            grid: st.model.grid.clone(),
+            x: sol.x.clone(),
+            multipliers: sol.multipliers.clone(),
+        }),
+        ..StateRecord::from_solution(spec.rho, spec.u, spec.points, sol)
+    }
+}
+
+/// Solve one chain state (cold or continued), with the error estimate if asked.
+pub fn solve_chain_state(
+    cfg: &Config,
+    settings: &Settings,
+    rho: f64,
+    u: f64,
+    prev: Option<&ChainState>,
+) -> Result<(ChainState, StateRecord), String> {
+    let spec = chain_spec(cfg, rho, u, cfg.grid.points);
+    let t = Instant::now();
+    let st = match prev {
+        Some(p) => solve_chain(&spec, settings, ChainStart::From(p))?,
+        None => solve_chain(&spec, settings, ChainStart::Cold)?,
+    };
+    let mut rec = chain_record(&spec, &st, 0.0);
+    let min = crate::config::MIN_POINTS_SINGLE * spec.particles;
+    if cfg.output.error_estimate && st.converged() && spec.points / 2 >= min {
+        let half = ChainSpec {
+            points: spec.points / 2,
+            ..spec.clone()
+        };
+        let hs = solve_chain(&half, settings, ChainStart::From(&st))?;
+        if hs.converged() {
+            rec.error = Some(ErrorEstimate::new(
+                spec.points,
+                st.solution.objective,
+                half.points,
+                hs.solution.objective,
+            ));
+        }
+    }
+    rec.time_s = t.elapsed().as_secs_f64();
+    Ok((st, rec))
+}
+
 fn active_list(sol: &crate::sqp::Solution) -> Vec<Active> {
     sol.active
         .iter()
@@ -307,13 +415,6 @@ fn read_checkpoint(path: &Path) -> HashMap<(u64, u64), StateRecord> {
 
 /// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
 pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
-    if cfg.scene.kind == SceneKind::Chain {
-        return Err(Error::Unavailable(format!(
-            "scene `chain` is not available in this version of tubewrap ({}): `single` and \
-             `tube` are built so far",
-            env!("CARGO_PKG_VERSION")
-        )));
-    }
     let io = |what: &str, p: &Path| {
         let what = format!("{what} {}", p.display());
         move |e| Error::io(what, e)
@@ -336,8 +437,10 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     let branches: Vec<Vec<StateRecord>> = rhos
         .par_iter()
         .map(|&rho| {
-            if cfg.scene.kind == SceneKind::Tube {
-                return tube_branch(cfg, rho, &us, &done, &ckpt, &bar);
+            match cfg.scene.kind {
+                SceneKind::Tube => return tube_branch(cfg, rho, &us, &done, &ckpt, &bar),
+                SceneKind::Chain => return chain_branch(cfg, rho, &us, &done, &ckpt, &bar),
+                SceneKind::Single => {}
             }
             let mut out = Vec::new();
             let mut prev: Option<SingleState> = None;
@@ -379,6 +482,49 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
     write_results(cfg, &opts.out, &records, start.elapsed().as_secs_f64())?;
     Ok(records)
+}
+
+/// One ρ of a chain sweep: continued in u in the order given from the last converged state
+/// (restored from the checkpoint when it is there).
+fn chain_branch(
+    cfg: &Config,
+    rho: f64,
+    us: &[f64],
+    done: &HashMap<(u64, u64), StateRecord>,
+    ckpt: &Mutex<std::fs::File>,
+    bar: &indicatif::ProgressBar,
+) -> Vec<StateRecord> {
+    let mut out = Vec::new();
+    let mut prev: Option<ChainState> = None;
+    for &u in us {
+        let rec = match done.get(&key(rho, u)) {
+            Some(r) => r.clone(),
+            None => {
+                let rec = match solve_chain_state(cfg, &cfg.solver, rho, u, prev.as_ref()) {
+                    Ok((_, rec)) => rec,
+                    Err(msg) => failed_record(rho, u, cfg.grid.points, msg),
+                };
+                append_checkpoint(ckpt, &rec);
+                rec
+            }
+        };
+        if rec.converged()
+            && let Some(c) = &rec.checkpoint
+        {
+            let spec = chain_spec(cfg, rho, u, cfg.grid.points);
+            if let Some(s) = ChainState::restore(&spec, &c.grid, c.x.clone(), c.multipliers.clone())
+            {
+                prev = Some(s);
+            }
+        }
+        bar.inc(1);
+        bar.set_message(format!(
+            "ρ = {rho}, u = {u}: {} E = {:.6}",
+            rec.status, rec.energy
+        ));
+        out.push(rec);
+    }
+    out
 }
 
 /// One ρ of a tube sweep: continued upwards and downwards in u (the tube has two branches
@@ -477,6 +623,7 @@ impl StateRecord {
             spacing: None,
             contact_force: None,
             branch: None,
+            chain: None,
             path: Vec::new(),
             profile: Vec::new(),
             densities: Vec::new(),
@@ -547,12 +694,25 @@ struct StateSummary<'a> {
     contact_force: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     branch: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    chain: Option<&'a ChainRecord>,
     iterations: usize,
     time_s: f64,
     kkt: Option<f64>,
     active: &'a [Active],
     wrapping_limits: &'a [String],
     path: &'a [String],
+}
+
+fn chain_column(r: &StateRecord, f: impl Fn(&ChainRecord) -> String) -> String {
+    r.chain.as_ref().map(f).unwrap_or_default()
+}
+
+/// Values separated by spaces (one CSV cell); a missing value is written as `-`.
+fn join(v: impl Iterator<Item = Option<f64>>) -> String {
+    v.map(|x| x.map_or("-".to_string(), |x| num(Some(x))))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// results.csv, profiles.csv, densities.csv and summary.json.
@@ -582,6 +742,11 @@ pub fn write_results(
         "spacing",
         "dE_dL_at_held_L",
         "branch",
+        "particles",
+        "energy_per_particle",
+        "spacings",
+        "dE_dL_k",
+        "wrapped_fractions",
     ]);
     let mut prof = Csv::new(&["rho", "u", "r", "z"]);
     let mut dens = Csv::new(&["rho", "u", "z", "e_be", "e_ad", "e"]);
@@ -606,6 +771,11 @@ pub fn write_results(
             num(r.spacing),
             num(r.contact_force),
             r.branch.clone().unwrap_or_default(),
+            chain_column(r, |c| c.particles.to_string()),
+            chain_column(r, |c| num(Some(c.energy_per_particle))),
+            chain_column(r, |c| join(c.spacings.iter().map(|&l| Some(l)))),
+            chain_column(r, |c| join(c.contact_forces.iter().copied())),
+            chain_column(r, |c| join(c.wrapped_fractions.iter().map(|&w| Some(w)))),
         ]);
         for &(x, z) in &r.profile {
             prof.row(&[
@@ -657,6 +827,7 @@ pub fn write_results(
                 spacing: r.spacing,
                 contact_force: r.contact_force,
                 branch: r.branch.as_deref(),
+                chain: r.chain.as_ref(),
                 iterations: r.iterations,
                 time_s: r.time_s,
                 kkt: r.kkt,

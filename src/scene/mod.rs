@@ -2,6 +2,7 @@
 //! range and its symmetry; it builds an [`crate::nlp::Nlp`] from the physics and reads the
 //! solver's answer back as a profile.
 
+pub mod chain;
 pub mod curve;
 pub mod shape;
 pub mod single;

@@ -149,7 +149,21 @@ impl Shape {
     /// The first point after the steepest segment where the tangent angle falls to `alpha`:
     /// (segment, point).
     pub fn angle_point_after_steepest(&self, alpha: f64) -> Option<(usize, (f64, f64))> {
-        let k0 = self.steepest();
+        self.angle_point_after_steepest_from(0, alpha)
+    }
+
+    /// As [`Shape::angle_point_after_steepest`], for the steepest segment at or after `from`.
+    pub fn angle_point_after_steepest_from(
+        &self,
+        from: usize,
+        alpha: f64,
+    ) -> Option<(usize, (f64, f64))> {
+        if from >= self.segments() {
+            return None;
+        }
+        let k0 = (from..self.segments())
+            .max_by(|&a, &b| self.angle(a).total_cmp(&self.angle(b)))
+            .unwrap_or(from);
         for k in k0..self.segments() {
             if self.angle(k) <= alpha {
                 // Interpolate between segment midpoints k − 1 and k.

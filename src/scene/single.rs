@@ -728,7 +728,7 @@ impl Grid {
     /// of points among the pieces changed, or the contact moved by more than half the bump's
     /// width. Re-fitting until neither happens makes the grid a function of the solution,
     /// not of the start.
-    fn should_refit(&self, other: &Grid) -> bool {
+    pub(crate) fn should_refit(&self, other: &Grid) -> bool {
         if self.layout != other.layout || self.intervals.len() != other.intervals.len() {
             return true;
         }
