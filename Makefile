@@ -15,7 +15,7 @@ test:
 
 # Every figure of the paper; each figure target writes results/<fig>/ (CSV, summary.json,
 # SVG, PNG). The scene issues add their targets here.
-FIGURES := fig2 fig3 fig4 fig5 fig6 constraints
+FIGURES := fig1 fig2 fig3 fig4 fig5 fig6 fig7 chains constraints
 figures: $(FIGURES)
 	@echo "figures: $(FIGURES) written under results/"
 

@@ -248,19 +248,6 @@ impl Config {
                 &format!("must be between {MIN_POINTS} and {MAX_POINTS}"),
             );
         }
-        if self.scene.kind == SceneKind::Chain
-            && let Some(n) = self.scene.particles
-            && p < MIN_POINTS_SINGLE * n
-        {
-            return err(
-                "grid.points",
-                p.to_string(),
-                &format!(
-                    "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
-                     must resolve every contact line)"
-                ),
-            );
-        }
         if self.scene.kind == SceneKind::Single && p < MIN_POINTS_SINGLE {
             return err(
                 "grid.points",
@@ -304,6 +291,19 @@ impl Config {
                 );
             }
             _ => {}
+        }
+        if self.scene.kind == SceneKind::Chain
+            && let Some(n) = self.scene.particles
+            && p < MIN_POINTS_SINGLE * n
+        {
+            return err(
+                "grid.points",
+                p.to_string(),
+                &format!(
+                    "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
+                     must resolve every contact line)"
+                ),
+            );
         }
         if let Some(l) = self.scene.pin_spacing {
             if self.scene.kind == SceneKind::Single {

@@ -13,17 +13,32 @@ use crate::study::{RunOptions, StateRecord, run};
 use std::f64::consts::PI;
 use std::path::Path;
 
+pub mod chains;
+
 /// Names of the figures `tubewrap figure` knows.
-pub const FIGURES: [&str; 6] = ["fig2", "fig3", "fig4", "fig5", "fig6", "constraints"];
+pub const FIGURES: [&str; 9] = [
+    "fig1",
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "fig6",
+    "fig7",
+    "chains",
+    "constraints",
+];
 
 /// Draw figure `name` into `out`.
 pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
     match name {
+        "fig1" => chains::fig1(out, progress),
         "fig2" => fig2(out),
         "fig3" => fig3(out, progress),
         "fig4" => fig4(out, progress),
         "fig5" => fig5(out, progress),
         "fig6" => fig6(out, progress),
+        "fig7" => chains::fig7(out, progress),
+        "chains" => chains::chains(out, progress),
         "constraints" => constraints(out),
         other => Err(Error::Unavailable(format!(
             "no figure `{other}` (known: {})",

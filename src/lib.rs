@@ -51,3 +51,4 @@ pub mod problems;
 pub mod scene;
 pub mod sqp;
 pub mod study;
+pub mod surface;

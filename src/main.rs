@@ -38,7 +38,7 @@ enum Command {
     },
     /// Compute one state from a cold start.
     Solve(SolveArgs),
-    /// Compute and draw one of the paper's figures (fig2, fig3, fig4).
+    /// Compute and draw a figure: fig1 … fig7, chains, constraints.
     Figure {
         /// Which figure.
         name: String,

@@ -124,6 +124,14 @@ fn values_out_of_range() {
         &["scene.particles", "missing"],
     );
     rejects(
+        "[scene]\nkind = \"chain\"\nparticles = 12\n[model]\nrho = 0.1\nu = 3\n",
+        &["scene.particles", "12", "between 2 and 8"],
+    );
+    rejects(
+        "[scene]\nkind = \"chain\"\nparticles = 4\n[model]\nrho = 0.1\nu = 3\n[grid]\npoints = 300\n",
+        &["grid.points", "300", "100 per particle"],
+    );
+    rejects(
         "[scene]\nkind = \"tube\"\npin_spacing = 1.5\n[model]\nrho = 0.1\nu = 3\n",
         &["scene.pin_spacing", "1.5", "hard-sphere"],
     );
@@ -256,4 +264,34 @@ fn solve_tube_reports_the_spacing_and_its_multiplier() {
     assert!((v["spacing"].as_f64().unwrap() - 2.0).abs() < 1e-9);
     assert!(v["contact_force"].as_f64().unwrap() > 0.0);
     assert_eq!(v["branch"], "shallow");
+}
+
+#[test]
+fn solve_chain_reports_every_spacing_and_its_bound() {
+    let out = tubewrap()
+        .args(["solve", "--scene", "chain", "--particles", "2", "--json"])
+        .args(["--rho", "0.1", "--u", "2", "--points", "1000"])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["status"], "converged");
+    let c = &v["chain"];
+    assert_eq!(c["particles"], 2);
+    assert!((c["spacings"][0].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!(c["contact_forces"][0].as_f64().unwrap() > 0.0);
+    assert_eq!(c["wrapped_fractions"].as_array().unwrap().len(), 2);
+    assert!(
+        v["active"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|a| a["name"] == "hard_sphere[1]")
+    );
+    // The table view names the held spacing too.
+    tubewrap()
+        .args(["solve", "--scene", "chain", "--particles", "2"])
+        .args(["--rho", "0.1", "--u", "2", "--points", "1000"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("L_1 = 2.000000, held"));
 }

@@ -124,3 +124,23 @@ fn single_particle_derivatives_match_differences() {
         assert!(worst < 1e-6, "{layout:?}: {worst:e}");
     }
 }
+
+/// The chain problem: particle centres that move with the spacing variables, in the energy
+/// and the clearance rows of every particle, at a perturbed analytic start.
+#[test]
+fn chain_derivatives_match_differences() {
+    use tubewrap::scene::chain::{ChainModel, ChainSpec, chain_start, fit_grid};
+    let spec = ChainSpec::new(0.1, 3.0, 3, 330);
+    let (shape, l) = chain_start(3, 1.1, 2.4, spec.outer_radius);
+    let grid = fit_grid(&spec, &shape, &l).unwrap();
+    let model = ChainModel::build(&spec, &grid);
+    let mut x = model.initial(&shape, &l).unwrap();
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 1e-3 * ((i as f64 * 0.7).sin());
+    }
+    let m = model.nlp.num_constraints();
+    let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
+    // As for the single particle: step 1e-7 against third derivatives ~ 1/h⁵ and u/ρ³.
+    let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
+    assert!(worst < 1e-6, "{worst:e}");
+}

@@ -8,7 +8,7 @@ use std::sync::Once;
 
 static FONT: Once = Once::new();
 
-fn register() {
+pub(crate) fn register() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
         let _ = register_font("sans-serif", FontStyle::Normal, bytes);

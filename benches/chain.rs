@@ -1,0 +1,42 @@
+//! A two-particle chain at 1500 points (ρ = 0.1): cold, and warm (continued from the
+//! converged state at a neighbouring u, the step a sweep takes). Before timing, one warm
+//! solve prints where its time goes.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use tubewrap::scene::chain::{ChainSpec, ChainStart, solve_chain};
+use tubewrap::sqp::Settings;
+
+fn bench(c: &mut Criterion) {
+    let s = Settings::default();
+    let spec = ChainSpec::new(0.1, 3.0, 2, 1500);
+    let base = solve_chain(&spec, &s, ChainStart::Cold).expect("cold solve");
+    assert!(base.converged());
+    let next = ChainSpec::new(0.1, 3.05, 2, 1500);
+    let warm = solve_chain(&next, &s, ChainStart::From(&base)).expect("warm solve");
+    let t = &warm.solution.timing;
+    eprintln!(
+        "warm u 3.0 → 3.05: {} in {} iterations, SQP {:.2} ms (derivatives {:.2}, convexify {:.2}, \
+         Clarabel {:.2}, line search {:.2}); path: {}",
+        warm.solution.status,
+        warm.solution.iterations,
+        t.total * 1e3,
+        t.derivatives * 1e3,
+        t.convexify * 1e3,
+        t.qp * 1e3,
+        t.line_search * 1e3,
+        warm.path.join("; ")
+    );
+    let mut g = c.benchmark_group("chain2_1500");
+    g.sample_size(10);
+    g.bench_function("cold", |b| {
+        b.iter(|| solve_chain(black_box(&spec), &s, ChainStart::Cold).unwrap())
+    });
+    g.bench_function("warm_continuation", |b| {
+        b.iter(|| solve_chain(black_box(&next), &s, ChainStart::From(&base)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
