@@ -296,10 +296,14 @@ fn print_state(r: &study::StateRecord) {
         );
     }
     if !r.wrapping_limits.is_empty() {
-        println!(
-            "warning    on a wrapping limit: {}",
-            r.wrapping_limits.join(", ")
-        );
+        let n = r.wrapping_limits.len();
+        let shown = r.wrapping_limits[..n.min(6)].join(", ");
+        let more = if n > 6 {
+            format!(", … ({n} rows in all; --json lists them)")
+        } else {
+            String::new()
+        };
+        println!("warning    on a wrapping limit: {shown}{more}");
     }
 }
 

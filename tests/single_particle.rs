@@ -22,6 +22,9 @@ fn solve(rho: f64, u: f64, points: usize) -> SingleState {
         st.solution.status,
         st.wrapping_limits()
     );
+    // The state answers the question asked (a continuation that stopped short once
+    // returned a state at a smaller u).
+    assert_eq!((st.model.spec.rho, st.model.spec.u), (rho, u));
     st
 }
 
@@ -234,7 +237,9 @@ fn cold_starts_across_the_parameter_range() {
         (0.005, 8.0),
         (0.3, 0.5),
         (0.3, 4.0),
-        (0.1, 8.0),
+        // At ρ = 0.1 the physical branch ends near u = 7.6 (beyond it the flare collapses
+        // onto the wrapped particle and the fold-back limit holds): the edge of the range.
+        (0.1, 7.5),
     ] {
         let st = solve(rho, u, 1000);
         let e = st.solution.objective;

@@ -483,6 +483,75 @@ fn solve_from_shape(
     ))
 }
 
+/// Solve from a neighbouring state: warm on its grid when the grid fits, else from its
+/// shape and spacings (no cold fallback: continuations must not recurse into cold starts).
+fn solve_warm(
+    spec: &ChainSpec,
+    settings: &Settings,
+    prev: &ChainState,
+) -> Result<ChainState, String> {
+    let same = prev.model.spec.points == spec.points
+        && prev.model.spec.particles == spec.particles
+        && prev.model.spec.outer_radius == spec.outer_radius;
+    if !same {
+        return solve_from_shape(
+            spec,
+            settings,
+            &prev.shape(),
+            &prev.spacings(),
+            "start from a neighbouring state on another grid",
+        );
+    }
+    let model = ChainModel::build(spec, &prev.model.grid);
+    let mut x0 = prev.solution.x.clone();
+    let (lo, hi, _) = spacing_bounds(spec.spacing);
+    for &v in &model.spacing_vars {
+        x0[v] = x0[v].clamp(lo, hi);
+    }
+    Ok(solve_refitting(
+        spec,
+        settings,
+        model,
+        x0,
+        Some(prev.solution.multipliers.clone()),
+        vec!["warm start".into()],
+    ))
+}
+
+/// Where a cold start that fails continues from.
+pub const FALLBACK_U: f64 = 3.0;
+
+/// Continue from a cold state at u = [`FALLBACK_U`] towards `spec.u` in steps of at most
+/// 0.5; an error names the step that failed.
+fn continue_from_fallback(spec: &ChainSpec, settings: &Settings) -> Result<ChainState, String> {
+    let mut s = ChainSpec {
+        u: FALLBACK_U,
+        ..spec.clone()
+    };
+    let mut cur = solve_chain(&s, settings, ChainStart::Cold)?;
+    let steps = ((spec.u - FALLBACK_U).abs() / 0.5).ceil().max(1.0) as usize;
+    for k in 1..=steps {
+        s.u = if k == steps {
+            spec.u
+        } else {
+            FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64
+        };
+        let next = solve_warm(&s, settings, &cur)?;
+        if !next.converged() {
+            return Err(format!(
+                "the continuation from u = {FALLBACK_U} failed at u = {}: {}",
+                s.u, next.solution.message
+            ));
+        }
+        cur = next;
+    }
+    cur.path.insert(
+        0,
+        format!("continued from u = {FALLBACK_U} in {steps} steps"),
+    );
+    Ok(cur)
+}
+
 /// Where a chain solve starts.
 pub enum ChainStart<'a> {
     /// From analytic starts: touching particles and deeply wrapped ones; the lower wins.
@@ -500,33 +569,7 @@ pub fn solve_chain(
 ) -> Result<ChainState, String> {
     match start {
         ChainStart::From(prev) => {
-            let same = prev.model.spec.points == spec.points
-                && prev.model.spec.particles == spec.particles
-                && prev.model.spec.outer_radius == spec.outer_radius;
-            let st = if same {
-                let model = ChainModel::build(spec, &prev.model.grid);
-                let mut x0 = prev.solution.x.clone();
-                let (lo, hi, _) = spacing_bounds(spec.spacing);
-                for &v in &model.spacing_vars {
-                    x0[v] = x0[v].clamp(lo, hi);
-                }
-                solve_refitting(
-                    spec,
-                    settings,
-                    model,
-                    x0,
-                    Some(prev.solution.multipliers.clone()),
-                    vec!["warm start".into()],
-                )
-            } else {
-                solve_from_shape(
-                    spec,
-                    settings,
-                    &prev.shape(),
-                    &prev.spacings(),
-                    "start from a neighbouring state on another grid",
-                )?
-            };
+            let st = solve_warm(spec, settings, prev)?;
             if st.converged() {
                 return Ok(st);
             }
@@ -575,7 +618,21 @@ pub fn solve_chain(
                     Err(e) => err = e,
                 }
             }
-            best.ok_or(err)
+            if best.as_ref().is_some_and(|b| b.is_physical()) || spec.u == FALLBACK_U {
+                return best.ok_or(err);
+            }
+            // No start reached a physical state: continue from u = 3, where both starts
+            // do, in steps of at most 0.5.
+            match (best, continue_from_fallback(spec, settings)) {
+                (Some(b), Ok(c)) => Ok(better(b, c)),
+                (None, Ok(c)) => Ok(c),
+                (Some(b), Err(e)) => {
+                    let mut b = b;
+                    b.path.push(e);
+                    Ok(b)
+                }
+                (None, Err(e)) => Err(format!("{err}; {e}")),
+            }
         }
     }
 }

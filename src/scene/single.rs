@@ -970,12 +970,20 @@ pub fn solve_cold(spec: &SingleSpec, settings: &Settings) -> Result<SingleState,
     let mut state = solve_single(&s, settings, Start::Cold)?;
     let steps = ((spec.u - 2.0).abs() / 0.25).ceil().max(1.0) as usize;
     for k in 1..=steps {
-        s.u = 2.0 + (spec.u - 2.0) * k as f64 / steps as f64;
+        s.u = if k == steps {
+            spec.u
+        } else {
+            2.0 + (spec.u - 2.0) * k as f64 / steps as f64
+        };
         let next = solve_single(&s, settings, Start::From(&state))?;
         if !next.converged() {
             break;
         }
         state = next;
+    }
+    // A continuation that stopped short describes another u: it is no answer here.
+    if state.model.spec.u != spec.u {
+        return direct;
     }
     let mut cont = state;
     cont.path

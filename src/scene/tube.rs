@@ -442,9 +442,17 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                 if !cur.converged() {
                     break;
                 }
-                s.u = FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64;
+                s.u = if k == steps {
+                    spec.u
+                } else {
+                    FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64
+                };
                 let next = solve_tube(&s, settings, TubeStart::From(&[&cur]));
                 cur = next;
+            }
+            // A continuation that stopped short describes another u: no answer here.
+            if cur.model.spec.u != spec.u {
+                return best;
             }
             cur.path.insert(
                 0,
