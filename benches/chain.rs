@@ -14,17 +14,11 @@ fn bench(c: &mut Criterion) {
     assert!(base.converged());
     let next = ChainSpec::new(0.1, 3.05, 2, 1500);
     let warm = solve_chain(&next, &s, ChainStart::From(&base)).expect("warm solve");
-    let t = &warm.solution.timing;
     eprintln!(
-        "warm u 3.0 → 3.05: {} in {} iterations, SQP {:.2} ms (derivatives {:.2}, convexify {:.2}, \
-         Clarabel {:.2}, line search {:.2}); path: {}",
+        "warm u 3.0 → 3.05: {} in {} iterations, SQP {}; path: {}",
         warm.solution.status,
         warm.solution.iterations,
-        t.total * 1e3,
-        t.derivatives * 1e3,
-        t.convexify * 1e3,
-        t.qp * 1e3,
-        t.line_search * 1e3,
+        warm.solution.timing.describe(),
         warm.path.join("; ")
     );
     let mut g = c.benchmark_group("chain2_1500");

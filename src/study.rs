@@ -187,23 +187,18 @@ pub fn solve_single_state(
     let obs = st.observe();
     let mut rec = StateRecord::from_state(&spec, &st, &obs, t.elapsed().as_secs_f64());
     // (Skipped when the half grid would be below the scene's minimum.)
-    if cfg.output.error_estimate
-        && st.converged()
-        && spec.points / 2 >= crate::config::MIN_POINTS_SINGLE
-    {
+    if wants_estimate(
+        cfg,
+        st.converged(),
+        spec.points,
+        crate::config::MIN_POINTS_SINGLE,
+    ) {
         let half = SingleSpec {
             points: spec.points / 2,
             ..spec.clone()
         };
         let hs = solve_single(&half, settings, Start::From(&st))?;
-        if hs.converged() {
-            rec.error = Some(ErrorEstimate::new(
-                spec.points,
-                st.solution.objective,
-                half.points,
-                hs.solution.objective,
-            ));
-        }
+        rec.error = estimate(spec.points, &st.solution, half.points, &hs.solution);
     }
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
@@ -257,20 +252,13 @@ pub fn solve_tube_state(
         densities: obs.densities,
         ..StateRecord::from_solution(rho, u, spec.points, &st.solution)
     };
-    if cfg.output.error_estimate && st.converged() && spec.points / 2 >= crate::config::MIN_POINTS {
+    if wants_estimate(cfg, st.converged(), spec.points, crate::config::MIN_POINTS) {
         let half = TubeSpec {
             points: spec.points / 2,
             ..spec.clone()
         };
         let hs = solve_tube(&half, settings, TubeStart::From(&[&st]));
-        if hs.converged() {
-            rec.error = Some(ErrorEstimate::new(
-                spec.points,
-                sol.objective,
-                half.points,
-                hs.solution.objective,
-            ));
-        }
+        rec.error = estimate(spec.points, sol, half.points, &hs.solution);
     }
     rec.time_s = t.elapsed().as_secs_f64();
     (st, rec)
@@ -344,23 +332,33 @@ pub fn solve_chain_state(
     };
     let mut rec = chain_record(&spec, &st, 0.0);
     let min = crate::config::MIN_POINTS_SINGLE * spec.particles;
-    if cfg.output.error_estimate && st.converged() && spec.points / 2 >= min {
+    if wants_estimate(cfg, st.converged(), spec.points, min) {
         let half = ChainSpec {
             points: spec.points / 2,
             ..spec.clone()
         };
         let hs = solve_chain(&half, settings, ChainStart::From(&st))?;
-        if hs.converged() {
-            rec.error = Some(ErrorEstimate::new(
-                spec.points,
-                st.solution.objective,
-                half.points,
-                hs.solution.objective,
-            ));
-        }
+        rec.error = estimate(spec.points, &st.solution, half.points, &hs.solution);
     }
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
+}
+
+/// Whether to solve the half grid too: asked for, the state converged, and the half grid
+/// not below the scene's minimum.
+fn wants_estimate(cfg: &Config, converged: bool, points: usize, min_points: usize) -> bool {
+    cfg.output.error_estimate && converged && points / 2 >= min_points
+}
+
+/// The error estimate from a state and its half-grid solve (None if that did not converge).
+fn estimate(
+    points: usize,
+    fine: &crate::sqp::Solution,
+    half_points: usize,
+    half: &crate::sqp::Solution,
+) -> Option<ErrorEstimate> {
+    half.converged()
+        .then(|| ErrorEstimate::new(points, fine.objective, half_points, half.objective))
 }
 
 fn active_list(sol: &crate::sqp::Solution) -> Vec<Active> {
@@ -437,45 +435,35 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     let branches: Vec<Vec<StateRecord>> = rhos
         .par_iter()
         .map(|&rho| {
+            let branch = Branch {
+                cfg,
+                rho,
+                us: &us,
+                done: &done,
+                ckpt: &ckpt,
+                bar: &bar,
+            };
             match cfg.scene.kind {
-                SceneKind::Tube => return tube_branch(cfg, rho, &us, &done, &ckpt, &bar),
-                SceneKind::Chain => return chain_branch(cfg, rho, &us, &done, &ckpt, &bar),
-                SceneKind::Single => {}
-            }
-            let mut out = Vec::new();
-            let mut prev: Option<SingleState> = None;
-            for &u in &us {
-                let rec = match done.get(&key(rho, u)) {
-                    Some(r) => r.clone(),
-                    None => {
-                        let rec = match solve_single_state(cfg, &cfg.solver, rho, u, prev.as_ref())
-                        {
-                            Ok((_, rec)) => rec,
-                            Err(msg) => failed_record(rho, u, cfg.grid.points, msg),
-                        };
-                        append_checkpoint(&ckpt, &rec);
-                        rec
-                    }
-                };
-                // Continue from the last converged state.
-                if rec.converged()
-                    && let Some(c) = &rec.checkpoint
-                {
-                    let spec = single_spec(cfg, rho, u, cfg.grid.points);
-                    if let Some(s) =
+                SceneKind::Tube => tube_branch(cfg, rho, &us, &done, &ckpt, &bar),
+                SceneKind::Chain => branch.continue_in_u(
+                    |u, prev: Option<&ChainState>| {
+                        solve_chain_state(cfg, &cfg.solver, rho, u, prev).map(|(_, r)| r)
+                    },
+                    |u, c| {
+                        let spec = chain_spec(cfg, rho, u, cfg.grid.points);
+                        ChainState::restore(&spec, &c.grid, c.x.clone(), c.multipliers.clone())
+                    },
+                ),
+                SceneKind::Single => branch.continue_in_u(
+                    |u, prev: Option<&SingleState>| {
+                        solve_single_state(cfg, &cfg.solver, rho, u, prev).map(|(_, r)| r)
+                    },
+                    |u, c| {
+                        let spec = single_spec(cfg, rho, u, cfg.grid.points);
                         SingleState::restore(&spec, &c.grid, c.x.clone(), c.multipliers.clone())
-                    {
-                        prev = Some(s);
-                    }
-                }
-                bar.inc(1);
-                bar.set_message(format!(
-                    "ρ = {rho}, u = {u}: {} E = {:.6}",
-                    rec.status, rec.energy
-                ));
-                out.push(rec);
+                    },
+                ),
             }
-            out
         })
         .collect();
     bar.finish_and_clear();
@@ -484,47 +472,51 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
     Ok(records)
 }
 
-/// One ρ of a chain sweep: continued in u in the order given from the last converged state
-/// (restored from the checkpoint when it is there).
-fn chain_branch(
-    cfg: &Config,
+/// One ρ of a sweep and what it writes to.
+struct Branch<'a> {
+    cfg: &'a Config,
     rho: f64,
-    us: &[f64],
-    done: &HashMap<(u64, u64), StateRecord>,
-    ckpt: &Mutex<std::fs::File>,
-    bar: &indicatif::ProgressBar,
-) -> Vec<StateRecord> {
-    let mut out = Vec::new();
-    let mut prev: Option<ChainState> = None;
-    for &u in us {
-        let rec = match done.get(&key(rho, u)) {
-            Some(r) => r.clone(),
-            None => {
-                let rec = match solve_chain_state(cfg, &cfg.solver, rho, u, prev.as_ref()) {
-                    Ok((_, rec)) => rec,
-                    Err(msg) => failed_record(rho, u, cfg.grid.points, msg),
-                };
-                append_checkpoint(ckpt, &rec);
-                rec
-            }
-        };
-        if rec.converged()
-            && let Some(c) = &rec.checkpoint
-        {
-            let spec = chain_spec(cfg, rho, u, cfg.grid.points);
-            if let Some(s) = ChainState::restore(&spec, &c.grid, c.x.clone(), c.multipliers.clone())
+    us: &'a [f64],
+    done: &'a HashMap<(u64, u64), StateRecord>,
+    ckpt: &'a Mutex<std::fs::File>,
+    bar: &'a indicatif::ProgressBar,
+}
+
+impl Branch<'_> {
+    /// Continue in u in the order given, each state from the last converged one (restored
+    /// from its checkpoint record, so a resumed sweep continues from the same states).
+    fn continue_in_u<S>(
+        &self,
+        solve: impl Fn(f64, Option<&S>) -> Result<StateRecord, String>,
+        restore: impl Fn(f64, &Checkpoint) -> Option<S>,
+    ) -> Vec<StateRecord> {
+        let rho = self.rho;
+        let mut out = Vec::new();
+        let mut prev: Option<S> = None;
+        for &u in self.us {
+            let rec = match self.done.get(&key(rho, u)) {
+                Some(r) => r.clone(),
+                None => {
+                    let rec = solve(u, prev.as_ref())
+                        .unwrap_or_else(|msg| failed_record(rho, u, self.cfg.grid.points, msg));
+                    append_checkpoint(self.ckpt, &rec);
+                    rec
+                }
+            };
+            if rec.converged()
+                && let Some(s) = rec.checkpoint.as_ref().and_then(|c| restore(u, c))
             {
                 prev = Some(s);
             }
+            self.bar.inc(1);
+            self.bar.set_message(format!(
+                "ρ = {rho}, u = {u}: {} E = {:.6}",
+                rec.status, rec.energy
+            ));
+            out.push(rec);
         }
-        bar.inc(1);
-        bar.set_message(format!(
-            "ρ = {rho}, u = {u}: {} E = {:.6}",
-            rec.status, rec.energy
-        ));
-        out.push(rec);
+        out
     }
-    out
 }
 
 /// One ρ of a tube sweep: continued upwards and downwards in u (the tube has two branches

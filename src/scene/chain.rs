@@ -13,16 +13,17 @@
 use super::curve::{
     Adhesion, CLEARANCE_DEPTH, Clearance, MAX_MOVING, NodeEnergy, Part, Piece, Src,
 };
+use super::refit::{self, Refit};
 use super::shape::Shape;
 use super::single::{
     CENTRE, COARSE_POINTS, FLARE_JUNCTION_ANGLE, Grid, JUNCTION_RADIUS, Layout, add_profile_terms,
-    cap_and_catenoid, cold_angle, initial_wrapped, wrapped_grid, wrapped_pieces,
+    cap_and_catenoid, cold_angle, initial_wrapped, wrapped_grid, wrapped_pieces, wrapping_limits,
 };
 use super::tube::{Spacing, start_profile};
 use crate::mesh::Mapping;
 use crate::nlp::Nlp;
 use crate::observe::{DensitySample, Observables, observe};
-use crate::sqp::{Settings, Solution, Sqp};
+use crate::sqp::{Settings, Solution};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -176,14 +177,7 @@ impl ChainModel {
 
     /// The profile at x as a polyline from the pole outwards.
     pub fn shape(&self, x: &[f64]) -> Shape {
-        let mut pts = Vec::new();
-        for pc in &self.pieces {
-            for i in 0..=pc.n() {
-                let p = pc.point(x, i);
-                pts.push((p.r, p.z));
-            }
-        }
-        Shape::new(pts)
+        Shape::of_pieces(&self.pieces, x)
     }
 }
 
@@ -307,17 +301,7 @@ impl ChainState {
 
     /// Active wrapping limits (neck floor, slope, fold-back, flare junction radius).
     pub fn wrapping_limits(&self) -> Vec<String> {
-        self.solution
-            .active
-            .iter()
-            .filter(|a| {
-                a.name.starts_with("belt.r")
-                    || a.name.starts_with("slope.")
-                    || a.name.starts_with("no_fold_back")
-                    || a.name == "junction.flare.r"
-            })
-            .map(|a| a.name.clone())
-            .collect()
+        wrapping_limits(&self.solution)
     }
 
     pub fn is_physical(&self) -> bool {
@@ -410,56 +394,40 @@ pub fn better(a: ChainState, b: ChainState) -> ChainState {
     }
 }
 
-/// Solve on a model from x0, then re-fit the grid to the solution (the split of points
-/// among the pieces follows the junctions) until it stays put.
+impl Refit for ChainModel {
+    fn nlp(&self) -> &Nlp {
+        &self.nlp
+    }
+
+    fn refitted(&self, solution: &Solution) -> Option<(Self, Vec<f64>, String)> {
+        let sh = self.shape(&solution.x);
+        let l: Vec<f64> = self.spacing_vars.iter().map(|&v| solution.x[v]).collect();
+        let grid = fit_grid(&self.spec, &sh, &l)
+            .ok()
+            .filter(|g| self.grid.should_refit(g))?;
+        let m = ChainModel::build(&self.spec, &grid);
+        let x = m.initial(&sh, &l).ok()?;
+        let what = format!(
+            "grid refit: {:?} → {:?}",
+            self.grid.intervals, m.grid.intervals
+        );
+        Some((m, x, what))
+    }
+}
+
+/// Solve on a model from x0, re-fitting the grid to the solution until it stays put.
 fn solve_refitting(
-    spec: &ChainSpec,
     settings: &Settings,
-    mut model: ChainModel,
-    mut x0: Vec<f64>,
-    mut lambda: Option<Vec<f64>>,
+    model: ChainModel,
+    x0: Vec<f64>,
+    lambda: Option<Vec<f64>>,
     mut path: Vec<String>,
 ) -> ChainState {
-    let sqp = Sqp::new(settings.clone());
-    let mut refit = 0;
-    loop {
-        let solution = sqp.solve_warm(&model.nlp, &x0, lambda.as_deref());
-        path.push(format!(
-            "{}: {} in {} iterations",
-            if refit == 0 {
-                "solve"
-            } else {
-                "re-solve on the refitted grid"
-            },
-            solution.status,
-            solution.iterations
-        ));
-        let state = ChainState {
-            model,
-            solution,
-            path: Vec::new(),
-        };
-        if !state.converged() || refit == 3 {
-            return ChainState { path, ..state };
-        }
-        let sh = state.shape();
-        let l = state.spacings();
-        let refitted = fit_grid(spec, &sh, &l)
-            .ok()
-            .filter(|g| state.model.grid.should_refit(g))
-            .map(|g| ChainModel::build(spec, &g))
-            .and_then(|m| m.initial(&sh, &l).ok().map(|x| (m, x)));
-        let Some((m, x)) = refitted else {
-            return ChainState { path, ..state };
-        };
-        path.push(format!(
-            "grid refit: {:?} → {:?}",
-            state.model.grid.intervals, m.grid.intervals
-        ));
-        model = m;
-        x0 = x;
-        lambda = None;
-        refit += 1;
+    let (model, solution) = refit::solve_refitting(settings, model, x0, lambda, &mut path);
+    ChainState {
+        model,
+        solution,
+        path,
     }
 }
 
@@ -474,7 +442,6 @@ fn solve_from_shape(
     let model = ChainModel::build(spec, &fit_grid(spec, shape, spacings)?);
     let x0 = model.initial(shape, spacings)?;
     Ok(solve_refitting(
-        spec,
         settings,
         model,
         x0,
@@ -509,7 +476,6 @@ fn solve_warm(
         x0[v] = x0[v].clamp(lo, hi);
     }
     Ok(solve_refitting(
-        spec,
         settings,
         model,
         x0,

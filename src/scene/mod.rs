@@ -4,6 +4,7 @@
 
 pub mod chain;
 pub mod curve;
+pub mod refit;
 pub mod shape;
 pub mod single;
 pub mod tube;

@@ -9,6 +9,18 @@ pub struct Shape {
 }
 
 impl Shape {
+    /// The nodes of a chain of chart pieces at x, in order.
+    pub fn of_pieces(pieces: &[super::curve::Piece], x: &[f64]) -> Self {
+        let mut pts = Vec::new();
+        for pc in pieces {
+            for i in 0..=pc.n() {
+                let p = pc.point(x, i);
+                pts.push((p.r, p.z));
+            }
+        }
+        Shape::new(pts)
+    }
+
     pub fn new(points: Vec<(f64, f64)>) -> Self {
         let mut p: Vec<(f64, f64)> = Vec::with_capacity(points.len());
         for q in points {

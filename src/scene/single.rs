@@ -19,11 +19,12 @@ use super::curve::{
     Adhesion, Affine, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy,
     OnCurve, Part, Piece, SlopeLimit, Src, TangentAngle, overlap_junction,
 };
+use super::refit::{Refit, solve_refitting};
 use super::shape::Shape;
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, Nlp};
 use crate::observe::{Observables, observe};
-use crate::sqp::{Settings, Solution, Sqp};
+use crate::sqp::{Settings, Solution};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -528,14 +529,7 @@ impl SingleModel {
 
     /// The profile at x as a polyline from the pole outwards.
     pub fn shape(&self, x: &[f64]) -> Shape {
-        let mut pts = Vec::new();
-        for pc in &self.pieces {
-            for i in 0..=pc.n() {
-                let p = pc.point(x, i);
-                pts.push((p.r, p.z));
-            }
-        }
-        Shape::new(pts)
+        Shape::of_pieces(&self.pieces, x)
     }
 }
 
@@ -601,6 +595,23 @@ pub(crate) fn initial_wrapped(
         .ok_or("start shape too short")?;
     set(x, flare.ghosts[0].unwrap(), zg);
     Ok(())
+}
+
+/// The active wrapping limits of a profile built by [`add_profile_terms`]: the neck floor
+/// on the belt, the slope limits, the flare's fold-back rows and the flare junction's radius
+/// bound.
+pub(crate) fn wrapping_limits(solution: &Solution) -> Vec<String> {
+    solution
+        .active
+        .iter()
+        .filter(|a| {
+            a.name.starts_with("belt.r")
+                || a.name.starts_with("slope.")
+                || a.name.starts_with("no_fold_back")
+                || a.name == "junction.flare.r"
+        })
+        .map(|a| a.name.clone())
+        .collect()
 }
 
 /// A grid is re-fitted when the solution would split its points among the pieces
@@ -692,17 +703,7 @@ impl SingleState {
     /// Active wrapping constraints (neck floor, fold-back): the state sits on the edge the
     /// constraints draw around the physical branch.
     pub fn wrapping_limits(&self) -> Vec<String> {
-        self.solution
-            .active
-            .iter()
-            .filter(|a| {
-                a.name.starts_with("belt.r")
-                    || a.name.starts_with("slope.")
-                    || a.name.starts_with("no_fold_back")
-                    || a.name == "junction.flare.r"
-            })
-            .map(|a| a.name.clone())
-            .collect()
+        wrapping_limits(&self.solution)
     }
 
     /// Converged and off the wrapping limits.
@@ -755,7 +756,6 @@ pub fn solve_layout(
     shape: &Shape,
     warm: Option<&SingleState>,
 ) -> Result<SingleState, String> {
-    let sqp = Sqp::new(settings.clone());
     let mut path = Vec::new();
     let reuse = warm.filter(|w| {
         w.layout() == layout
@@ -765,7 +765,7 @@ pub fn solve_layout(
     });
     // Each model is built once: the one a start vector is interpolated onto is the one
     // solved.
-    let (mut model, mut x0, mut lambda) = match reuse {
+    let (model, x0, lambda) = match reuse {
         Some(w) => {
             path.push(format!("warm start in {}", layout.charts()));
             (
@@ -781,44 +781,31 @@ pub fn solve_layout(
             (m, x, None)
         }
     };
-    let mut refit = 0;
-    loop {
-        let solution = sqp.solve_warm(&model.nlp, &x0, lambda.as_deref());
-        path.push(format!(
-            "{}: {} in {} iterations",
-            if refit == 0 {
-                "solve"
-            } else {
-                "re-solve on the refitted grid"
-            },
-            solution.status,
-            solution.iterations
-        ));
-        let state = SingleState {
-            model,
-            solution,
-            path: Vec::new(),
-        };
-        if !state.converged() || refit == 3 {
-            return Ok(SingleState { path, ..state });
-        }
-        let sh = state.shape();
-        let refitted = Grid::fit(spec, layout, &sh)
+    let (model, solution) = solve_refitting(settings, model, x0, lambda, &mut path);
+    Ok(SingleState {
+        model,
+        solution,
+        path,
+    })
+}
+
+impl Refit for SingleModel {
+    fn nlp(&self) -> &Nlp {
+        &self.nlp
+    }
+
+    fn refitted(&self, solution: &Solution) -> Option<(Self, Vec<f64>, String)> {
+        let sh = self.shape(&solution.x);
+        let grid = Grid::fit(&self.spec, self.grid.layout, &sh)
             .ok()
-            .filter(|g2| state.model.grid.should_refit(g2))
-            .map(|g2| SingleModel::build(spec, &g2))
-            .and_then(|m2| m2.initial(&sh).ok().map(|x| (m2, x)));
-        let Some((m2, x)) = refitted else {
-            return Ok(SingleState { path, ..state });
-        };
-        path.push(format!(
+            .filter(|g| self.grid.should_refit(g))?;
+        let m = SingleModel::build(&self.spec, &grid);
+        let x = m.initial(&sh).ok()?;
+        let what = format!(
             "grid refit: {:?} → {:?}",
-            state.model.grid.intervals, m2.grid.intervals
-        ));
-        model = m2;
-        x0 = x;
-        lambda = None;
-        refit += 1;
+            self.grid.intervals, m.grid.intervals
+        );
+        Some((m, x, what))
     }
 }
 

@@ -96,6 +96,21 @@ pub struct Timing {
     pub total: f64,
 }
 
+impl Timing {
+    /// One line: total and parts in milliseconds.
+    pub fn describe(&self) -> String {
+        let ms = |s: f64| s * 1e3;
+        format!(
+            "{:.2} ms (derivatives {:.2}, convexify {:.2}, Clarabel {:.2}, line search {:.2})",
+            ms(self.total),
+            ms(self.derivatives),
+            ms(self.convexify),
+            ms(self.qp),
+            ms(self.line_search)
+        )
+    }
+}
+
 /// The result of a solve, whatever its status.
 #[derive(Clone, Debug, Serialize)]
 pub struct Solution {
