@@ -30,6 +30,20 @@ enum Command {
         /// Output directory (overrides output.dir).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Run only shard I of N of the sweep's independent branches (one per ρ), for a
+        /// job array: e.g. `--shard $SLURM_ARRAY_TASK_ID/8` with `--out` one directory per
+        /// shard; `tubewrap merge` joins them.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<study::Shard>,
+    },
+    /// Join the output directories of a sweep's shards into the files one run would write.
+    Merge {
+        /// The merged output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' output directories (every shard 1/N … N/N once).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
     },
     /// Validate a config file without computing anything.
     Check {
@@ -151,17 +165,33 @@ fn run(cli: Cli) -> Result<(), Error> {
             );
             Ok(())
         }
-        Command::Run { config, out } => {
+        Command::Merge { out, shards } => {
+            let recs = study::merge(&out, &shards)?;
+            let ok = recs.iter().filter(|r| r.converged()).count();
+            println!(
+                "merged {} shards: {ok} of {} states converged; results in {}",
+                shards.len(),
+                recs.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Run { config, out, shard } => {
             let cfg = Config::load(&config)?;
             let out = out.or(cfg.output.dir.clone()).unwrap_or_else(|| {
-                PathBuf::from("results").join(config.file_stem().unwrap_or_default())
+                let base = PathBuf::from("results").join(config.file_stem().unwrap_or_default());
+                match shard {
+                    Some(s) => base.join(format!("shard-{}-of-{}", s.index, s.count)),
+                    None => base,
+                }
             });
-            let recs = study::run(
+            let recs = study::run_shard(
                 &cfg,
                 &study::RunOptions {
                     out: out.clone(),
                     progress: true,
                 },
+                shard,
             )?;
             let ok = recs.iter().filter(|r| r.converged()).count();
             println!(

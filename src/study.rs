@@ -383,6 +383,42 @@ pub struct RunOptions {
     pub progress: bool,
 }
 
+/// One part of a sweep split for a cluster's job array: shard `index` (from 1) of `count`.
+/// Branch k of the sweep (the k-th ρ, from 0) belongs to shard k mod count + 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    fn takes(&self, branch: usize) -> bool {
+        branch % self.count == self.index - 1
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not I/N with 1 ≤ I ≤ N (for example 2/8)");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if count == 0 || index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
 /// Key of a state in a sweep.
 fn key(rho: f64, u: f64) -> (u64, u64) {
     (rho.to_bits(), u.to_bits())
@@ -413,6 +449,15 @@ fn read_checkpoint(path: &Path) -> HashMap<(u64, u64), StateRecord> {
 
 /// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
 pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
+    run_shard(cfg, opts, None)
+}
+
+/// Run the branches of a sweep that belong to `shard` (all without one).
+pub fn run_shard(
+    cfg: &Config,
+    opts: &RunOptions,
+    shard: Option<Shard>,
+) -> Result<Vec<StateRecord>, Error> {
     let io = |what: &str, p: &Path| {
         let what = format!("{what} {}", p.display());
         move |e| Error::io(what, e)
@@ -427,7 +472,15 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
             .open(&ckpt_path)
             .map_err(io("cannot open", &ckpt_path))?,
     );
-    let rhos = cfg.model.rho.values();
+    let rhos: Vec<f64> = cfg
+        .model
+        .rho
+        .values()
+        .into_iter()
+        .enumerate()
+        .filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
+        .map(|(_, r)| r)
+        .collect();
     let us = cfg.model.u.values();
     let total = (rhos.len() * us.len()) as u64;
     let bar = progress_bar(total, opts.progress);
@@ -468,7 +521,100 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
         .collect();
     bar.finish_and_clear();
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
-    write_results(cfg, &opts.out, &records, start.elapsed().as_secs_f64())?;
+    write_results(
+        cfg,
+        &opts.out,
+        &records,
+        start.elapsed().as_secs_f64(),
+        shard,
+    )?;
+    Ok(records)
+}
+
+/// What `merge` reads from a shard's summary.json.
+#[derive(Deserialize)]
+struct ShardSummary {
+    config: Config,
+    shard: Option<Shard>,
+    wall_time_s: f64,
+}
+
+/// Join the results of a sweep's shards (their output directories) into `out`: the tables,
+/// summary and checkpoint one machine running the whole sweep would have written (the
+/// summary's wall time is the shards' sum).
+pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> {
+    let bad = |msg: String| Error::Unavailable(format!("merge: {msg}"));
+    let mut cfg: Option<Config> = None;
+    let mut seen: Vec<Shard> = Vec::new();
+    let mut wall = 0.0;
+    let mut done: HashMap<(u64, u64), StateRecord> = HashMap::new();
+    for dir in shards {
+        let p = dir.join("summary.json");
+        let text = std::fs::read_to_string(&p)
+            .map_err(|e| Error::io(format!("cannot read {}", p.display()), e))?;
+        let sum: ShardSummary = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("{} is not a tubewrap summary: {e}", p.display())))?;
+        let Some(sh) = sum.shard else {
+            return Err(bad(format!(
+                "{} is a whole sweep, not a shard (run with --shard I/N)",
+                dir.display()
+            )));
+        };
+        match &cfg {
+            None => cfg = Some(sum.config),
+            Some(c) if *c != sum.config => {
+                return Err(bad(format!(
+                    "{} ran another config than {}",
+                    dir.display(),
+                    shards[0].display()
+                )));
+            }
+            _ => {}
+        }
+        if seen.iter().any(|s| s.count != sh.count) {
+            return Err(bad(format!(
+                "shard {sh} does not split the sweep like the others"
+            )));
+        }
+        if seen.contains(&sh) {
+            return Err(bad(format!("shard {sh} given twice")));
+        }
+        seen.push(sh);
+        wall += sum.wall_time_s;
+        done.extend(read_checkpoint(&dir.join("checkpoint.jsonl")));
+    }
+    let cfg = cfg.ok_or_else(|| bad("no shard directories given".into()))?;
+    let count = seen[0].count;
+    if let Some(i) = (1..=count).find(|&i| !seen.iter().any(|s| s.index == i)) {
+        return Err(bad(format!("shard {i}/{count} is missing")));
+    }
+    let mut records = Vec::new();
+    let rhos = cfg.model.rho.values();
+    for (k, &rho) in rhos.iter().enumerate() {
+        for u in cfg.model.u.values() {
+            let rec = done.get(&key(rho, u)).ok_or_else(|| {
+                bad(format!(
+                    "the state ρ = {rho}, u = {u} is not in shard {}/{count}'s checkpoint: \
+                     rerun that shard (it resumes from what it wrote)",
+                    k % count + 1
+                ))
+            })?;
+            records.push(rec.clone());
+        }
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
+    let mut lines = String::new();
+    for r in &records {
+        if let Ok(l) = serde_json::to_string(r) {
+            lines.push_str(&l);
+            lines.push('\n');
+        }
+    }
+    let ck = out.join("checkpoint.jsonl");
+    write_atomic(&ck, lines.as_bytes())
+        .map_err(|e| Error::io(format!("cannot write {}", ck.display()), e))?;
+    write_results(&cfg, out, &records, wall, None)?;
     Ok(records)
 }
 
@@ -665,6 +811,9 @@ struct Summary<'a> {
     points: usize,
     grid: GridKind,
     tolerance: f64,
+    /// Set when this is one shard of a sweep (`tubewrap merge` joins them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shard: Option<Shard>,
     states: usize,
     converged: usize,
     wall_time_s: f64,
@@ -713,6 +862,7 @@ pub fn write_results(
     out: &Path,
     records: &[StateRecord],
     wall: f64,
+    shard: Option<Shard>,
 ) -> Result<(), Error> {
     let mut t = Csv::new(&[
         "rho",
@@ -803,6 +953,7 @@ pub fn write_results(
         points: cfg.grid.points,
         grid: cfg.grid.kind,
         tolerance: cfg.solver.tol,
+        shard,
         states: records.len(),
         converged: records.iter().filter(|r| r.converged()).count(),
         wall_time_s: wall,

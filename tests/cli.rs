@@ -295,3 +295,126 @@ fn solve_chain_reports_every_spacing_and_its_bound() {
         .success()
         .stdout(predicate::str::contains("L_1 = 2.000000, held"));
 }
+
+/// results.csv without the columns that time the run.
+fn results_without_times(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let t = header.iter().position(|h| *h == "time_s").unwrap();
+    text.lines()
+        .map(|l| {
+            // The charts column holds no commas in the scenes used here.
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.remove(t);
+            f.join(",")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn shards_merge_into_the_files_of_one_run_and_threads_do_not_change_results() {
+    let f = config(
+        "[scene]\nkind = \"tube\"\n[model]\nrho = [0.03, 0.1, 0.2]\nu = [2.5, 3.0]\n\
+         [grid]\npoints = 400\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let serial = dir.path().join("serial");
+    let merged = dir.path().join("merged");
+    tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(&whole)
+        .assert()
+        .success();
+    // One thread: the branches run one after another.
+    tubewrap()
+        .env("RAYON_NUM_THREADS", "1")
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(&serial)
+        .assert()
+        .success();
+    let mut shard_dirs = Vec::new();
+    for i in 1..=2 {
+        let d = dir.path().join(format!("shard{i}"));
+        tubewrap()
+            .arg("run")
+            .arg(f.path())
+            .args(["--shard", &format!("{i}/2"), "--out"])
+            .arg(&d)
+            .assert()
+            .success();
+        shard_dirs.push(d);
+    }
+    // A missing shard is named.
+    tubewrap()
+        .args(["merge", "--out"])
+        .arg(&merged)
+        .arg(&shard_dirs[0])
+        .assert()
+        .failure()
+        .stderr(predicate::str::contains("shard 2/2 is missing"));
+    tubewrap()
+        .args(["merge", "--out"])
+        .arg(&merged)
+        .args(shard_dirs.iter().rev())
+        .assert()
+        .success();
+    for other in [&serial, &merged] {
+        assert_eq!(results_without_times(&whole), results_without_times(other));
+        for name in ["profiles.csv", "densities.csv"] {
+            assert_eq!(
+                std::fs::read(whole.join(name)).unwrap(),
+                std::fs::read(other.join(name)).unwrap(),
+                "{name} of {}",
+                other.display()
+            );
+        }
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["states"], 6);
+    assert!(summary.get("shard").is_none());
+    tubewrap()
+        .args(["run", "--shard", "3/2"])
+        .arg(f.path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("1 ≤ I ≤ N"));
+}
+
+#[test]
+fn an_interrupted_chain_sweep_resumes_to_the_same_results() {
+    let f = config(
+        "[scene]\nkind = \"chain\"\nparticles = 2\n[model]\nrho = 0.1\nu = [2.5, 3.0, 3.5]\n\
+         [grid]\npoints = 400\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let run = || {
+        tubewrap()
+            .arg("run")
+            .arg(f.path())
+            .arg("--out")
+            .arg(dir.path())
+            .assert()
+            .success();
+    };
+    run();
+    let before = results_without_times(dir.path());
+    // Killed after the first state, in the middle of writing the second.
+    let ck = dir.path().join("checkpoint.jsonl");
+    let text = std::fs::read_to_string(&ck).unwrap();
+    let mut lines = text.lines();
+    let first = lines.next().unwrap();
+    let second = lines.next().unwrap();
+    std::fs::write(&ck, format!("{first}\n{}", &second[..second.len() / 2])).unwrap();
+    std::fs::remove_file(dir.path().join("results.csv")).unwrap();
+    run();
+    assert_eq!(before, results_without_times(dir.path()));
+}
