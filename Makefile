@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures bench lint clean-results $(FIGURES)
+.PHONY: all build test figures convergence bench lint clean-results $(FIGURES)
 
 all: build
 
@@ -23,6 +23,11 @@ figures: $(FIGURES)
 # starts over.
 $(FIGURES): build
 	$(BIN) figure $@ --out results/$@
+
+# The speed/accuracy study (E against points and tolerance, time per solve, E∞ with error
+# bars) for every scene: results/convergence/ (a few minutes; not part of `figures`).
+convergence: build
+	$(BIN) figure convergence --out results/convergence
 
 bench:
 	$(CARGO) bench --locked

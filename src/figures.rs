@@ -14,6 +14,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 pub mod chains;
+pub mod convergence;
 
 /// Names of the figures `tubewrap figure` knows.
 pub const FIGURES: [&str; 9] = [
@@ -40,8 +41,9 @@ pub fn figure(name: &str, out: &Path, progress: bool) -> Result<(), Error> {
         "fig7" => chains::fig7(out, progress),
         "chains" => chains::chains(out, progress),
         "constraints" => constraints(out),
+        "convergence" => convergence::convergence(out, progress),
         other => Err(Error::Unavailable(format!(
-            "no figure `{other}` (known: {})",
+            "no figure `{other}` (known: {}, convergence)",
             FIGURES.join(", ")
         ))),
     }

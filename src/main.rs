@@ -97,6 +97,9 @@ struct SolveArgs {
     /// Drop the hard-sphere bound L ≥ 2R.
     #[arg(long)]
     no_hard_sphere: bool,
+    /// Truncation radius of the free membrane (single, chain), in units of R.
+    #[arg(long, allow_negative_numbers = true)]
+    outer_radius: Option<f64>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -117,7 +120,7 @@ impl SolveArgs {
                 particles: self.particles,
                 pin_spacing: self.pin_spacing,
                 hard_sphere: !self.no_hard_sphere,
-                outer_radius: None,
+                outer_radius: self.outer_radius,
                 neck_min: None,
             },
             model: ModelConfig {
@@ -143,6 +146,7 @@ impl SolveArgs {
                 "solver.tol" => "--tol",
                 "scene.particles" => "--particles",
                 "scene.pin_spacing" => "--pin-spacing",
+                "scene.outer_radius" => "--outer-radius",
                 other => other,
             }
             .to_string();

@@ -200,6 +200,7 @@ pub fn solve_single_state(
         let hs = solve_single(&half, settings, Start::From(&st))?;
         rec.error = estimate(spec.points, &st.solution, half.points, &hs.solution);
     }
+    explain_limits(&mut rec);
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
 }
@@ -260,6 +261,7 @@ pub fn solve_tube_state(
         let hs = solve_tube(&half, settings, TubeStart::From(&[&st]));
         rec.error = estimate(spec.points, sol, half.points, &hs.solution);
     }
+    explain_limits(&mut rec);
     rec.time_s = t.elapsed().as_secs_f64();
     (st, rec)
 }
@@ -340,8 +342,26 @@ pub fn solve_chain_state(
         let hs = solve_chain(&half, settings, ChainStart::From(&st))?;
         rec.error = estimate(spec.points, &st.solution, half.points, &hs.solution);
     }
+    explain_limits(&mut rec);
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
+}
+
+/// Say in the message of a state on a wrapping limit what that means and what to try.
+fn explain_limits(rec: &mut StateRecord) {
+    if rec.wrapping_limits.is_empty() {
+        return;
+    }
+    let n = rec.wrapping_limits.len();
+    let first = rec.wrapping_limits[..n.min(3)].join(", ");
+    rec.message = format!(
+        "{}; on {n} wrapping limit(s) ({first}{}): no physical state (open necks, no fold-back) \
+         was found at this (ρ, u) — at large u and ρ the necks close and the free membrane \
+         collapses onto the wrapped particle (model.md, Pitfalls); lower u, or sweep u upwards \
+         from a physical state to find where the physical branch ends",
+        rec.message,
+        if n > 3 { ", …" } else { "" }
+    );
 }
 
 /// Whether to solve the half grid too: asked for, the state converged, and the half grid

@@ -547,12 +547,13 @@ pub fn solve_chain(
                 // Nested iteration, as for a single particle: the contact lines are found on
                 // a coarse grid, then refined.
                 let coarse_spec = ChainSpec {
-                    points: COARSE_POINTS * spec.particles,
+                    points: (spec.points / 4).max(COARSE_POINTS * spec.particles),
                     ..spec.clone()
                 };
                 let coarse = solve_chain(&coarse_spec, settings, ChainStart::Cold)?;
                 if coarse.converged() {
-                    let mut fine = solve_chain(spec, settings, ChainStart::From(&coarse))?;
+                    // (Not ChainStart::From: its cold fallback would come back here.)
+                    let mut fine = solve_warm(spec, settings, &coarse)?;
                     if fine.converged() {
                         fine.path.insert(
                             0,

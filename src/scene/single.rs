@@ -929,10 +929,11 @@ pub const SWITCH_TO_CAP: f64 = 60.0 * PI / 180.0;
 pub fn solve_cold(spec: &SingleSpec, settings: &Settings) -> Result<SingleState, String> {
     if spec.points > 2 * COARSE_POINTS {
         // Nested iteration: find the contact line on a coarse grid, where each iteration
-        // is cheap, then refine (a few Newton steps on the fine grid).
+        // is cheap, then refine (a few Newton steps on the fine grid); grids refine by at
+        // most 4× per level, so fine grids start close to their solution.
         // (A uniform coarse grid: grading needs the contact line it is looking for.)
         let coarse_spec = SingleSpec {
-            points: COARSE_POINTS,
+            points: (spec.points / 4).max(COARSE_POINTS),
             graded: false,
             ..spec.clone()
         };
@@ -940,8 +941,10 @@ pub fn solve_cold(spec: &SingleSpec, settings: &Settings) -> Result<SingleState,
         if coarse.converged() {
             let mut fine = solve_single(spec, settings, Start::From(&coarse))?;
             if fine.converged() {
-                fine.path
-                    .insert(0, format!("refined from a {COARSE_POINTS}-point solution"));
+                fine.path.insert(
+                    0,
+                    format!("refined from a {}-point solution", coarse_spec.points),
+                );
                 return Ok(fine);
             }
         }

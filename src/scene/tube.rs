@@ -447,8 +447,11 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
                 } else {
                     FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64
                 };
-                let next = solve_tube(&s, settings, TubeStart::From(&[&cur]));
-                cur = next;
+                // (Not TubeStart::From: its cold fallback would start this over.)
+                match continue_from(&s, settings, &[&cur]) {
+                    Some(next) => cur = next,
+                    None => break,
+                }
             }
             // A continuation that stopped short describes another u: no answer here.
             if cur.model.spec.u != spec.u {
@@ -460,45 +463,48 @@ pub fn solve_tube(spec: &TubeSpec, settings: &Settings, start: TubeStart) -> Tub
             );
             better(best, cur)
         }
-        TubeStart::From(prevs) => {
-            let mut best: Option<TubeState> = None;
-            for prev in prevs {
-                let same = prev.model.spec.points == spec.points;
-                let st = if same {
-                    let mut x0 = prev.solution.x.clone();
-                    // Respect a changed pin or bound.
-                    let hl = prev.model.half_spacing;
-                    let (lo, hi, _) = half_spacing_bounds(spec.spacing);
-                    x0[hl] = x0[hl].clamp(lo, hi);
-                    solve_on(
-                        TubeModel::build(spec),
-                        settings,
-                        x0,
-                        Some(&prev.solution.multipliers),
-                        "continued",
-                    )
-                } else {
-                    let sh = prev.shape();
-                    let half = prev.solution.x[prev.model.half_spacing];
-                    let m = TubeModel::build(spec);
-                    let x0 = m.initial(half, |z| sh.crossing(1, z, 0).map_or(1.0, |c| c.2));
-                    solve_on(m, settings, x0, None, "continued on a new grid")
-                };
-                best = Some(match best {
-                    None => st,
-                    Some(b) => better(b, st),
-                });
-            }
-            match best {
-                Some(b) if b.converged() => b,
-                other => {
-                    let cold = solve_tube(spec, settings, TubeStart::Cold);
-                    match other {
-                        Some(b) => better(b, cold),
-                        None => cold,
-                    }
+        TubeStart::From(prevs) => match continue_from(spec, settings, prevs) {
+            Some(b) if b.converged() => b,
+            other => {
+                let cold = solve_tube(spec, settings, TubeStart::Cold);
+                match other {
+                    Some(b) => better(b, cold),
+                    None => cold,
                 }
             }
-        }
+        },
     }
+}
+
+/// The better of the warm solves from `prevs` (no cold fallback), None if there are none.
+fn continue_from(spec: &TubeSpec, settings: &Settings, prevs: &[&TubeState]) -> Option<TubeState> {
+    let mut best: Option<TubeState> = None;
+    for prev in prevs {
+        let same = prev.model.spec.points == spec.points;
+        let st = if same {
+            let mut x0 = prev.solution.x.clone();
+            // Respect a changed pin or bound.
+            let hl = prev.model.half_spacing;
+            let (lo, hi, _) = half_spacing_bounds(spec.spacing);
+            x0[hl] = x0[hl].clamp(lo, hi);
+            solve_on(
+                TubeModel::build(spec),
+                settings,
+                x0,
+                Some(&prev.solution.multipliers),
+                "continued",
+            )
+        } else {
+            let sh = prev.shape();
+            let half = prev.solution.x[prev.model.half_spacing];
+            let m = TubeModel::build(spec);
+            let x0 = m.initial(half, |z| sh.crossing(1, z, 0).map_or(1.0, |c| c.2));
+            solve_on(m, settings, x0, None, "continued on a new grid")
+        };
+        best = Some(match best {
+            None => st,
+            Some(b) => better(b, st),
+        });
+    }
+    best
 }

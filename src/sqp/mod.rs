@@ -172,7 +172,8 @@ impl Sqp {
                     Status::NumericalFailure,
                     format!(
                         "the Hessian could not be made positive definite with a shift up to \
-                         {:e} at iteration {iteration}",
+                         {:e} at iteration {iteration}: its curvature is enormous or not finite \
+                         here; start closer to a solution (continue from a neighbouring state)",
                         s.delta_max
                     ),
                     x,
@@ -205,7 +206,10 @@ impl Sqp {
                         return self.finish(
                             st,
                             Status::NumericalFailure,
-                            format!("QP subproblem failed at iteration {iteration}: {msg}"),
+                            format!(
+                                "QP subproblem failed at iteration {iteration}: {msg}; \
+                                 start closer to a solution or loosen solver.qp_tol"
+                            ),
                             x,
                             &lambda,
                             &z,
@@ -387,7 +391,10 @@ impl Sqp {
                 return self.finish(
                     st,
                     Status::NumericalFailure,
-                    format!("derivatives are not finite at iteration {iteration}"),
+                    format!(
+                        "derivatives are not finite at iteration {iteration}: the iterate left \
+                         the domain of the problem; start closer to a solution"
+                    ),
                     x,
                     &lambda,
                     &z,

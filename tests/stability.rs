@@ -1,0 +1,252 @@
+//! Stability at the edges of the parameter space, through the command line a user runs:
+//! ρ = 0.005 and 0.3, u = 0.5 and 10, 50 and 8000 points, L pinned at 2R at u = 6, a
+//! truncation of the free membrane at 1.5R, for every scene. Each state either converges to
+//! finite values that obey the orderings of model.md, or ends with a failure status (exit
+//! code 1 or 2) and a message that says what to change. Never a panic, never a NaN or an
+//! infinity in the output.
+
+use assert_cmd::Command;
+use std::f64::consts::PI;
+
+struct Outcome {
+    code: i32,
+    json: Option<serde_json::Value>,
+    stderr: String,
+}
+
+fn solve(args: &[&str]) -> Outcome {
+    let out = Command::cargo_bin("tubewrap")
+        .unwrap()
+        .arg("solve")
+        .args(args)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("internal error"),
+        "{args:?}: {stderr}"
+    );
+    Outcome {
+        code: out.status.code().expect("exited, not killed"),
+        json: serde_json::from_slice(&out.stdout).ok(),
+        stderr,
+    }
+}
+
+/// Words with which a message tells the user what to do.
+const ADVICE: [&str; 9] = [
+    "raise", "loosen", "lower", "start", "must", "sweep", "rerun", "use", "set",
+];
+
+fn finite(v: &serde_json::Value, what: &str) -> f64 {
+    let x = v
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what} is not a number: {v}"));
+    assert!(x.is_finite(), "{what} = {x}");
+    x
+}
+
+/// Every number the record carries is finite (serde writes NaN and ±inf as null, so the
+/// quantities every state has must be numbers).
+fn all_finite(v: &serde_json::Value, label: &str) {
+    for key in ["energy", "bending", "adhesion", "wrapped_fraction"] {
+        finite(&v[key], &format!("{label}: {key}"));
+    }
+    for p in v["profile"].as_array().unwrap() {
+        finite(&p[0], label);
+        finite(&p[1], label);
+    }
+    for d in v["densities"].as_array().unwrap() {
+        for k in ["z", "e_be", "e_ad", "e"] {
+            finite(&d[k], &format!("{label}: density {k}"));
+        }
+    }
+}
+
+/// The state converged to finite values obeying the orderings that hold in every scene, or
+/// failed with advice. Returns the energy of a converged physical state.
+fn check(args: &[&str], particles: f64) -> Option<f64> {
+    let label = args.join(" ");
+    let o = solve(args);
+    match o.code {
+        0 => {
+            let v = o.json.expect("a JSON record");
+            assert_eq!(v["status"], "converged", "{label}");
+            all_finite(&v, &label);
+            let rho: f64 = arg(args, "--rho");
+            let u: f64 = arg(args, "--u");
+            let e = finite(&v["energy"], &label);
+            // No run-away: above the adhesion of membrane covering every particle's shell
+            // within 2ρ (model.md, spurious modes).
+            let floor = -4.0 * PI * u * (1.0 + 2.0 * rho).powi(2) * particles;
+            assert!(e > floor, "{label}: E = {e} below {floor}");
+            let x = finite(&v["wrapped_fraction"], &label);
+            assert!((0.0..=1.0).contains(&x), "{label}: wrapped fraction {x}");
+            if let Some(l) = v["spacing"].as_f64() {
+                assert!(l >= 2.0 - 1e-9, "{label}: L = {l}");
+            }
+            let limits = v["wrapping_limits"].as_array().unwrap();
+            if limits.is_empty() {
+                Some(e)
+            } else {
+                // Converged on a limit of the model: said in the message.
+                let m = v["message"].as_str().unwrap();
+                assert!(
+                    m.contains("wrapping limit") && m.contains("lower u"),
+                    "{label}: {m}"
+                );
+                None
+            }
+        }
+        1 | 2 => {
+            assert_eq!(o.stderr.trim().lines().count(), 1, "{label}: {}", o.stderr);
+            assert!(
+                ADVICE.iter().any(|w| o.stderr.contains(w)),
+                "{label}: the message does not say what to change: {}",
+                o.stderr
+            );
+            if let Some(v) = o.json {
+                assert_ne!(v["status"], "converged");
+                all_finite(&v, &label);
+            }
+            None
+        }
+        c => panic!("{label}: exit code {c}"),
+    }
+}
+
+fn arg(args: &[&str], name: &str) -> f64 {
+    let i = args.iter().position(|a| *a == name).unwrap();
+    args[i + 1].parse().unwrap()
+}
+
+#[test]
+fn single_particle_at_the_extremes() {
+    let mut by_rho = Vec::new();
+    for u in ["0.5", "10"] {
+        let mut es = Vec::new();
+        for rho in ["0.005", "0.1", "0.3"] {
+            es.push(check(&["--scene", "single", "--rho", rho, "--u", u], 1.0));
+        }
+        by_rho.push(es);
+    }
+    // E falls as ρ grows (model.md), wherever both states are physical.
+    for es in &by_rho {
+        let phys: Vec<f64> = es.iter().flatten().copied().collect();
+        for w in phys.windows(2) {
+            assert!(w[1] < w[0], "{by_rho:?}");
+        }
+    }
+    // ρ → 0, u = 10: E_1p → 4π(2 − u), linear in ρ (model.md: −12.707 at ρ = 0.005, u = 3).
+    let e = by_rho[1][0].expect("ρ = 0.005, u = 10 is physical");
+    assert!((e - 4.0 * PI * (2.0 - 10.0)).abs() < 1.0, "{e}");
+    // Grids: 8000 points converge to within the 1000-point error bar of model.md's values;
+    // 50 points are refused with the minimum.
+    let fine = check(
+        &[
+            "--scene", "single", "--rho", "0.1", "--u", "3", "--points", "8000",
+        ],
+        1.0,
+    );
+    assert!((fine.unwrap() - (-15.764)).abs() < 1e-3);
+    let fine = check(
+        &[
+            "--scene", "single", "--rho", "0.01", "--u", "3", "--points", "8000",
+        ],
+        1.0,
+    );
+    assert!((fine.unwrap() - (-12.849)).abs() < 1e-3);
+    let o = solve(&[
+        "--scene", "single", "--rho", "0.1", "--u", "3", "--points", "50",
+    ]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("--points") && o.stderr.contains("at least 100"));
+    // A free membrane truncated at 1.5R: the far end is a free catenoid, so E barely moves
+    // (3e-4 is the 1000-point discretisation error; the spacing differs with the truncation).
+    let short = check(
+        &[
+            "--scene",
+            "single",
+            "--rho",
+            "0.1",
+            "--u",
+            "3",
+            "--outer-radius",
+            "1.5",
+        ],
+        1.0,
+    );
+    assert!((short.unwrap() - (-15.764)).abs() < 1e-3);
+}
+
+#[test]
+fn tube_at_the_extremes() {
+    for u in ["0.5", "10"] {
+        for rho in ["0.005", "0.3"] {
+            check(&["--scene", "tube", "--rho", rho, "--u", u], 1.0);
+        }
+    }
+    check(&["--scene", "tube", "--rho", "0.1", "--u", "10"], 1.0);
+    // 50 and 8000 points on the half period: the tube's single chart converges fast.
+    let coarse = check(
+        &[
+            "--scene", "tube", "--rho", "0.1", "--u", "3", "--points", "50",
+        ],
+        1.0,
+    );
+    assert!((coarse.unwrap() - (-18.530)).abs() < 2e-3);
+    let fine = check(
+        &[
+            "--scene", "tube", "--rho", "0.01", "--u", "3", "--points", "8000",
+        ],
+        1.0,
+    );
+    assert!((fine.unwrap() - (-13.12877)).abs() < 1e-4);
+    // L pinned at 2R at u = 6 (the free optimum is L ≈ 2.43R): higher, and pushed apart.
+    let free = check(&["--scene", "tube", "--rho", "0.1", "--u", "6"], 1.0).unwrap();
+    let pinned = solve(&[
+        "--scene",
+        "tube",
+        "--rho",
+        "0.1",
+        "--u",
+        "6",
+        "--pin-spacing",
+        "2",
+    ]);
+    let v = pinned.json.unwrap();
+    assert!(finite(&v["energy"], "pinned") > free);
+    assert!(finite(&v["contact_force"], "pinned dE/dL") < 0.0);
+}
+
+#[test]
+fn chain_at_the_extremes() {
+    let two = ["--scene", "chain", "--particles", "2"];
+    let with = |extra: &[&str]| -> Vec<String> {
+        two.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    for extra in [
+        ["--rho", "0.1", "--u", "0.5"],
+        ["--rho", "0.1", "--u", "10"],
+        ["--rho", "0.005", "--u", "3"],
+        ["--rho", "0.3", "--u", "3"],
+    ] {
+        let a = with(&extra);
+        check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0);
+    }
+    let a = with(&["--rho", "0.1", "--u", "3", "--points", "8000"]);
+    let fine = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
+    // The extrapolated E_2p of the convergence study, −34.29647 (error bar 1e-5).
+    assert!((fine - (-34.29647)).abs() < 1e-4, "{fine}");
+    let a = with(&["--rho", "0.1", "--u", "3", "--points", "50"]);
+    let o = solve(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("100 per particle"), "{}", o.stderr);
+    // Pinned at 2R at u = 6 against free.
+    let a = with(&["--rho", "0.1", "--u", "6"]);
+    let free = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
+    let a = with(&["--rho", "0.1", "--u", "6", "--pin-spacing", "2"]);
+    let pinned = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
+    assert!(pinned > free, "pinned {pinned}, free {free}");
+}
