@@ -7,6 +7,8 @@
 //! second-order correction against the Maratos effect. It knows nothing of membranes.
 
 mod convexify;
+#[doc(hidden)]
+pub mod phases;
 mod qp;
 mod settings;
 mod solution;

@@ -1,0 +1,125 @@
+//! The parts of one SQP iteration, separately callable at a fixed point, so the benchmarks
+//! can time each (stencil evaluation with sparse assembly, the convexifying Cholesky
+//! factorisation, the QP in Clarabel and by the active-set solve) as a function of N.
+//! Not part of the stable interface.
+
+use super::Settings;
+use super::convexify::Convexifier;
+use super::qp::{self, Elastic, QpInput, QpOutcome};
+use crate::nlp::{Assembly, Evaluation, Nlp};
+
+/// An iterate with its assembled derivatives.
+pub struct Phases<'a> {
+    nlp: &'a Nlp,
+    asm: Assembly,
+    x: Vec<f64>,
+    lambda: Vec<f64>,
+    ev: Evaluation,
+    convexifier: Convexifier,
+    settings: Settings,
+}
+
+impl<'a> Phases<'a> {
+    /// Set up at (x, λ): sparsity patterns, symbolic factorisation, one evaluation.
+    pub fn new(nlp: &'a Nlp, x: &[f64], lambda: &[f64]) -> Self {
+        let asm = Assembly::new(nlp);
+        let mut ev = Evaluation::default();
+        asm.evaluate(nlp, x, lambda, &mut ev);
+        let convexifier = Convexifier::new(&asm.h_pattern);
+        Self {
+            nlp,
+            asm,
+            x: x.to_vec(),
+            lambda: lambda.to_vec(),
+            ev,
+            convexifier,
+            settings: Settings::default(),
+        }
+    }
+
+    /// The objective alone in f64 (what a line search evaluates).
+    pub fn objective(&self) -> f64 {
+        self.nlp.objective(&self.x)
+    }
+
+    /// Every stencil with dual numbers, scattered into the sparse gradient, Jacobian and
+    /// Hessian of the Lagrangian.
+    pub fn evaluate(&mut self) -> f64 {
+        self.asm
+            .evaluate(self.nlp, &self.x, &self.lambda, &mut self.ev);
+        self.ev.f
+    }
+
+    /// The Hessian made positive definite (shift δ·W as needed) and factorised; returns δ.
+    pub fn convexify(&mut self) -> Option<f64> {
+        let mut h = self.ev.h.clone();
+        if let Some(c) = self.convexifier.try_factor(&h) {
+            return Some(c.delta);
+        }
+        let s = &self.settings;
+        self.convexifier
+            .convexify(
+                &mut h,
+                &self.asm.h_diag,
+                &self.nlp.metric,
+                0.0,
+                s.delta_init,
+                s.delta_growth,
+                s.delta_max,
+            )
+            .map(|c| c.delta)
+    }
+
+    /// One QP: by the active-set solve (no rows guessed active: it adds the violated ones)
+    /// if `active_set`, else by Clarabel, on the convexified Hessian. Returns the step's
+    /// largest component.
+    pub fn qp(&mut self, active_set: bool) -> Option<f64> {
+        let mut h = self.ev.h.clone();
+        let s = &self.settings;
+        let cx = match self.convexifier.try_factor(&h) {
+            Some(c) => c,
+            None => self.convexifier.convexify(
+                &mut h,
+                &self.asm.h_diag,
+                &self.nlp.metric,
+                0.0,
+                s.delta_init,
+                s.delta_growth,
+                s.delta_max,
+            )?,
+        };
+        let b = qp::rhs(
+            &self.asm,
+            &self.x,
+            &self.nlp.lower,
+            &self.nlp.upper,
+            &self.ev.c,
+        );
+        let norm = |p: &[f64]| p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if active_set {
+            let none = vec![0.0; self.asm.rows.len()];
+            let (p, _) = qp::polish(
+                &self.asm,
+                &cx.factor,
+                &self.ev.g,
+                &self.ev.a,
+                &b,
+                qp::ActiveGuess::Previous { z: &none },
+            )?;
+            return Some(norm(&p));
+        }
+        let inp = QpInput {
+            asm: &self.asm,
+            h: &h,
+            g: &self.ev.g,
+            a: &self.ev.a,
+            b: &b,
+            tol: s.qp_tol,
+            max_iter: s.qp_max_iterations,
+        };
+        match qp::solve(&inp, Elastic::Off) {
+            QpOutcome::Solved(q) => Some(norm(&q.p)),
+            _ => None,
+        }
+    }
+}
