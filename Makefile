@@ -37,4 +37,4 @@ lint:
 	$(CARGO) clippy --release --locked --all-targets -- -D warnings
 
 clean-results:
-	rm -f results/*/checkpoint.jsonl
+	find results -name checkpoint.jsonl -delete
