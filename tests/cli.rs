@@ -391,10 +391,25 @@ fn shards_merge_into_the_files_of_one_run_and_threads_do_not_change_results() {
 
 #[test]
 fn an_interrupted_chain_sweep_resumes_to_the_same_results() {
-    let f = config(
+    interrupted_sweep_resumes(
         "[scene]\nkind = \"chain\"\nparticles = 2\n[model]\nrho = 0.1\nu = [2.5, 3.0, 3.5]\n\
          [grid]\npoints = 400\n",
     );
+}
+
+#[test]
+fn an_interrupted_tube_sweep_resumes_to_the_same_results() {
+    // Two ρ branches; the one cut short is recomputed whole (both sweep directions).
+    interrupted_sweep_resumes(
+        "[scene]\nkind = \"tube\"\n[model]\nrho = [0.03, 0.1]\nu = [2.0, 2.5, 3.0]\n\
+         [grid]\npoints = 300\n",
+    );
+}
+
+/// Run a sweep, cut its checkpoint after the first state in the middle of the second line
+/// (a kill mid-write), delete the table, rerun: the same table.
+fn interrupted_sweep_resumes(text: &str) {
+    let f = config(text);
     let dir = tempfile::tempdir().unwrap();
     let run = || {
         tubewrap()
