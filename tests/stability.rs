@@ -188,14 +188,15 @@ fn tube_at_the_extremes() {
         }
     }
     check(&["--scene", "tube", "--rho", "0.1", "--u", "10"], 1.0);
-    // 50 and 8000 points on the half period: the tube's single chart converges fast.
+    // 50 and 8000 points on the half period: the tube's single chart converges fast (at 50
+    // points E is 4e-4 from E∞ = −18.52973; the reference −18.530 is rounded to 5e-4).
     let coarse = check(
         &[
             "--scene", "tube", "--rho", "0.1", "--u", "3", "--points", "50",
         ],
         1.0,
     );
-    assert!((coarse.unwrap() - (-18.530)).abs() < 2e-3);
+    assert!((coarse.unwrap() - (-18.530)).abs() < 1e-3);
     let fine = check(
         &[
             "--scene", "tube", "--rho", "0.01", "--u", "3", "--points", "8000",

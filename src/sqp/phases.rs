@@ -4,7 +4,7 @@
 //! Not part of the stable interface.
 
 use super::Settings;
-use super::convexify::Convexifier;
+use super::convexify::{Convexified, Convexifier};
 use super::qp::{self, Elastic, QpInput, QpOutcome};
 use crate::nlp::{Assembly, Evaluation, Nlp};
 
@@ -53,21 +53,24 @@ impl<'a> Phases<'a> {
     /// The Hessian made positive definite (shift δ·W as needed) and factorised; returns δ.
     pub fn convexify(&mut self) -> Option<f64> {
         let mut h = self.ev.h.clone();
-        if let Some(c) = self.convexifier.try_factor(&h) {
-            return Some(c.delta);
+        self.factor(&mut h).map(|c| c.delta)
+    }
+
+    /// Factorise `h` as it is, or shifted by δ·W as the solver would (h is shifted in place).
+    fn factor(&mut self, h: &mut [f64]) -> Option<Convexified> {
+        if let Some(c) = self.convexifier.try_factor(h) {
+            return Some(c);
         }
         let s = &self.settings;
-        self.convexifier
-            .convexify(
-                &mut h,
-                &self.asm.h_diag,
-                &self.nlp.metric,
-                0.0,
-                s.delta_init,
-                s.delta_growth,
-                s.delta_max,
-            )
-            .map(|c| c.delta)
+        self.convexifier.convexify(
+            h,
+            &self.asm.h_diag,
+            &self.nlp.metric,
+            0.0,
+            s.delta_init,
+            s.delta_growth,
+            s.delta_max,
+        )
     }
 
     /// One QP: by the active-set solve (no rows guessed active: it adds the violated ones)
@@ -75,19 +78,8 @@ impl<'a> Phases<'a> {
     /// largest component.
     pub fn qp(&mut self, active_set: bool) -> Option<f64> {
         let mut h = self.ev.h.clone();
+        let cx = self.factor(&mut h)?;
         let s = &self.settings;
-        let cx = match self.convexifier.try_factor(&h) {
-            Some(c) => c,
-            None => self.convexifier.convexify(
-                &mut h,
-                &self.asm.h_diag,
-                &self.nlp.metric,
-                0.0,
-                s.delta_init,
-                s.delta_growth,
-                s.delta_max,
-            )?,
-        };
         let b = qp::rhs(
             &self.asm,
             &self.x,
