@@ -60,7 +60,7 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
             if pc.is_pole(i) {
                 continue;
             }
-            let (b, a) = energy.densities(p, &pc.frame_value(x));
+            let (b, a) = energy.densities(p, pc.spacing_value(x), pc.centre_values(x));
             be += b * pc.weight(i);
             ad += a * pc.weight(i);
             // Next to a pole e_s and z_s both vanish like r: their ratio is noise there.

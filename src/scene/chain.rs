@@ -10,9 +10,7 @@
 //! feels every particle; clearance rows keep the pole and belt off the first particle's core,
 //! the belt off every core, and the flare off the last one's.
 
-use super::curve::{
-    Adhesion, CLEARANCE_DEPTH, Clearance, MAX_MOVING, NodeEnergy, Part, Piece, Src,
-};
+use super::curve::{Adhesion, CLEARANCE_DEPTH, Clearance, NodeEnergy, Part, Piece, Src};
 use super::refit::{self, Refit};
 use super::shape::Shape;
 use super::single::{
@@ -27,8 +25,10 @@ use crate::sqp::{Settings, Solution};
 use serde::Serialize;
 use std::f64::consts::PI;
 
-/// Most particles a chain may hold (each spacing is a local variable of every node).
-pub const MAX_PARTICLES: usize = MAX_MOVING;
+/// Most particles a chain may hold: every spacing is a local variable of every node, and a
+/// belt node's stencil (3 values, 2 junctions, n − 1 spacings) must stay within
+/// [`crate::nlp::MAX_LOCAL_ARITY`].
+pub const MAX_PARTICLES: usize = 8;
 
 /// What defines a chain problem besides its grid.
 #[derive(Clone, Debug, PartialEq, Serialize)]

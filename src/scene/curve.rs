@@ -122,39 +122,6 @@ impl Locals {
     }
 }
 
-/// Most particles whose centres move with the problem's variables (a chain's).
-pub const MAX_MOVING: usize = 8;
-
-/// Where the particles are, seen from one node: the spacing L of a periodic scene and the
-/// centres that are problem variables (a chain's particles sit at 1 + L_1 + … + L_k).
-#[derive(Clone, Copy, Debug)]
-pub struct Frame<D> {
-    pub spacing: Option<D>,
-    centres: [D; MAX_MOVING],
-    count: usize,
-}
-
-impl<D: Copy> Frame<D> {
-    pub fn new(spacing: Option<D>, moving: &[D], zero: D) -> Self {
-        assert!(
-            moving.len() <= MAX_MOVING,
-            "at most {MAX_MOVING} moving particles"
-        );
-        let mut centres = [zero; MAX_MOVING];
-        centres[..moving.len()].copy_from_slice(moving);
-        Self {
-            spacing,
-            centres,
-            count: moving.len(),
-        }
-    }
-
-    /// The moving centres.
-    pub fn moving(&self) -> &[D] {
-        &self.centres[..self.count]
-    }
-}
-
 /// The point and its s-derivatives at one node, affine in the local variables.
 #[derive(Clone, Debug)]
 pub struct NodeGeom {
@@ -176,14 +143,10 @@ impl NodeGeom {
         self.spacing.as_ref().map(|l| l.eval(x))
     }
 
-    /// The particles' frame at the local variables.
+    /// The moving centres at the local variables, evaluated as they are consumed.
     #[inline]
-    pub fn frame<D: Scalar>(&self, x: &[D]) -> Frame<D> {
-        let mut c = [D::from(0.0); MAX_MOVING];
-        for (k, l) in self.centres.iter().enumerate() {
-            c[k] = l.eval(x);
-        }
-        Frame::new(self.spacing(x), &c[..self.centres.len()], D::from(0.0))
+    pub fn moving<'a, D: Scalar>(&'a self, x: &'a [D]) -> impl Iterator<Item = D> + 'a {
+        self.centres.iter().map(move |l| l.eval(x))
     }
 
     #[inline]
@@ -289,11 +252,6 @@ impl Piece {
             .iter()
             .map(|c| c.iter().map(|&(s, w)| w * s.value(x)).sum())
             .collect()
-    }
-
-    /// The particles' frame at x.
-    pub fn frame_value(&self, x: &[f64]) -> Frame<f64> {
-        Frame::new(self.spacing_value(x), &self.centre_values(x), 0.0)
     }
 
     fn spacing_lin(&self, loc: &mut Locals) -> Option<Lin> {
@@ -481,18 +439,25 @@ pub struct Adhesion {
 }
 
 impl Adhesion {
-    /// ΣV at a point (`frame`: L for the images, and the moving centres).
+    /// ΣV at a point (`spacing`: L for the images; `moving`: the centres that move with the
+    /// variables).
     #[inline]
-    pub fn potential<D: Scalar>(&self, r: D, z: D, frame: &Frame<D>) -> D {
+    pub fn potential<D: Scalar>(
+        &self,
+        r: D,
+        z: D,
+        spacing: Option<D>,
+        moving: impl IntoIterator<Item = D>,
+    ) -> D {
         let mut v = D::from(0.0);
         for &c in &self.centres {
             v += morse(surface_distance(r, z, c, 1.0), self.u, self.rho);
         }
-        for &c in frame.moving() {
+        for c in moving {
             let dz = z - c;
             v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
         }
-        if let Some(l) = frame.spacing {
+        if let Some(l) = spacing {
             for &k in &self.images {
                 let dz = z - l * k;
                 v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
@@ -518,11 +483,17 @@ pub struct NodeEnergy {
 }
 
 impl NodeEnergy {
-    /// The densities (bending, adhesion) per unit s at a point seen in `frame`.
+    /// The densities (bending, adhesion) per unit s at a point (`spacing`, `moving`: as for
+    /// [`Adhesion::potential`]).
     #[inline]
-    pub fn densities<D: Scalar>(&self, p: CurvePoint<D>, frame: &Frame<D>) -> (D, D) {
+    pub fn densities<D: Scalar>(
+        &self,
+        p: CurvePoint<D>,
+        spacing: Option<D>,
+        moving: impl IntoIterator<Item = D>,
+    ) -> (D, D) {
         let be = bending_parametric(p);
-        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z, frame);
+        let ad = area_parametric(p) * self.adhesion.potential(p.r, p.z, spacing, moving);
         (be, ad)
     }
 }
@@ -532,7 +503,7 @@ impl LocalTerm for NodeEnergy {
     #[inline]
     fn eval<D: Scalar>(&self, x: &[D], (g, w): &Self::Param) -> D {
         let p = g.eval(x);
-        let (be, ad) = self.densities(p, &g.frame(x));
+        let (be, ad) = self.densities(p, g.spacing(x), g.moving(x));
         (match self.part {
             Part::Total => be + ad,
             Part::Bending => be,

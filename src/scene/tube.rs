@@ -300,7 +300,10 @@ impl TubeState {
         let mut dens = Vec::new();
         for i in 0..=pc.n() {
             let p = pc.point(x, i);
-            let (b, a) = self.model.energy.densities(p, &pc.frame_value(x));
+            let (b, a) = self
+                .model
+                .energy
+                .densities(p, pc.spacing_value(x), pc.centre_values(x));
             be += 2.0 * b * pc.weight(i);
             ad += 2.0 * a * pc.weight(i);
             half.push((p.r, p.z));
