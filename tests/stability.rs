@@ -141,22 +141,24 @@ fn single_particle_at_the_extremes() {
     // ρ → 0, u = 10: E_1p → 4π(2 − u), linear in ρ (model.md: −12.707 at ρ = 0.005, u = 3).
     let e = by_rho[1][0].expect("ρ = 0.005, u = 10 is physical");
     assert!((e - 4.0 * PI * (2.0 - 10.0)).abs() < 1.0, "{e}");
-    // Grids: 8000 points converge to within the 1000-point error bar of model.md's values;
-    // 50 points are refused with the minimum.
+    // Grids: 8000 points land on the extrapolated E∞ of `make convergence` (−15.764061 ± 4e-6
+    // and −12.849475 ± 2e-5, themselves within model.md's −15.764 and −12.849 ± 1e-3; the
+    // 8000-point values lie 3e-6 and 1.2e-5 above them); 50 points are refused with the
+    // minimum.
     let fine = check(
         &[
             "--scene", "single", "--rho", "0.1", "--u", "3", "--points", "8000",
         ],
         1.0,
     );
-    assert!((fine.unwrap() - (-15.764)).abs() < 1e-3);
+    assert!((fine.unwrap() - (-15.764061)).abs() < 1e-5);
     let fine = check(
         &[
             "--scene", "single", "--rho", "0.01", "--u", "3", "--points", "8000",
         ],
         1.0,
     );
-    assert!((fine.unwrap() - (-12.849)).abs() < 1e-3);
+    assert!((fine.unwrap() - (-12.849475)).abs() < 4e-5);
     let o = solve(&[
         "--scene", "single", "--rho", "0.1", "--u", "3", "--points", "50",
     ]);
@@ -203,7 +205,8 @@ fn tube_at_the_extremes() {
         ],
         1.0,
     );
-    assert!((fine.unwrap() - (-13.12877)).abs() < 1e-4);
+    // E∞ = −13.1287705 ± 1e-6; the 8000-point value lies 1e-6 below it.
+    assert!((fine.unwrap() - (-13.1287705)).abs() < 5e-6);
     // L pinned at 2R at u = 6 (the free optimum is L ≈ 2.43R): higher, and pushed apart.
     let free = check(&["--scene", "tube", "--rho", "0.1", "--u", "6"], 1.0).unwrap();
     let pinned = solve(&[
@@ -224,8 +227,8 @@ fn tube_at_the_extremes() {
 #[test]
 fn chain_at_the_extremes() {
     let two = ["--scene", "chain", "--particles", "2"];
-    let with = |extra: &[&str]| -> Vec<String> {
-        two.iter().chain(extra).map(|s| s.to_string()).collect()
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        two.iter().chain(extra).copied().collect()
     };
     for extra in [
         ["--rho", "0.1", "--u", "0.5"],
@@ -233,21 +236,24 @@ fn chain_at_the_extremes() {
         ["--rho", "0.005", "--u", "3"],
         ["--rho", "0.3", "--u", "3"],
     ] {
-        let a = with(&extra);
-        check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0);
+        check(&with(&extra), 2.0);
     }
-    let a = with(&["--rho", "0.1", "--u", "3", "--points", "8000"]);
-    let fine = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
-    // The extrapolated E_2p of the convergence study, −34.29647 (error bar 1e-5).
-    assert!((fine - (-34.29647)).abs() < 1e-4, "{fine}");
-    let a = with(&["--rho", "0.1", "--u", "3", "--points", "50"]);
-    let o = solve(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    let fine = check(
+        &with(&["--rho", "0.1", "--u", "3", "--points", "8000"]),
+        2.0,
+    )
+    .unwrap();
+    // E∞ = −34.296467 ± 8e-6 (make convergence); the 8000-point value lies 6e-6 above it.
+    assert!((fine - (-34.296467)).abs() < 2e-5, "{fine}");
+    let o = solve(&with(&["--rho", "0.1", "--u", "3", "--points", "50"]));
     assert_eq!(o.code, 2);
     assert!(o.stderr.contains("100 per particle"), "{}", o.stderr);
     // Pinned at 2R at u = 6 against free.
-    let a = with(&["--rho", "0.1", "--u", "6"]);
-    let free = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
-    let a = with(&["--rho", "0.1", "--u", "6", "--pin-spacing", "2"]);
-    let pinned = check(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>(), 2.0).unwrap();
+    let free = check(&with(&["--rho", "0.1", "--u", "6"]), 2.0).unwrap();
+    let pinned = check(
+        &with(&["--rho", "0.1", "--u", "6", "--pin-spacing", "2"]),
+        2.0,
+    )
+    .unwrap();
     assert!(pinned > free, "pinned {pinned}, free {free}");
 }

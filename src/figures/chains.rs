@@ -358,13 +358,12 @@ fn view(title: &str, caption: String, profile: &[(f64, f64)], centres: &[f64]) -
         .collect();
     // Cut away the half that faces the camera (its edges then lie on the silhouette).
     let gap = PI;
-    let mut membrane = revolve(
+    let membrane = revolve(
         "membrane",
         &flip,
         36,
         (azimuth + 0.5 * gap, azimuth + 2.0 * PI - 0.5 * gap),
     );
-    membrane.name = "membrane".into();
     let mut bodies = vec![Body {
         mesh: membrane,
         color: (110, 160, 215),

@@ -48,49 +48,35 @@ impl Case {
     /// One cold solve at u = 3: (status, E, wall time, SQP iterations of the last solve).
     pub fn solve(&self, points: usize, settings: &Settings) -> (String, f64, f64, usize) {
         let t = Instant::now();
-        let (sol, ok) = match *self {
+        // (physical, solution), or why there is no state.
+        let res = match *self {
             Case::Single { rho, graded } => {
                 let spec = SingleSpec {
                     graded,
                     ..SingleSpec::new(rho, 3.0, points)
                 };
-                match solve_cold(&spec, settings) {
-                    Ok(s) => {
-                        let ok = s.is_physical();
-                        (Some(s.solution), ok)
-                    }
-                    Err(_) => (None, false),
-                }
+                solve_cold(&spec, settings).map(|s| (s.is_physical(), s.solution))
             }
             Case::Tube { rho } => {
                 let s = solve_tube(&TubeSpec::new(rho, 3.0, points), settings, TubeStart::Cold);
-                let ok = s.is_physical();
-                (Some(s.solution), ok)
+                Ok((s.is_physical(), s.solution))
             }
             Case::Chain { rho } => {
-                match solve_chain(
-                    &ChainSpec::new(rho, 3.0, 2, points),
-                    settings,
-                    ChainStart::Cold,
-                ) {
-                    Ok(s) => {
-                        let ok = s.is_physical();
-                        (Some(s.solution), ok)
-                    }
-                    Err(_) => (None, false),
-                }
+                let spec = ChainSpec::new(rho, 3.0, 2, points);
+                solve_chain(&spec, settings, ChainStart::Cold)
+                    .map(|s| (s.is_physical(), s.solution))
             }
         };
         let time = t.elapsed().as_secs_f64();
-        match sol {
-            Some(s) if ok => ("converged".into(), s.objective, time, s.iterations),
-            Some(s) => (
+        match res {
+            Ok((true, s)) => ("converged".into(), s.objective, time, s.iterations),
+            Ok((false, s)) => (
                 format!("{} (not physical)", s.status),
                 f64::NAN,
                 time,
                 s.iterations,
             ),
-            None => ("failed".into(), f64::NAN, time, 0),
+            Err(_) => ("failed".into(), f64::NAN, time, 0),
         }
     }
 }

@@ -10,6 +10,7 @@
 //! feels every particle; clearance rows keep the pole and belt off the first particle's core,
 //! the belt off every core, and the flare off the last one's.
 
+use super::better;
 use super::curve::{Adhesion, CLEARANCE_DEPTH, Clearance, NodeEnergy, Part, Piece, Src};
 use super::refit::{self, Refit};
 use super::shape::Shape;
@@ -383,14 +384,12 @@ impl ChainState {
     }
 }
 
-/// The better of two states: physical first, then converged, then lower energy.
-pub fn better(a: ChainState, b: ChainState) -> ChainState {
-    let key = |s: &ChainState| (!s.is_physical(), !s.converged());
-    match key(&a).cmp(&key(&b)) {
-        std::cmp::Ordering::Less => a,
-        std::cmp::Ordering::Greater => b,
-        _ if a.solution.objective <= b.solution.objective => a,
-        _ => b,
+impl super::Candidate for ChainState {
+    fn solution(&self) -> &Solution {
+        &self.solution
+    }
+    fn is_physical(&self) -> bool {
+        ChainState::is_physical(self)
     }
 }
 

@@ -15,6 +15,7 @@
 //! node outside the particle's core (d ≥ −ρ); chart-1 radii above the neck floor; the flare
 //! never turns back down onto the particle (z non-decreasing outwards).
 
+use super::better;
 use super::curve::{
     Adhesion, Affine, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy,
     OnCurve, Part, Piece, SlopeLimit, Src, TangentAngle, overlap_junction,
@@ -822,15 +823,12 @@ pub fn cold_angle(u: f64) -> f64 {
     (90.0 + 55.0 * (1.2 * (u - 2.0)).tanh()).to_radians()
 }
 
-fn better(a: SingleState, b: SingleState) -> SingleState {
-    let key = |s: &SingleState| (!s.is_physical(), !s.converged(), s.solution.objective);
-    let (ka, kb) = (key(&a), key(&b));
-    if (ka.0, ka.1) != (kb.0, kb.1) {
-        if (ka.0, ka.1) < (kb.0, kb.1) { a } else { b }
-    } else if ka.2 <= kb.2 {
-        a
-    } else {
-        b
+impl super::Candidate for SingleState {
+    fn solution(&self) -> &Solution {
+        &self.solution
+    }
+    fn is_physical(&self) -> bool {
+        SingleState::is_physical(self)
     }
 }
 

@@ -5,6 +5,7 @@
 //! or pinned; the adhesion includes every image particle whose potential can reach the half
 //! period (d < 20ρ at L = 2R). Energy per particle = energy of one period.
 
+use super::better;
 use super::curve::{
     Adhesion, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy, Part, Piece,
     SlopeLimit, Src,
@@ -388,14 +389,12 @@ fn solve_on(
     }
 }
 
-/// The better of two states: physical first, then converged, then lower energy.
-pub fn better(a: TubeState, b: TubeState) -> TubeState {
-    let key = |s: &TubeState| (!s.is_physical(), !s.converged());
-    match key(&a).cmp(&key(&b)) {
-        std::cmp::Ordering::Less => a,
-        std::cmp::Ordering::Greater => b,
-        _ if a.solution.objective <= b.solution.objective => a,
-        _ => b,
+impl super::Candidate for TubeState {
+    fn solution(&self) -> &Solution {
+        &self.solution
+    }
+    fn is_physical(&self) -> bool {
+        TubeState::is_physical(self)
     }
 }
 
