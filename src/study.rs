@@ -205,15 +205,21 @@ pub fn solve_single_state(
     Ok((st, rec))
 }
 
-/// The spec of one tube state from a config.
-pub fn tube_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> TubeSpec {
-    let mut spec = TubeSpec::new(rho, u, points);
-    spec.spacing = match cfg.scene.pin_spacing {
+/// How a config holds the spacings of a tube or chain: pinned, or free with or without the
+/// hard-sphere bound.
+fn spacing_of(cfg: &Config) -> Spacing {
+    match cfg.scene.pin_spacing {
         Some(l) => Spacing::Pinned(l),
         None => Spacing::Free {
             hard_sphere: cfg.scene.hard_sphere,
         },
-    };
+    }
+}
+
+/// The spec of one tube state from a config.
+pub fn tube_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> TubeSpec {
+    let mut spec = TubeSpec::new(rho, u, points);
+    spec.spacing = spacing_of(cfg);
     if let Some(r) = cfg.scene.neck_min {
         spec.neck_min = r;
     }
@@ -269,12 +275,7 @@ pub fn solve_tube_state(
 /// The spec of one chain state from a config.
 pub fn chain_spec(cfg: &Config, rho: f64, u: f64, points: usize) -> ChainSpec {
     let mut spec = ChainSpec::new(rho, u, cfg.scene.particles.unwrap_or(2), points);
-    spec.spacing = match cfg.scene.pin_spacing {
-        Some(l) => Spacing::Pinned(l),
-        None => Spacing::Free {
-            hard_sphere: cfg.scene.hard_sphere,
-        },
-    };
+    spec.spacing = spacing_of(cfg);
     if let Some(r) = cfg.scene.outer_radius {
         spec.outer_radius = r;
     }

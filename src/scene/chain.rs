@@ -331,23 +331,19 @@ impl ChainState {
                 held.then(|| self.solution.bound_multipliers[v])
             })
             .collect();
-        // Necks: the narrowest belt radius between neighbouring centres, then beyond the last.
-        let belt = &self.model.pieces[1];
-        let pts: Vec<(f64, f64)> = (0..=belt.n())
-            .map(|i| belt.point(x, i))
-            .map(|p| (p.r, p.z))
+        // Necks: the narrowest radius between neighbouring centres, then beyond the last
+        // (the profile's pole part lies below the first centre; its flare is wider than the
+        // exit neck).
+        let necks = (0..centres.len())
+            .map(|k| {
+                let hi = centres.get(k + 1).copied().unwrap_or(f64::INFINITY);
+                obs.profile
+                    .iter()
+                    .filter(|p| p.1 > centres[k] && p.1 < hi)
+                    .map(|p| p.0)
+                    .fold(f64::INFINITY, f64::min)
+            })
             .collect();
-        let mut necks = Vec::new();
-        let n = centres.len();
-        for k in 0..n {
-            let hi = centres.get(k + 1).copied().unwrap_or(f64::INFINITY);
-            let m = pts
-                .iter()
-                .filter(|p| p.1 > centres[k] && p.1 < hi)
-                .map(|p| p.0)
-                .fold(f64::INFINITY, f64::min);
-            necks.push(m);
-        }
         let np = self.model.spec.particles as f64;
         ChainObservables {
             energy: obs.energy,
