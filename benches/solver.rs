@@ -31,18 +31,24 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("catenoid");
     for points in [250usize, 1000, 4000] {
         let (nlp, _, x0) = catenoid(0.5, 1.0, points - 1);
-        report(&format!("catenoid {points} points"), &sqp.solve(&nlp, &x0));
+        report(
+            &format!("catenoid {points} points"),
+            &sqp.solve(&nlp, &x0).unwrap(),
+        );
         group.bench_with_input(BenchmarkId::from_parameter(points), &points, |b, _| {
-            b.iter(|| black_box(sqp.solve(&nlp, &x0)))
+            b.iter(|| black_box(sqp.solve(&nlp, &x0).unwrap()))
         });
     }
     group.finish();
     let mut group = c.benchmark_group("hanging_chain");
     for nh in [200usize, 800, 3200] {
         let (nlp, x0) = hanging_chain(1.0, 3.0, 4.0, nh);
-        report(&format!("hanging chain nh = {nh}"), &sqp.solve(&nlp, &x0));
+        report(
+            &format!("hanging chain nh = {nh}"),
+            &sqp.solve(&nlp, &x0).unwrap(),
+        );
         group.bench_with_input(BenchmarkId::from_parameter(nh), &nh, |b, _| {
-            b.iter(|| black_box(sqp.solve(&nlp, &x0)))
+            b.iter(|| black_box(sqp.solve(&nlp, &x0).unwrap()))
         });
     }
     group.finish();

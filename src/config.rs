@@ -258,9 +258,9 @@ impl Config {
                 ),
             );
         }
-        self.solver
-            .validate()
-            .map_err(|(k, v, r)| InputError::new(name, format!("solver.{k}"), Some(v), r))?;
+        self.solver.validate().map_err(|e| {
+            InputError::new(name, format!("solver.{}", e.key), Some(e.value), e.reason)
+        })?;
         match (self.scene.kind, self.scene.particles) {
             (SceneKind::Chain, None) => {
                 return Err(InputError::new(

@@ -30,7 +30,7 @@
 //! let mut nlp = Nlp::new(2);
 //! nlp.add_objective(Dist, vec![([0, 1], ())]);
 //! nlp.add_constraints("budget", ConstraintKind::Inequality, Budget, vec![([0, 1], ())]);
-//! let sol = Sqp::default().solve(&nlp, &[0.0, 0.0]);
+//! let sol = Sqp::default().solve(&nlp, &[0.0, 0.0]).expect("a start of the right length");
 //! assert_eq!(sol.status, Status::Converged);
 //! assert!((sol.x[0] - 0.5).abs() < 1e-7 && (sol.x[1] - 1.5).abs() < 1e-7);
 //! assert!((sol.active("budget[0]").unwrap().multiplier - 1.0).abs() < 1e-6);
@@ -48,6 +48,7 @@ pub mod observe;
 pub mod output;
 pub mod physics;
 pub mod problems;
+pub mod scalar;
 pub mod scene;
 pub mod sqp;
 pub mod study;

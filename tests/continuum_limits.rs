@@ -15,7 +15,7 @@ fn catenoid_converges_to_cosh_at_second_order() {
     let mut errors = Vec::new();
     for intervals in [50, 100, 200, 400] {
         let (nlp, z, x0) = catenoid(half, radius, intervals);
-        let sol = Sqp::default().solve(&nlp, &x0);
+        let sol = Sqp::default().solve(&nlp, &x0).unwrap();
         assert_eq!(sol.status, Status::Converged, "{}", sol.message);
         let err = sol
             .x
@@ -41,7 +41,7 @@ fn cops_hanging_chain_energy_converges_at_second_order() {
     let mut errors = Vec::new();
     for nh in [50, 100, 200, 400, 800] {
         let (nlp, x0) = hanging_chain(a, b, length, nh);
-        let sol = Sqp::default().solve(&nlp, &x0);
+        let sol = Sqp::default().solve(&nlp, &x0).unwrap();
         assert_eq!(sol.status, Status::Converged, "nh = {nh}: {}", sol.message);
         let s_end = sol.x[2 * nh + 1];
         assert!((s_end - length).abs() < 1e-8, "length {s_end}");

@@ -4,13 +4,13 @@
 //! and bounds).
 
 use tubewrap::nlp::{ConstraintKind::*, Nlp};
-use tubewrap::sqp::{Solution, Sqp, Status};
+use tubewrap::sqp::{Solution, SolveError, Sqp, Status};
 use tubewrap::stencil;
 
 const INF: f64 = f64::INFINITY;
 
 fn solve(nlp: &Nlp, x0: &[f64]) -> Solution {
-    let sol = Sqp::default().solve(nlp, x0);
+    let sol = Sqp::default().solve(nlp, x0).expect("valid input");
     assert_eq!(sol.status, Status::Converged, "{}", sol.message);
     sol
 }
@@ -300,7 +300,7 @@ fn inconsistent_linear_constraints_are_infeasible() {
     nlp.add_objective(F, vec![([0, 1], ())]);
     nlp.add_constraints("ge3", Inequality, Ge3, vec![([0, 1], ())]);
     nlp.add_constraints("le1", Inequality, Le1, vec![([0, 1], ())]);
-    let sol = Sqp::default().solve(&nlp, &[0.0, 0.0]);
+    let sol = Sqp::default().solve(&nlp, &[0.0, 0.0]).unwrap();
     assert_eq!(sol.status, Status::Infeasible, "{}", sol.message);
     assert!(sol.x.iter().all(|v| v.is_finite()));
 }
@@ -314,19 +314,53 @@ fn disc_and_halfplane_that_do_not_meet_are_infeasible() {
     nlp.add_objective(F, vec![([0, 1], ())]);
     nlp.add_constraints("disc", Inequality, Disc, vec![([0, 1], ())]);
     nlp.add_constraints("half", Inequality, Half, vec![([0, 1], ())]);
-    let sol = Sqp::default().solve(&nlp, &[0.1, -0.2]);
+    let sol = Sqp::default().solve(&nlp, &[0.1, -0.2]).unwrap();
     assert_eq!(sol.status, Status::Infeasible, "{}", sol.message);
     assert!(sol.x.iter().all(|v| v.is_finite()));
 }
 
 #[test]
-fn inconsistent_bounds_are_infeasible() {
+fn caller_mistakes_are_errors_before_any_iteration() {
     stencil!(F<1>, |x| x[0] * x[0]);
+    let crossed = {
+        let mut nlp = Nlp::new(1);
+        nlp.set_bounds(0, 2.0, 1.0).set_name(0, "x");
+        nlp.add_objective(F, vec![([0], ())]);
+        nlp
+    };
+    assert_eq!(
+        Sqp::default().solve(&crossed, &[0.0]).unwrap_err(),
+        SolveError::CrossedBounds {
+            name: "x".into(),
+            lower: 2.0,
+            upper: 1.0
+        }
+    );
     let mut nlp = Nlp::new(1);
-    nlp.set_bounds(0, 2.0, 1.0);
     nlp.add_objective(F, vec![([0], ())]);
-    let sol = Sqp::default().solve(&nlp, &[0.0]);
-    assert_eq!(sol.status, Status::Infeasible);
+    assert_eq!(
+        Sqp::default().solve(&nlp, &[0.0, 1.0]).unwrap_err(),
+        SolveError::StartLength {
+            expected: 1,
+            got: 2
+        }
+    );
+    assert!(matches!(
+        Sqp::default().solve(&nlp, &[f64::NAN]),
+        Err(SolveError::StartNotFinite { index: 0, .. })
+    ));
+    assert!(matches!(
+        Sqp::default().solve_warm(&nlp, &[0.0], Some(&[1.0])),
+        Err(SolveError::MultiplierLength {
+            expected: 0,
+            got: 1
+        })
+    ));
+    nlp.set_bounds(0, f64::NAN, 1.0);
+    assert!(matches!(
+        Sqp::default().solve(&nlp, &[0.0]),
+        Err(SolveError::NanBound { .. })
+    ));
 }
 
 #[test]
@@ -334,7 +368,7 @@ fn undefined_start_is_a_numerical_failure_not_a_panic() {
     stencil!(F<1>, |x| x[0].ln() + x[0] * x[0]);
     let mut nlp = Nlp::new(1);
     nlp.add_objective(F, vec![([0], ())]);
-    let sol = Sqp::default().solve(&nlp, &[-1.0]);
+    let sol = Sqp::default().solve(&nlp, &[-1.0]).unwrap();
     assert_eq!(sol.status, Status::NumericalFailure);
     assert!(!sol.message.is_empty());
 }
@@ -346,7 +380,7 @@ fn unbounded_problem_ends_with_a_failure_status() {
     stencil!(F<1>, |x| -x[0] * x[0] - x[0]);
     let mut nlp = Nlp::new(1);
     nlp.add_objective(F, vec![([0], ())]);
-    let sol = Sqp::default().solve(&nlp, &[1.0]);
+    let sol = Sqp::default().solve(&nlp, &[1.0]).unwrap();
     assert_ne!(sol.status, Status::Converged, "{}", sol.message);
     assert!(sol.x.iter().all(|v| v.is_finite()));
 }
@@ -355,7 +389,7 @@ fn unbounded_problem_ends_with_a_failure_status() {
 fn superlinear_local_convergence() {
     // HS071 from its standard start: the KKT residual falls superlinearly at the end.
     let nlp = hs071();
-    let sol = Sqp::default().solve(&nlp, &[1.0, 5.0, 5.0, 1.0]);
+    let sol = Sqp::default().solve(&nlp, &[1.0, 5.0, 5.0, 1.0]).unwrap();
     assert_eq!(sol.status, Status::Converged);
     // The residuals down to the QP's accuracy (≈ 1e-9, set by solver.qp_tol).
     let r: Vec<f64> = sol

@@ -1,64 +1,41 @@
-//! Sparse assembly of gradient, constraint Jacobian and Hessian of the Lagrangian.
+//! Sparse assembly of the gradient, the constraint Jacobian and the Hessian of the
+//! Lagrangian.
 //!
 //! The sparsity patterns are built once from the stencils' variable lists; each evaluation
-//! then scatters local derivatives into fixed slots, O(number of terms).
+//! then scatters local derivatives into fixed slots, O(number of terms). Rows of the
+//! Jacobian are the constraint rows in their natural order (group after group); how a
+//! solver arranges them and the bounds is the solver's business.
 
-use super::problem::{ConstraintKind, Nlp};
+use super::problem::Nlp;
+use super::stencil::TermGroup;
 use nalgebra_sparse::pattern::SparsityPattern;
 
-/// Where a constraint row or a bound lands in the QP's constraint matrix
-/// `A p + s = b`, `s` in (zero cone)^{n_zero} × (nonnegative cone)^{rest}.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum Row {
-    /// Equality constraint row, natural index `r`.
-    Equality(usize),
-    /// Variable fixed by `lower == upper`.
-    Fixed(usize),
-    /// Inequality constraint row, natural index `r`.
-    Inequality(usize),
-    Lower(usize),
-    Upper(usize),
-}
+/// Constraint rows with at most this many entries get the outer product of their Jacobian
+/// row in the Hessian pattern (so a solver may add multiples of aᵀa to the Hessian without
+/// changing its pattern); denser rows would fill the pattern.
+pub(crate) const MAX_ROW_PRODUCT_ENTRIES: usize = 16;
 
-/// Largest number of entries of an A row that may be used for Hessian augmentation.
-const MAX_AUGMENT: usize = 16;
-
-/// One QP row's entries (variable, slot in A) and the Hessian slots of its outer product,
-/// empty for rows too dense to augment.
-pub(crate) struct AugRow {
-    pub entries: Vec<(usize, usize)>,
-    pub hslots: Vec<usize>,
-}
+/// Largest stencil arity the evaluation buffers hold (the local-term limit).
+const MAX_ARITY: usize = super::local::MAX_LOCAL_ARITY;
 
 pub(crate) struct Assembly {
     pub n: usize,
+    /// Number of constraint rows.
     pub m: usize,
-    pub aug_rows: Vec<AugRow>,
     /// Full symmetric Hessian pattern (both triangles, diagonal always present).
     pub h_pattern: SparsityPattern,
     pub h_diag: Vec<usize>,
-    /// Upper triangle in CSC for Clarabel: column pointers, row indices and the slots of
-    /// the full pattern they take their values from.
-    pub p_colptr: Vec<usize>,
-    pub p_rowval: Vec<usize>,
-    pub p_from: Vec<usize>,
+    /// The Jacobian's pattern in CSC: column pointers and (natural) row indices.
+    pub j_colptr: Vec<usize>,
+    pub j_rowval: Vec<usize>,
+    /// Per row, the Hessian slots of the outer product of its entries (row-major over
+    /// `j_rows[r]`); empty for rows with more than [`MAX_ROW_PRODUCT_ENTRIES`] entries.
+    pub row_products: Vec<Vec<usize>>,
     obj_slots: Vec<Vec<usize>>,
     con_slots: Vec<Vec<usize>>,
+    con_jslots: Vec<Vec<usize>>,
     /// First natural row of each constraint group.
     con_first: Vec<usize>,
-    /// The QP constraint matrix structure, values of the bound rows pre-filled.
-    pub a_colptr: Vec<usize>,
-    pub a_rowval: Vec<usize>,
-    /// The same structure by rows: (column, value slot) of every entry of each QP row.
-    pub a_rows: Vec<Vec<(usize, usize)>>,
-    pub a_template: Vec<f64>,
-    con_aslots: Vec<Vec<usize>>,
-    pub rows: Vec<Row>,
-    pub n_zero: usize,
-    /// QP row of natural constraint row r.
-    pub qp_row: Vec<usize>,
-    /// Sign of each natural row in A (+1 equality, −1 inequality).
-    pub sign: Vec<f64>,
 }
 
 /// Values at one iterate.
@@ -71,8 +48,8 @@ pub(crate) struct Evaluation {
     pub c: Vec<f64>,
     /// Hessian of the Lagrangian on the full pattern.
     pub h: Vec<f64>,
-    /// QP constraint matrix values (Jacobian rows signed, bound rows ±1).
-    pub a: Vec<f64>,
+    /// Jacobian values on its pattern.
+    pub jac: Vec<f64>,
 }
 
 impl Evaluation {
@@ -81,12 +58,15 @@ impl Evaluation {
             && self.g.iter().all(|v| v.is_finite())
             && self.c.iter().all(|v| v.is_finite())
             && self.h.iter().all(|v| v.is_finite())
-            && self.a.iter().all(|v| v.is_finite())
+            && self.jac.iter().all(|v| v.is_finite())
     }
 }
 
 /// Sorted unique (col, row) pairs → CSC; returns colptr, rowval.
-fn csc_from_pairs(ncols: usize, mut pairs: Vec<(usize, usize)>) -> (Vec<usize>, Vec<usize>) {
+pub(crate) fn csc_from_pairs(
+    ncols: usize,
+    mut pairs: Vec<(usize, usize)>,
+) -> (Vec<usize>, Vec<usize>) {
     pairs.sort_unstable();
     pairs.dedup();
     let mut colptr = vec![0usize; ncols + 1];
@@ -100,7 +80,8 @@ fn csc_from_pairs(ncols: usize, mut pairs: Vec<(usize, usize)>) -> (Vec<usize>, 
     (colptr, rowval)
 }
 
-fn slot(colptr: &[usize], rowval: &[usize], row: usize, col: usize) -> usize {
+/// The slot of entry (row, col) in a CSC pattern.
+pub(crate) fn slot(colptr: &[usize], rowval: &[usize], row: usize, col: usize) -> usize {
     let range = colptr[col]..colptr[col + 1];
     let k = rowval[range.clone()]
         .binary_search(&row)
@@ -108,227 +89,177 @@ fn slot(colptr: &[usize], rowval: &[usize], row: usize, col: usize) -> usize {
     range.start + k
 }
 
+/// The entries of each row of a CSC pattern: (column, slot), columns ascending.
+pub(crate) fn rows_of(
+    colptr: &[usize],
+    rowval: &[usize],
+    nrows: usize,
+) -> Vec<Vec<(usize, usize)>> {
+    let mut rows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nrows];
+    for j in 0..colptr.len() - 1 {
+        for s in colptr[j]..colptr[j + 1] {
+            rows[rowval[s]].push((j, s));
+        }
+    }
+    rows
+}
+
+/// Every (i, j) pair of a term group's instances, in instance order.
+fn group_pairs(t: &dyn TermGroup, pairs: &mut Vec<(usize, usize)>) {
+    for k in 0..t.len() {
+        let v = t.vars(k);
+        for &i in v {
+            for &j in v {
+                pairs.push((j, i));
+            }
+        }
+    }
+}
+
+/// The Hessian slots of every instance's local Hessian (row-major), instance after instance.
+fn group_slots(t: &dyn TermGroup, hcol: &[usize], hrow: &[usize]) -> Vec<usize> {
+    let mut s = Vec::with_capacity(t.len() * t.arity() * t.arity());
+    for k in 0..t.len() {
+        let v = t.vars(k);
+        for &i in v {
+            for &j in v {
+                s.push(slot(hcol, hrow, i, j));
+            }
+        }
+    }
+    s
+}
+
 impl Assembly {
     pub fn new(nlp: &Nlp) -> Self {
         let n = nlp.num_vars();
-        // Constraint rows in QP order.
         let mut con_first = Vec::new();
         let mut m = 0;
         for g in &nlp.constraints {
             con_first.push(m);
             m += g.rows;
         }
-        let mut rows = Vec::new();
-        for (gi, g) in nlp.constraints.iter().enumerate() {
-            if g.kind == ConstraintKind::Equality {
-                rows.extend((0..g.rows).map(|k| Row::Equality(con_first[gi] + k)));
-            }
-        }
-        for i in 0..n {
-            if nlp.lower[i] == nlp.upper[i] {
-                rows.push(Row::Fixed(i));
-            }
-        }
-        let n_zero = rows.len();
-        for (gi, g) in nlp.constraints.iter().enumerate() {
-            if g.kind == ConstraintKind::Inequality {
-                rows.extend((0..g.rows).map(|k| Row::Inequality(con_first[gi] + k)));
-            }
-        }
-        for i in 0..n {
-            if nlp.lower[i] != nlp.upper[i] && nlp.lower[i].is_finite() {
-                rows.push(Row::Lower(i));
-            }
-        }
-        for i in 0..n {
-            if nlp.lower[i] != nlp.upper[i] && nlp.upper[i].is_finite() {
-                rows.push(Row::Upper(i));
-            }
-        }
-        let mut qp_row = vec![0; m];
-        let mut sign = vec![0.0; m];
-        for (q, r) in rows.iter().enumerate() {
-            match *r {
-                Row::Equality(r) => {
-                    qp_row[r] = q;
-                    sign[r] = 1.0;
+        let (j_colptr, j_rowval, con_jslots) = Self::jacobian_pattern(nlp, n, &con_first);
+        let j_rows = rows_of(&j_colptr, &j_rowval, m);
+        let (hcol, hrow) = Self::hessian_pattern(nlp, n, &j_rows);
+        let row_products = j_rows
+            .iter()
+            .map(|e| {
+                if e.len() > MAX_ROW_PRODUCT_ENTRIES {
+                    return Vec::new();
                 }
-                Row::Inequality(r) => {
-                    qp_row[r] = q;
-                    sign[r] = -1.0;
-                }
-                _ => {}
-            }
+                e.iter()
+                    .flat_map(|&(i, _)| e.iter().map(move |&(j, _)| (i, j)))
+                    .map(|(i, j)| slot(&hcol, &hrow, i, j))
+                    .collect()
+            })
+            .collect();
+        let h_diag = (0..n).map(|i| slot(&hcol, &hrow, i, i)).collect();
+        let obj_slots = nlp
+            .objective
+            .iter()
+            .map(|t| group_slots(t.as_ref(), &hcol, &hrow))
+            .collect();
+        let con_slots = nlp
+            .constraints
+            .iter()
+            .map(|g| match g.terms.is_linear() {
+                true => Vec::new(),
+                false => group_slots(g.terms.as_ref(), &hcol, &hrow),
+            })
+            .collect();
+        let h_pattern = SparsityPattern::try_from_offsets_and_indices(n, n, hcol, hrow)
+            .expect("valid Hessian pattern");
+        Self {
+            n,
+            m,
+            h_pattern,
+            h_diag,
+            j_colptr,
+            j_rowval,
+            row_products,
+            obj_slots,
+            con_slots,
+            con_jslots,
+            con_first,
         }
-        // A pattern.
-        let mut apairs = Vec::new();
+    }
+
+    /// The Jacobian's CSC pattern and, per group, the slot of every instance's entries.
+    fn jacobian_pattern(
+        nlp: &Nlp,
+        n: usize,
+        con_first: &[usize],
+    ) -> (Vec<usize>, Vec<usize>, Vec<Vec<usize>>) {
+        let mut pairs = Vec::new();
         for (gi, g) in nlp.constraints.iter().enumerate() {
             for k in 0..g.terms.len() {
-                let q = qp_row[con_first[gi] + g.row_of[k]];
-                for &i in g.terms.vars(k) {
-                    apairs.push((i, q));
-                }
+                let r = con_first[gi] + g.row_of[k];
+                pairs.extend(g.terms.vars(k).iter().map(|&i| (i, r)));
             }
         }
-        for (q, r) in rows.iter().enumerate() {
-            if let Row::Fixed(i) | Row::Lower(i) | Row::Upper(i) = *r {
-                apairs.push((i, q));
-            }
-        }
-        let (a_colptr, a_rowval) = csc_from_pairs(n, apairs);
-        let mut a_template = vec![0.0; a_rowval.len()];
-        for (q, r) in rows.iter().enumerate() {
-            let (i, v) = match *r {
-                Row::Fixed(i) | Row::Upper(i) => (i, 1.0),
-                Row::Lower(i) => (i, -1.0),
-                _ => continue,
-            };
-            a_template[slot(&a_colptr, &a_rowval, q, i)] = v;
-        }
-        let con_aslots = nlp
+        let (colptr, rowval) = csc_from_pairs(n, pairs);
+        let jslots = nlp
             .constraints
             .iter()
             .enumerate()
             .map(|(gi, g)| {
                 let mut s = Vec::new();
                 for k in 0..g.terms.len() {
-                    let q = qp_row[con_first[gi] + g.row_of[k]];
-                    for &i in g.terms.vars(k) {
-                        s.push(slot(&a_colptr, &a_rowval, q, i));
-                    }
+                    let r = con_first[gi] + g.row_of[k];
+                    s.extend(
+                        g.terms
+                            .vars(k)
+                            .iter()
+                            .map(|&i| slot(&colptr, &rowval, r, i)),
+                    );
                 }
                 s
             })
             .collect();
-        // Hessian pattern.
+        (colptr, rowval, jslots)
+    }
+
+    /// The full symmetric Hessian pattern: the diagonal, every objective term and nonlinear
+    /// constraint term, and the outer products of sparse Jacobian rows.
+    fn hessian_pattern(
+        nlp: &Nlp,
+        n: usize,
+        j_rows: &[Vec<(usize, usize)>],
+    ) -> (Vec<usize>, Vec<usize>) {
         let mut pairs: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).collect();
         let nonlinear_cons = nlp.constraints.iter().filter(|g| !g.terms.is_linear());
         for t in nlp.objective.iter().chain(nonlinear_cons.map(|g| &g.terms)) {
-            for k in 0..t.len() {
-                let v = t.vars(k);
-                for &i in v {
-                    for &j in v {
-                        pairs.push((j, i));
-                    }
-                }
-            }
+            group_pairs(t.as_ref(), &mut pairs);
         }
-        // A by rows; rows with few entries may be added to the Hessian as ρ·aᵀa
-        // (augmentation).
-        let mut a_rows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); rows.len()];
-        for j in 0..n {
-            for s in a_colptr[j]..a_colptr[j + 1] {
-                a_rows[a_rowval[s]].push((j, s));
-            }
-        }
-        let mut row_entries = a_rows.clone();
-        for e in row_entries.iter_mut() {
-            if e.len() > MAX_AUGMENT {
-                e.clear();
-            }
-            for &(i, _) in e.iter() {
-                for &(j, _) in e.iter() {
+        for e in j_rows.iter().filter(|e| e.len() <= MAX_ROW_PRODUCT_ENTRIES) {
+            for &(i, _) in e {
+                for &(j, _) in e {
                     pairs.push((j, i));
                 }
             }
         }
-        let (hcol, hrow) = csc_from_pairs(n, pairs);
-        let aug_rows = row_entries
-            .into_iter()
-            .map(|e| {
-                let hslots = e
-                    .iter()
-                    .flat_map(|&(i, _)| e.iter().map(move |&(j, _)| (i, j)))
-                    .map(|(i, j)| slot(&hcol, &hrow, i, j))
-                    .collect();
-                AugRow { entries: e, hslots }
-            })
-            .collect();
-        let h_diag = (0..n).map(|i| slot(&hcol, &hrow, i, i)).collect();
-        let group_slots = |t: &dyn super::stencil::TermGroup| -> Vec<usize> {
-            let mut s = Vec::with_capacity(t.len() * t.arity() * t.arity());
-            for k in 0..t.len() {
-                let v = t.vars(k);
-                for &i in v {
-                    for &j in v {
-                        s.push(slot(&hcol, &hrow, i, j));
-                    }
-                }
-            }
-            s
-        };
-        let obj_slots = nlp
-            .objective
-            .iter()
-            .map(|t| group_slots(t.as_ref()))
-            .collect();
-        let con_slots = nlp
-            .constraints
-            .iter()
-            .map(|g| {
-                if g.terms.is_linear() {
-                    Vec::new()
-                } else {
-                    group_slots(g.terms.as_ref())
-                }
-            })
-            .collect();
-        let (mut p_colptr, mut p_rowval, mut p_from) = (vec![0], Vec::new(), Vec::new());
-        for j in 0..n {
-            for s in hcol[j]..hcol[j + 1] {
-                if hrow[s] <= j {
-                    p_rowval.push(hrow[s]);
-                    p_from.push(s);
-                }
-            }
-            p_colptr.push(p_rowval.len());
-        }
-        let h_pattern = SparsityPattern::try_from_offsets_and_indices(n, n, hcol, hrow)
-            .expect("valid Hessian pattern");
-        Self {
-            n,
-            m,
-            aug_rows,
-            h_pattern,
-            h_diag,
-            p_colptr,
-            p_rowval,
-            p_from,
-            obj_slots,
-            con_slots,
-            con_first,
-            a_colptr,
-            a_rowval,
-            a_rows,
-            a_template,
-            con_aslots,
-            rows,
-            n_zero,
-            qp_row,
-            sign,
-        }
+        csc_from_pairs(n, pairs)
     }
 
-    /// Evaluate f, ∇f, c, the QP matrix A and the Hessian of the Lagrangian
+    /// Evaluate f, ∇f, c, the Jacobian and the Hessian of the Lagrangian
     /// ∇²f − Σ λ_r ∇²c_r at `x`.
     pub fn evaluate(&self, nlp: &Nlp, x: &[f64], lambda: &[f64], out: &mut Evaluation) {
-        const MAXK: usize = 16;
         out.f = 0.0;
-        out.g.clear();
-        out.g.resize(self.n, 0.0);
-        out.g_abs.clear();
-        out.g_abs.resize(self.n, 0.0);
-        out.c.clear();
-        out.c.resize(self.m, 0.0);
-        out.h.clear();
-        out.h.resize(self.h_pattern.nnz(), 0.0);
-        out.a.clear();
-        out.a.extend_from_slice(&self.a_template);
-        let mut g = [0.0; MAXK];
-        let mut h = [0.0; MAXK * MAXK];
+        for (v, len) in [
+            (&mut out.g, self.n),
+            (&mut out.g_abs, self.n),
+            (&mut out.c, self.m),
+            (&mut out.h, self.h_pattern.nnz()),
+            (&mut out.jac, self.j_rowval.len()),
+        ] {
+            v.clear();
+            v.resize(len, 0.0);
+        }
+        let mut g = [0.0; MAX_ARITY];
+        let mut h = [0.0; MAX_ARITY * MAX_ARITY];
         for (t, slots) in nlp.objective.iter().zip(&self.obj_slots) {
             let k2 = t.arity() * t.arity();
-            assert!(t.arity() <= MAXK, "stencils have at most {MAXK} variables");
             for k in 0..t.len() {
                 out.f += t.derivatives(k, x, &mut g, &mut h);
                 for (a, &i) in t.vars(k).iter().enumerate() {
@@ -344,13 +275,12 @@ impl Assembly {
             let t = &grp.terms;
             let ka = t.arity();
             let k2 = ka * ka;
-            let aslots = &self.con_aslots[gi];
-            let hslots = &self.con_slots[gi];
+            let (jslots, hslots) = (&self.con_jslots[gi], &self.con_slots[gi]);
             for k in 0..t.len() {
                 let r = self.con_first[gi] + grp.row_of[k];
                 out.c[r] += t.derivatives(k, x, &mut g, &mut h);
-                for (s, gv) in aslots[k * ka..(k + 1) * ka].iter().zip(&g[..ka]) {
-                    out.a[*s] += self.sign[r] * gv;
+                for (s, gv) in jslots[k * ka..(k + 1) * ka].iter().zip(&g[..ka]) {
+                    out.jac[*s] += gv;
                 }
                 let l = lambda.get(r).copied().unwrap_or(0.0);
                 if !hslots.is_empty() && l != 0.0 {
@@ -358,50 +288,6 @@ impl Assembly {
                         out.h[*s] -= l * hv;
                     }
                 }
-            }
-        }
-    }
-
-    /// Add ½ρ(a_q·p − b_q)² to the QP model for each row q in `rows`: ρ a_qᵀa_q to the
-    /// Hessian, −ρ b_q a_q to the gradient. Zero at any step that keeps the row active, so
-    /// for equalities (and correctly predicted active inequalities) the QP step is unchanged,
-    /// while a Hessian indefinite only off the constraints' tangent space becomes definite.
-    pub fn augment(
-        &self,
-        rows: &[usize],
-        rho: f64,
-        a: &[f64],
-        b: &[f64],
-        h: &mut [f64],
-        g: &mut [f64],
-    ) {
-        for &q in rows {
-            let r = &self.aug_rows[q];
-            let k = r.entries.len();
-            for (ia, &(i, si)) in r.entries.iter().enumerate() {
-                g[i] -= rho * b[q] * a[si];
-                for (jb, &(_, sj)) in r.entries.iter().enumerate() {
-                    h[r.hslots[ia * k + jb]] += rho * a[si] * a[sj];
-                }
-            }
-        }
-    }
-
-    /// y = Aᵀ z for the QP constraint matrix with values `a`.
-    pub fn a_transpose_mul(&self, a: &[f64], z: &[f64], y: &mut [f64]) {
-        for (j, yj) in y.iter_mut().enumerate().take(self.n) {
-            *yj = (self.a_colptr[j]..self.a_colptr[j + 1])
-                .map(|s| a[s] * z[self.a_rowval[s]])
-                .sum();
-        }
-    }
-
-    /// y = A p.
-    pub fn a_mul(&self, a: &[f64], p: &[f64], y: &mut [f64]) {
-        y.fill(0.0);
-        for (j, pj) in p.iter().enumerate().take(self.n) {
-            for s in self.a_colptr[j]..self.a_colptr[j + 1] {
-                y[self.a_rowval[s]] += a[s] * pj;
             }
         }
     }

@@ -4,7 +4,7 @@
 //! [`Nlp::add_local_objective`] groups the instances by arity and evaluates each group with
 //! fixed-size dual numbers, so no derivative is computed on padding.
 
-use super::problem::{ConstraintKind, Nlp};
+use super::problem::{ConstraintKind, GroupId, Nlp};
 use super::stencil::{Scalar, Stencil};
 
 /// A scalar function of a few local variables, generic over the number type.
@@ -90,30 +90,50 @@ impl Nlp {
     }
 
     /// Add a named constraint group, one row per instance; all instances must have the same
-    /// arity (so that the group's rows keep their order and names).
+    /// arity (so that the group's rows keep their order and names). None if there are no
+    /// instances (no group is added).
     pub fn add_local_constraints<T: LocalTerm>(
         &mut self,
         name: impl Into<String>,
         kind: ConstraintKind,
         term: T,
         instances: Instances<T::Param>,
-    ) -> &mut Self {
-        let Some(k) = instances.first().map(|(v, _)| v.len()) else {
-            return self;
-        };
+    ) -> Option<GroupId> {
+        let k = instances.first().map(|(v, _)| v.len())?;
         assert!(
             instances.iter().all(|(v, _)| v.len() == k),
             "a constraint group needs one arity"
         );
         let name = name.into();
-        dispatch!(
+        let id = dispatch!(
             k,
             instances,
-            |K, fixed| {
-                self.add_constraints(name, kind, Fixed::<T, K>(term), fixed);
-            },
+            |K, fixed| self.add_constraints(name, kind, Fixed::<T, K>(term), fixed),
             [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
         );
-        self
+        Some(id)
+    }
+
+    /// Add constraint rows of mixed arity as one group per arity, named `name`, `name.1`,
+    /// `name.2`, … in the order the arities first appear; returns the groups.
+    pub fn add_local_constraint_groups<T: LocalTerm>(
+        &mut self,
+        name: &str,
+        kind: ConstraintKind,
+        term: T,
+        instances: Instances<T::Param>,
+    ) -> Vec<GroupId> {
+        by_arity(instances)
+            .into_iter()
+            .enumerate()
+            .filter_map(|(j, (_, rows))| {
+                let group = if j == 0 {
+                    name.to_string()
+                } else {
+                    format!("{name}.{j}")
+                };
+                self.add_local_constraints(group, kind, term.clone(), rows)
+            })
+            .collect()
     }
 }

@@ -6,7 +6,7 @@ mod local;
 mod problem;
 mod stencil;
 
-pub(crate) use assembly::{Assembly, Evaluation, Row};
+pub(crate) use assembly::{Assembly, Evaluation, csc_from_pairs, rows_of, slot};
 pub use local::{LocalTerm, MAX_LOCAL_ARITY};
-pub use problem::{ConstraintKind, DenseDerivatives, Nlp};
+pub use problem::{ConstraintKind, DenseDerivatives, GroupId, Nlp};
 pub use stencil::{Scalar, Stencil};

@@ -12,6 +12,11 @@ pub enum ConstraintKind {
     Inequality,
 }
 
+/// A handle on one constraint group of an [`Nlp`], returned when the group is added: the
+/// caller keeps it to recognise the group's rows in a solution (names are for output only).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct GroupId(pub usize);
+
 pub(crate) struct ConstraintGroup {
     pub name: String,
     pub kind: ConstraintKind,
@@ -97,7 +102,7 @@ impl Nlp {
         kind: ConstraintKind,
         stencil: S,
         instances: Vec<([usize; K], S::Param)>,
-    ) -> &mut Self {
+    ) -> GroupId {
         let terms = self.terms(stencil, instances);
         let rows = terms.vars.len();
         self.push_group(
@@ -117,7 +122,7 @@ impl Nlp {
         kind: ConstraintKind,
         stencil: S,
         instances: Vec<([usize; K], S::Param)>,
-    ) -> &mut Self {
+    ) -> GroupId {
         let terms = self.terms(stencil, instances);
         let len = terms.vars.len();
         self.push_group(name.into(), kind, Box::new(terms), 1, vec![0; len])
@@ -130,7 +135,7 @@ impl Nlp {
         terms: Box<dyn TermGroup>,
         rows: usize,
         row_of: Vec<usize>,
-    ) -> &mut Self {
+    ) -> GroupId {
         self.constraints.push(ConstraintGroup {
             name,
             kind,
@@ -138,7 +143,7 @@ impl Nlp {
             rows,
             row_of,
         });
-        self
+        GroupId(self.constraints.len() - 1)
     }
 
     fn terms<S: Stencil<K>, const K: usize>(
@@ -147,6 +152,11 @@ impl Nlp {
         instances: Vec<([usize; K], S::Param)>,
     ) -> Terms<S, K> {
         let n = self.num_vars();
+        assert!(
+            K <= super::local::MAX_LOCAL_ARITY,
+            "a stencil has at most {} variables",
+            super::local::MAX_LOCAL_ARITY
+        );
         let (vars, params): (Vec<_>, Vec<_>) = instances.into_iter().unzip();
         for v in &vars {
             for &i in v {
@@ -211,7 +221,7 @@ impl Nlp {
     /// Value, gradient, Jacobian and Hessian of the Lagrangian with multipliers `lambda`,
     /// assembled exactly as the solver sees them, returned dense.
     pub fn dense_derivatives(&self, x: &[f64], lambda: &[f64]) -> DenseDerivatives {
-        use super::assembly::{Assembly, Evaluation, Row};
+        use super::assembly::{Assembly, Evaluation};
         let asm = Assembly::new(self);
         let mut ev = Evaluation::default();
         asm.evaluate(self, x, lambda, &mut ev);
@@ -226,13 +236,8 @@ impl Nlp {
         }
         let mut jacobian = vec![vec![0.0; n]; asm.m];
         for j in 0..n {
-            for s in asm.a_colptr[j]..asm.a_colptr[j + 1] {
-                match asm.rows[asm.a_rowval[s]] {
-                    Row::Equality(r) | Row::Inequality(r) => {
-                        jacobian[r][j] = asm.sign[r] * ev.a[s];
-                    }
-                    _ => {}
-                }
+            for s in asm.j_colptr[j]..asm.j_colptr[j + 1] {
+                jacobian[asm.j_rowval[s]][j] = ev.jac[s];
             }
         }
         DenseDerivatives {

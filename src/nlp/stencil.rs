@@ -2,12 +2,8 @@
 //! number type, so that one definition yields the value (with `f64`), and the exact gradient
 //! and Hessian (with num-dual's second-order dual vectors).
 
-use num_dual::{Dual2SVec64, DualNum};
-
-/// The number type a stencil is evaluated with: `f64` for values, dual numbers for
-/// derivatives.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
+pub use crate::scalar::Scalar;
+use num_dual::Dual2SVec64;
 
 /// A scalar function of `K` variables with per-instance constant data `Param`.
 ///

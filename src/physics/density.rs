@@ -4,7 +4,7 @@
 //! 2π r √(1 + r'²). Chart 2, z(r): e_be = π (r z'' + z'³ + z')² / (r (1 + z'²)^{5/2}), area
 //! element 2π r √(1 + z'²). The adhesion density is the area element times ΣV.
 
-use crate::nlp::Scalar;
+use crate::scalar::Scalar;
 use std::f64::consts::PI;
 
 /// A profile point with its first and second derivative along the chart coordinate.

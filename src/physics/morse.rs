@@ -1,6 +1,6 @@
 //! The Morse adhesion potential and the distance of a membrane point from a particle.
 
-use crate::nlp::Scalar;
+use crate::scalar::Scalar;
 
 /// V(d)/κ = u (e^(−2d/ρ) − 2 e^(−d/ρ)): minimum −u at d = 0, decaying on the scale ρ.
 #[inline]

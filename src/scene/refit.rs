@@ -29,7 +29,9 @@ pub fn solve_refitting<M: Refit>(
     let sqp = Sqp::new(settings.clone());
     let mut refits = 0;
     loop {
-        let solution = sqp.solve_warm(model.nlp(), &x0, lambda.as_deref());
+        let solution = sqp
+            .solve_warm(model.nlp(), &x0, lambda.as_deref())
+            .expect("TEMP");
         path.push(format!(
             "{}: {} in {} iterations",
             if refits == 0 {

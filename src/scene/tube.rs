@@ -375,7 +375,9 @@ fn solve_on(
     lambda: Option<&[f64]>,
     what: &str,
 ) -> TubeState {
-    let solution = Sqp::new(settings.clone()).solve_warm(&model.nlp, &x0, lambda);
+    let solution = Sqp::new(settings.clone())
+        .solve_warm(&model.nlp, &x0, lambda)
+        .expect("TEMP");
     let l = 2.0 * solution.x[model.half_spacing];
     let path = vec![format!(
         "{what}: {} in {} iterations",

@@ -4,17 +4,21 @@
 //! Not part of the stable interface.
 
 use super::Settings;
+use super::active_set::{ActiveGuess, ActiveSetQp};
 use super::convexify::{Convexified, Convexifier};
-use super::qp::{self, Elastic, QpInput, QpOutcome};
+use super::qp::{self, Elastic, QpInput, QpLayout, QpOutcome};
 use crate::nlp::{Assembly, Evaluation, Nlp};
 
 /// An iterate with its assembled derivatives.
 pub struct Phases<'a> {
     nlp: &'a Nlp,
     asm: Assembly,
+    layout: QpLayout,
     x: Vec<f64>,
     lambda: Vec<f64>,
     ev: Evaluation,
+    /// The QP matrix at x.
+    a: Vec<f64>,
     convexifier: Convexifier,
     settings: Settings,
 }
@@ -23,12 +27,17 @@ impl<'a> Phases<'a> {
     /// Set up at (x, λ): sparsity patterns, symbolic factorisation, one evaluation.
     pub fn new(nlp: &'a Nlp, x: &[f64], lambda: &[f64]) -> Self {
         let asm = Assembly::new(nlp);
+        let layout = QpLayout::new(nlp, &asm);
         let mut ev = Evaluation::default();
         asm.evaluate(nlp, x, lambda, &mut ev);
+        let mut a = Vec::new();
+        layout.matrix(&ev.jac, &mut a);
         let convexifier = Convexifier::new(&asm.h_pattern);
         Self {
             nlp,
             asm,
+            layout,
+            a,
             x: x.to_vec(),
             lambda: lambda.to_vec(),
             ev,
@@ -43,10 +52,11 @@ impl<'a> Phases<'a> {
     }
 
     /// Every stencil with dual numbers, scattered into the sparse gradient, Jacobian and
-    /// Hessian of the Lagrangian.
+    /// Hessian of the Lagrangian, and the QP matrix filled from the Jacobian.
     pub fn evaluate(&mut self) -> f64 {
         self.asm
             .evaluate(self.nlp, &self.x, &self.lambda, &mut self.ev);
+        self.layout.matrix(&self.ev.jac, &mut self.a);
         self.ev.f
     }
 
@@ -61,16 +71,8 @@ impl<'a> Phases<'a> {
         if let Some(c) = self.convexifier.try_factor(h) {
             return Some(c);
         }
-        let s = &self.settings;
-        self.convexifier.convexify(
-            h,
-            &self.asm.h_diag,
-            &self.nlp.metric,
-            0.0,
-            s.delta_init,
-            s.delta_growth,
-            s.delta_max,
-        )
+        self.convexifier
+            .shift(h, &self.asm.h_diag, &self.nlp.metric, 0.0, &self.settings)
     }
 
     /// One QP: by the active-set solve (no rows guessed active: it adds the violated ones)
@@ -80,31 +82,28 @@ impl<'a> Phases<'a> {
         let mut h = self.ev.h.clone();
         let cx = self.factor(&mut h)?;
         let s = &self.settings;
-        let b = qp::rhs(
-            &self.asm,
-            &self.x,
-            &self.nlp.lower,
-            &self.nlp.upper,
-            &self.ev.c,
-        );
+        let b = self
+            .layout
+            .rhs(&self.x, &self.nlp.lower, &self.nlp.upper, &self.ev.c);
         let norm = |p: &[f64]| p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         if active_set {
-            let none = vec![0.0; self.asm.rows.len()];
-            let (p, _) = qp::polish(
-                &self.asm,
-                &cx.factor,
-                &self.ev.g,
-                &self.ev.a,
-                &b,
-                qp::ActiveGuess::Previous { z: &none },
-            )?;
+            let none = vec![0.0; self.layout.rows.len()];
+            let qp = ActiveSetQp {
+                layout: &self.layout,
+                factor: &cx.factor,
+                g: &self.ev.g,
+                a: &self.a,
+                b: &b,
+                max_rows: s.active_set_max_rows,
+            };
+            let (p, _) = qp.solve(ActiveGuess::Previous { z: &none })?;
             return Some(norm(&p));
         }
         let inp = QpInput {
-            asm: &self.asm,
+            layout: &self.layout,
             h: &h,
             g: &self.ev.g,
-            a: &self.ev.a,
+            a: &self.a,
             b: &b,
             tol: s.qp_tol,
             max_iter: s.qp_max_iterations,

@@ -37,6 +37,16 @@ pub struct Settings {
     /// Refine each QP answer by an active-set Newton solve (exact steps and multipliers
     /// where the interior point runs out of accuracy on fine grids).
     pub polish: bool,
+    /// Largest l1 constraint violation (in the units of the constraint values) at which an
+    /// iterate counts as near feasibility: there the QP is first tried as an active-set
+    /// solve warm-started from the last duals, and steps cut short by the line search raise
+    /// a Levenberg–Marquardt damping. Farther out the linearised constraints may be nearly
+    /// inconsistent, which the interior point detects better.
+    pub near_feasibility: f64,
+    /// Largest working set of the active-set QP solve: its Schur complement is dense
+    /// (O(m²n) to form, O(m³) to factor), so larger active sets go to Clarabel's sparse
+    /// interior point.
+    pub active_set_max_rows: usize,
     /// Print one line per iteration on stderr.
     pub verbose: bool,
 }
@@ -57,14 +67,27 @@ impl Default for Settings {
             second_order_correction: true,
             max_penalty: 1e12,
             polish: true,
+            near_feasibility: 1e-4,
+            active_set_max_rows: 100,
             verbose: false,
         }
     }
 }
 
+/// A setting outside its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("`{key}` = {value}: {reason}")]
+pub struct SettingsError {
+    /// The field's name.
+    pub key: &'static str,
+    pub value: String,
+    pub reason: &'static str,
+}
+
 impl Settings {
     /// Check every field; the error names the field, its value and what is wrong.
-    pub fn validate(&self) -> Result<(), (String, String, String)> {
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let bad = |key, value: String, reason| Err(SettingsError { key, value, reason });
         let positive = [
             ("tol", self.tol),
             ("decrease_tol", self.decrease_tol),
@@ -74,46 +97,29 @@ impl Settings {
             ("armijo", self.armijo),
             ("min_step", self.min_step),
             ("max_penalty", self.max_penalty),
+            ("near_feasibility", self.near_feasibility),
         ];
         for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((
-                    k.into(),
-                    v.to_string(),
-                    "must be a finite number > 0".into(),
-                ));
+                return bad(k, v.to_string(), "must be a finite number > 0");
             }
         }
         if self.tol >= 1.0 {
-            return Err(("tol".into(), self.tol.to_string(), "must be < 1".into()));
+            return bad("tol", self.tol.to_string(), "must be < 1");
         }
         if self.armijo >= 0.5 {
-            return Err((
-                "armijo".into(),
-                self.armijo.to_string(),
-                "must be < 0.5".into(),
-            ));
+            return bad("armijo", self.armijo.to_string(), "must be < 0.5");
         }
         if self.delta_growth.is_nan() || self.delta_growth <= 1.0 {
-            return Err((
-                "delta_growth".into(),
-                self.delta_growth.to_string(),
-                "must be > 1".into(),
-            ));
+            return bad("delta_growth", self.delta_growth.to_string(), "must be > 1");
         }
-        if self.max_iterations == 0 {
-            return Err((
-                "max_iterations".into(),
-                "0".into(),
-                "must be at least 1".into(),
-            ));
-        }
-        if self.qp_max_iterations == 0 {
-            return Err((
-                "qp_max_iterations".into(),
-                "0".into(),
-                "must be at least 1".into(),
-            ));
+        for (k, v) in [
+            ("max_iterations", self.max_iterations),
+            ("qp_max_iterations", self.qp_max_iterations as usize),
+        ] {
+            if v == 0 {
+                return bad(k, "0".into(), "must be at least 1");
+            }
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! What a solve returns: the iterate, its multipliers and active set, residuals and timings.
 
-use crate::nlp::ConstraintKind;
+use crate::nlp::{ConstraintKind, GroupId};
 use serde::Serialize;
 
 /// How a solve ended.
@@ -56,12 +56,23 @@ pub enum ActiveKind {
     UpperBound,
 }
 
+/// Which constraint an active-set entry is: a row of a constraint group, or a variable's
+/// bound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintRef {
+    Row { group: GroupId, index: usize },
+    Bound { var: usize },
+}
+
 /// An inequality or bound that holds with equality at the solution.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ActiveConstraint {
     /// Group name and index, `hard_sphere[0]`, or the bounded variable's name.
     pub name: String,
     pub kind: ActiveKind,
+    /// The group row or the variable (to recognise it without reading its name).
+    pub at: ConstraintRef,
     /// Its multiplier (≥ 0 at a KKT point): the rate at which the optimum would fall if the
     /// constraint were relaxed by one unit.
     pub multiplier: f64,

@@ -1,0 +1,413 @@
+//! The SQP iteration: from an [`Iterate`] one step to the next, or a [`Stop`] with the status
+//! and the reason. Each step: a convex QP model, its step, the convergence test at the
+//! current point with the step's multipliers, a line search, and the damping update.
+
+use super::convexify::{Convexified, ModelInput};
+use super::kkt::{kkt, stationarity_floor, violation};
+use super::solution::{IterationRecord, Kkt, Status};
+use super::step::{Model, Step, StepError};
+use super::{Run, Values, dot, inf_norm};
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// Where the iteration stands.
+pub(crate) struct Iterate {
+    pub x: Vec<f64>,
+    /// Constraint multipliers (≥ 0 on inequalities).
+    pub lambda: Vec<f64>,
+    /// Duals of the last QP, one per QP row.
+    pub z: Vec<f64>,
+    pub values: Values,
+    /// l1 penalty of the merit function.
+    mu: f64,
+    /// Levenberg–Marquardt damping: grows while the line search cuts steps short (the
+    /// quadratic model over-reaches, e.g. across a stiff potential well) and decays while
+    /// full steps are taken, so the end game is undamped Newton.
+    damping: f64,
+    /// Smallest Hessian shift the next model uses.
+    min_delta: f64,
+    /// Consecutive failed QPs or line searches.
+    failures: usize,
+    /// Iterations completed.
+    k: usize,
+}
+
+/// Why the iteration stopped.
+pub(crate) struct Stop {
+    pub status: Status,
+    pub message: String,
+    /// Whether the iterate's values are those of its point (not of a point that failed to
+    /// evaluate).
+    pub evaluated: bool,
+}
+
+impl Stop {
+    fn new(status: Status, message: String) -> Self {
+        Stop {
+            status,
+            message,
+            evaluated: true,
+        }
+    }
+
+    fn at<T>(status: Status, message: String) -> ControlFlow<Stop, T> {
+        ControlFlow::Break(Self::new(status, message))
+    }
+}
+
+/// The convergence test's verdict.
+enum Test {
+    Continue,
+    /// Stop with the multipliers of the last accepted point.
+    Diverged(Stop),
+    /// Stop with the step's multipliers.
+    Converged(Stop),
+}
+
+/// Consecutive failed QPs or line searches before the solve gives up: each raises the
+/// Hessian shift a hundredfold, so six span the useful range of shifts.
+const MAX_FAILURES: usize = 6;
+/// Factor by which a failed QP or line search raises the shift of the next model.
+const FAILURE_SHIFT_GROWTH: f64 = 100.0;
+/// A scaled stationarity residual this large means the multipliers have blown up.
+const DIVERGED: f64 = 1e30;
+/// An objective below this is taken as unbounded.
+const UNBOUNDED: f64 = -1e30;
+/// The merit penalty is this multiple of the largest multiplier (it must exceed it for the
+/// l1 merit function to be exact), and at least [`MIN_PENALTY`].
+const PENALTY_MARGIN: f64 = 1.5;
+const MIN_PENALTY: f64 = 1e-8;
+/// A step cut to this fraction or less raises the damping.
+const CUT_STEP: f64 = 0.25;
+/// The damping starts at (and falls to zero below) this multiple of `delta_init`…
+const DAMPING_FLOOR: f64 = 100.0;
+/// …and stays below this fraction of `delta_max` (reserved for the inertia correction).
+const DAMPING_CAP: f64 = 1e-4;
+
+impl Run<'_> {
+    /// The first iterate: x0 on the bounds, evaluated, with the warm start's multipliers.
+    pub(crate) fn start(&mut self, x0: &[f64], lambda0: Option<&[f64]>) -> Iterate {
+        let mut x = x0.to_vec();
+        self.project(&mut x);
+        let lambda = lambda0.map_or_else(|| vec![0.0; self.layout.m], <[f64]>::to_vec);
+        let z = self.initial_duals(&lambda);
+        let mut values = Values::default();
+        self.evaluate(&x, &lambda, &mut values);
+        Iterate {
+            x,
+            lambda,
+            z,
+            values,
+            mu: 0.0,
+            damping: 0.0,
+            min_delta: 0.0,
+            failures: 0,
+            k: 0,
+        }
+    }
+
+    /// Iterate until a stop.
+    pub(crate) fn iterate(&mut self, it: &mut Iterate) -> Stop {
+        if !it.values.ev.is_finite() {
+            return Stop {
+                status: Status::NumericalFailure,
+                message: "objective, constraints or their derivatives are not finite at the \
+                          starting point: start inside the domain where the problem is defined"
+                    .into(),
+                evaluated: false,
+            };
+        }
+        while it.k < self.settings.max_iterations {
+            if let ControlFlow::Break(stop) = self.iteration(it) {
+                return stop;
+            }
+        }
+        Stop {
+            status: Status::MaxIterations,
+            message: format!(
+                "no convergence in {} iterations: raise solver.max_iterations, loosen \
+                 solver.tol, or start closer to the solution",
+                self.settings.max_iterations
+            ),
+            evaluated: true,
+        }
+    }
+
+    /// One iteration (or a retry of it with a larger shift after a failed QP or line search).
+    fn iteration(&mut self, it: &mut Iterate) -> ControlFlow<Stop> {
+        let viol = violation(self.nlp, &it.values.ev.c);
+        let b = self
+            .layout
+            .rhs(&it.x, &self.nlp.lower, &self.nlp.upper, &it.values.ev.c);
+        let (mut h, mut g) = (it.values.ev.h.clone(), it.values.ev.g.clone());
+        let cx = self.convex_model(it, &b, &mut h, &mut g)?;
+        let model = Model {
+            h: &h,
+            g: &g,
+            cx: &cx,
+            values: &it.values,
+            b: &b,
+            violation: viol,
+        };
+        let step = match self.step(&model, &mut it.mu, &it.z) {
+            Ok(step) => step,
+            Err(StepError::Infeasible) => {
+                return Stop::at(
+                    Status::Infeasible,
+                    format!(
+                        "the constraints cannot be satisfied: the linearised violation \
+                         {viol:.3e} cannot be reduced (a stationary point of the infeasibility)"
+                    ),
+                );
+            }
+            Err(StepError::Failed(msg)) => return self.qp_failed(it, &cx, &msg),
+        };
+        it.z = step.z.clone();
+        let lambda_new = self.layout.constraint_multipliers(&it.z);
+        match self.converged(it, &model, &step, &lambda_new) {
+            Test::Continue => {}
+            Test::Diverged(stop) => return ControlFlow::Break(stop),
+            Test::Converged(stop) => {
+                it.lambda = lambda_new;
+                return ControlFlow::Break(stop);
+            }
+        }
+        let lmax = inf_norm(&lambda_new);
+        let penalty = PENALTY_MARGIN * lmax;
+        it.mu = if step.elastic {
+            it.mu.max(penalty)
+        } else {
+            penalty
+        }
+        .max(MIN_PENALTY);
+        let t = Instant::now();
+        let accepted = self.line_search(&it.x, &model, &step, it.mu);
+        self.stats.timing.line_search += t.elapsed().as_secs_f64();
+        let Some((x_new, alpha)) = accepted else {
+            return self.line_search_failed(it, &cx, viol);
+        };
+        if let Some(r) = self.stats.history.last_mut() {
+            r.step_length = alpha;
+        }
+        it.failures = 0;
+        it.damping = self.damping(it.damping, alpha, step.elastic, viol);
+        it.min_delta = it.damping;
+        self.advance(it, x_new, lambda_new)
+    }
+
+    /// The convexified QP model (h, g changed in place).
+    fn convex_model(
+        &mut self,
+        it: &Iterate,
+        b: &[f64],
+        h: &mut [f64],
+        g: &mut [f64],
+    ) -> ControlFlow<Stop, Convexified> {
+        let t = Instant::now();
+        let inp = ModelInput {
+            layout: &self.layout,
+            h_diag: &self.asm.h_diag,
+            metric: &self.nlp.metric,
+            a: &it.values.a,
+            b,
+            z: &it.z,
+            min_delta: it.min_delta,
+        };
+        let cx = self.convexifier.model(&inp, self.settings, h, g);
+        self.stats.timing.convexify += t.elapsed().as_secs_f64();
+        match cx {
+            Some(cx) => ControlFlow::Continue(cx),
+            None => Stop::at(
+                Status::NumericalFailure,
+                format!(
+                    "the Hessian could not be made positive definite with a shift up to {:e} at \
+                     iteration {}: its curvature is enormous or not finite here; start closer \
+                     to a solution (continue from a neighbouring state)",
+                    self.settings.delta_max, it.k
+                ),
+            ),
+        }
+    }
+
+    fn qp_failed(&mut self, it: &mut Iterate, cx: &Convexified, msg: &str) -> ControlFlow<Stop> {
+        it.failures += 1;
+        if it.failures > MAX_FAILURES {
+            return Stop::at(
+                Status::NumericalFailure,
+                format!(
+                    "QP subproblem failed at iteration {}: {msg}; start closer to a solution or \
+                     loosen solver.qp_tol",
+                    it.k
+                ),
+            );
+        }
+        it.min_delta = (cx.delta * FAILURE_SHIFT_GROWTH).max(self.settings.delta_init);
+        ControlFlow::Continue(())
+    }
+
+    fn line_search_failed(
+        &mut self,
+        it: &mut Iterate,
+        cx: &Convexified,
+        viol: f64,
+    ) -> ControlFlow<Stop> {
+        it.failures += 1;
+        let s = self.settings;
+        if it.failures > MAX_FAILURES && viol > s.tol.sqrt() {
+            return Stop::at(
+                Status::Infeasible,
+                format!(
+                    "the constraint violation {viol:.3e} cannot be reduced further: the \
+                     constraints appear locally infeasible"
+                ),
+            );
+        }
+        if it.failures > MAX_FAILURES {
+            return Stop::at(
+                Status::NumericalFailure,
+                format!(
+                    "line search failed at iteration {}: no step along the QP direction \
+                     decreases the merit function (f = {:.6e}, violation {viol:.1e}); the \
+                     problem may be badly scaled or non-smooth",
+                    it.k, it.values.ev.f
+                ),
+            );
+        }
+        it.min_delta = (cx.delta * FAILURE_SHIFT_GROWTH).max(s.delta_init * FAILURE_SHIFT_GROWTH);
+        ControlFlow::Continue(())
+    }
+
+    /// The convergence test at x with the step's multipliers (recorded in the history): the
+    /// KKT residuals below tolerance (stationarity at least to its round-off floor), or a
+    /// predicted decrease below `decrease_tol` at a feasible point of an unshifted model.
+    fn converged(&mut self, it: &Iterate, m: &Model, step: &Step, lambda_new: &[f64]) -> Test {
+        let s = self.settings;
+        let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, lambda_new);
+        let feasible = r.feasibility <= s.tol && r.complementarity <= s.tol;
+        // The round-off floor matters only once the rest of the KKT test passes.
+        let floor = if feasible && r.stationarity > s.tol {
+            stationarity_floor(self.nlp, &self.layout, &it.values, &it.z)
+        } else {
+            0.0
+        };
+        let mut hp = vec![0.0; self.layout.n];
+        self.asm.h_mul(m.h, &step.p, &mut hp);
+        let decrease = dot(&it.values.ev.g, &step.p).abs() + dot(&step.p, &hp).abs();
+        self.record(it, m, step, r, floor);
+        if (r.stationarity.is_nan() || r.stationarity >= DIVERGED) && m.violation <= s.tol.sqrt() {
+            // (Far from feasibility diverging multipliers are the infeasibility's sign; the
+            // elastic and line-search logic reports that.)
+            return Test::Diverged(Stop::new(
+                Status::NumericalFailure,
+                format!(
+                    "the multipliers diverged at iteration {} (stationarity {:.1e}): the \
+                     linearised constraints are nearly dependent here; start elsewhere or \
+                     continue from a nearby state",
+                    it.k, r.stationarity
+                ),
+            ));
+        }
+        let message = if feasible && r.stationarity <= s.tol.max(floor) {
+            "KKT residuals below tolerance".to_string()
+        } else if feasible
+            && !step.elastic
+            && m.cx.delta == 0.0
+            && decrease <= s.decrease_tol * (1.0 + it.values.ev.f.abs())
+        {
+            format!(
+                "predicted decrease {decrease:.1e} below tolerance (stationarity {:.1e}, its \
+                 round-off floor {floor:.1e})",
+                r.stationarity
+            )
+        } else {
+            return Test::Continue;
+        };
+        Test::Converged(Stop::new(Status::Converged, message))
+    }
+
+    /// One row of the history (and of the verbose log).
+    fn record(&mut self, it: &Iterate, m: &Model, step: &Step, r: Kkt, floor: f64) {
+        let record = IterationRecord {
+            iteration: it.k,
+            objective: it.values.ev.f,
+            kkt: r,
+            step_norm: inf_norm(&step.p),
+            step_length: 0.0,
+            delta: m.cx.delta,
+            qp_iterations: step.iterations,
+            elastic: step.elastic,
+        };
+        if self.settings.verbose {
+            eprintln!(
+                "sqp {:4} f {:+.12e} stat {:.2e} (floor {floor:.1e}) feas {:.2e} comp {:.2e} \
+                 |p| {:.2e} delta {:.1e} qp {}{}{}",
+                it.k,
+                it.values.ev.f,
+                r.stationarity,
+                r.feasibility,
+                r.complementarity,
+                record.step_norm,
+                m.cx.delta,
+                step.iterations,
+                if step.elastic { " elastic" } else { "" },
+                step.note.as_deref().unwrap_or("")
+            );
+        }
+        self.stats.history.push(record);
+    }
+
+    /// The damping after a step of length `alpha`. Only near feasibility: there a cut step
+    /// means the model of the objective over-reached; far from it the cut is the
+    /// constraints' doing (and elastic steps chase feasibility, saying nothing of the model).
+    fn damping(&self, damping: f64, alpha: f64, elastic: bool, viol: f64) -> f64 {
+        let s = self.settings;
+        let floor = DAMPING_FLOOR * s.delta_init;
+        if elastic || viol > s.near_feasibility {
+            0.0
+        } else if alpha <= CUT_STEP {
+            (damping * s.delta_growth)
+                .max(floor)
+                .min(DAMPING_CAP * s.delta_max)
+        } else if alpha >= 1.0 {
+            let d = damping / s.delta_growth;
+            if d < floor { 0.0 } else { d }
+        } else {
+            damping
+        }
+    }
+
+    /// Move to the accepted point and evaluate there.
+    fn advance(
+        &mut self,
+        it: &mut Iterate,
+        x_new: Vec<f64>,
+        lambda_new: Vec<f64>,
+    ) -> ControlFlow<Stop> {
+        it.x = x_new;
+        it.lambda = lambda_new;
+        self.evaluate(&it.x, &it.lambda, &mut it.values);
+        if !it.values.ev.is_finite() {
+            return ControlFlow::Break(Stop {
+                status: Status::NumericalFailure,
+                message: format!(
+                    "derivatives are not finite at iteration {}: the iterate left the domain of \
+                     the problem; start closer to a solution",
+                    it.k
+                ),
+                evaluated: false,
+            });
+        }
+        if it.values.ev.f < UNBOUNDED {
+            return Stop::at(
+                Status::NumericalFailure,
+                format!(
+                    "the objective appears unbounded below (f = {:.3e} at iteration {}): add \
+                     bounds or constraints",
+                    it.values.ev.f, it.k
+                ),
+            );
+        }
+        it.k += 1;
+        ControlFlow::Continue(())
+    }
+}
