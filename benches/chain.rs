@@ -4,16 +4,17 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tubewrap::scene::chain::{ChainSpec, ChainStart, solve_chain};
+use tubewrap::scene::chain::{Chain, ChainSpec};
+use tubewrap::scene::{cold, from_neighbour};
 use tubewrap::sqp::Settings;
 
 fn bench(c: &mut Criterion) {
     let s = Settings::default();
     let spec = ChainSpec::new(0.1, 3.0, 2, 1500);
-    let base = solve_chain(&spec, &s, ChainStart::Cold).expect("cold solve");
+    let base = cold::<Chain>(&spec, &s).expect("cold solve");
     assert!(base.converged());
     let next = ChainSpec::new(0.1, 3.05, 2, 1500);
-    let warm = solve_chain(&next, &s, ChainStart::From(&base)).expect("warm solve");
+    let warm = from_neighbour(&next, &s, &base).expect("warm solve");
     eprintln!(
         "warm u 3.0 → 3.05: {} in {} iterations, SQP {}; path: {}",
         warm.solution.status,
@@ -24,10 +25,10 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain2_1500");
     g.sample_size(10);
     g.bench_function("cold", |b| {
-        b.iter(|| solve_chain(black_box(&spec), &s, ChainStart::Cold).unwrap())
+        b.iter(|| cold::<Chain>(black_box(&spec), &s).unwrap())
     });
     g.bench_function("warm_continuation", |b| {
-        b.iter(|| solve_chain(black_box(&next), &s, ChainStart::From(&base)).unwrap())
+        b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
     });
     g.finish();
 }

@@ -6,7 +6,8 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tubewrap::scene::single::{SingleModel, SingleSpec, Start, solve_cold, solve_single};
+use tubewrap::scene::single::{Single, SingleSpec};
+use tubewrap::scene::{cold, from_neighbour};
 use tubewrap::sqp::Settings;
 use tubewrap::sqp::phases::Phases;
 
@@ -15,14 +16,11 @@ fn bench(c: &mut Criterion) {
     let sizes = [250usize, 1000, 4000];
     let states: Vec<_> = sizes
         .iter()
-        .map(|&n| solve_cold(&SingleSpec::new(0.1, 3.0, n), &s).expect("cold solve"))
-        .collect();
-    let models: Vec<SingleModel> = states
-        .iter()
-        .map(|st| SingleModel::build(&st.model.spec, &st.model.grid))
+        .map(|&n| cold::<Single>(&SingleSpec::new(0.1, 3.0, n), &s).expect("cold solve"))
         .collect();
     let mut g = c.benchmark_group("phases");
-    for ((&n, st), model) in sizes.iter().zip(&states).zip(&models) {
+    for (&n, st) in sizes.iter().zip(&states) {
+        let model = &st.model;
         let (x, lambda) = (&st.solution.x, &st.solution.multipliers);
         let mut ph = Phases::new(&model.nlp, x, lambda);
         g.bench_with_input(BenchmarkId::new("objective_f64", n), &n, |b, _| {
@@ -47,11 +45,11 @@ fn bench(c: &mut Criterion) {
     for (&n, st) in sizes.iter().zip(&states) {
         let next = SingleSpec::new(0.1, 3.05, n);
         g.bench_with_input(BenchmarkId::new("warm", n), &n, |b, _| {
-            b.iter(|| solve_single(black_box(&next), &s, Start::From(st)).unwrap())
+            b.iter(|| from_neighbour(black_box(&next), &s, st).unwrap())
         });
         let spec = SingleSpec::new(0.1, 3.0, n);
         g.bench_with_input(BenchmarkId::new("cold", n), &n, |b, _| {
-            b.iter(|| solve_cold(black_box(&spec), &s).unwrap())
+            b.iter(|| cold::<Single>(black_box(&spec), &s).unwrap())
         });
     }
     g.finish();

@@ -1,23 +1,24 @@
-//! One single-particle state at 1000 points (ρ = 0.1): cold (`solve_cold`: coarse grid,
+//! One single-particle state at 1000 points (ρ = 0.1): cold (`cold`: coarse grid,
 //! then refined) and warm (continued from the converged state at a neighbouring u, the step
 //! a sweep takes), plus the bare SQP solve of a warm state on a fixed grid. Before timing,
 //! one solve of each prints where its time goes.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tubewrap::scene::single::{SingleSpec, Start, solve_cold, solve_single};
+use tubewrap::scene::single::{Single, SingleSpec};
+use tubewrap::scene::{Scene, cold, from_neighbour};
 use tubewrap::sqp::{Settings, Sqp};
 
 fn bench(c: &mut Criterion) {
     let s = Settings::default();
-    let base = solve_cold(&SingleSpec::new(0.1, 3.0, 1000), &s).expect("cold solve");
+    let base = cold::<Single>(&SingleSpec::new(0.1, 3.0, 1000), &s).expect("cold solve");
     assert!(base.converged());
     let next = SingleSpec::new(0.1, 3.05, 1000);
     let sv = Settings {
         verbose: std::env::var("V").is_ok(),
         ..Settings::default()
     };
-    let warm = solve_single(&next, &sv, Start::From(&base)).expect("warm solve");
+    let warm = from_neighbour(&next, &sv, &base).expect("warm solve");
     eprintln!(
         "warm u 3.0 → 3.05: {} in {} iterations, SQP {}; path: {}",
         warm.solution.status,
@@ -28,13 +29,13 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("single_1000");
     g.sample_size(10);
     g.bench_function("cold", |b| {
-        b.iter(|| solve_cold(black_box(&SingleSpec::new(0.1, 3.0, 1000)), &s).unwrap())
+        b.iter(|| cold::<Single>(black_box(&SingleSpec::new(0.1, 3.0, 1000)), &s).unwrap())
     });
     g.bench_function("warm_continuation", |b| {
-        b.iter(|| solve_single(black_box(&next), &s, Start::From(&base)).unwrap())
+        b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
     });
     // The SQP alone on the converged state's grid, from its x and multipliers.
-    let model = tubewrap::scene::single::SingleModel::build(&next, &base.model.grid);
+    let model = Single::build(&next, &base.model.grid);
     let sqp = Sqp::new(s.clone());
     g.bench_function("warm_sqp_only", |b| {
         b.iter(|| {

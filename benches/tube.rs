@@ -4,7 +4,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tubewrap::scene::tube::{TubeSpec, TubeStart, solve_tube};
+use tubewrap::scene::tube::{Tube, TubeSpec};
+use tubewrap::scene::{cold, from_neighbour};
 use tubewrap::sqp::Settings;
 
 fn bench(c: &mut Criterion) {
@@ -12,23 +13,23 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("tube_1000");
     g.sample_size(10);
     for rho in [0.1, 0.01] {
-        let base = solve_tube(&TubeSpec::new(rho, 2.95, 1000), &s, TubeStart::Cold);
+        let base = cold::<Tube>(&TubeSpec::new(rho, 2.95, 1000), &s).unwrap();
         assert!(base.converged());
         let next = TubeSpec::new(rho, 3.0, 1000);
-        let warm = solve_tube(&next, &s, TubeStart::From(&[&base]));
+        let warm = from_neighbour(&next, &s, &base).unwrap();
         eprintln!(
             "ρ = {rho}: warm {} in {} iterations, {:.2} ms (Clarabel and active-set QPs {:.2} ms), L = {:.4}",
             warm.solution.status,
             warm.solution.iterations,
             warm.solution.timing.total * 1e3,
             warm.solution.timing.qp * 1e3,
-            warm.spacing()
+            warm.spacings()[0]
         );
         g.bench_function(format!("cold_rho_{rho}"), |b| {
-            b.iter(|| solve_tube(black_box(&next), &s, TubeStart::Cold))
+            b.iter(|| cold::<Tube>(black_box(&next), &s).unwrap())
         });
         g.bench_function(format!("warm_rho_{rho}"), |b| {
-            b.iter(|| solve_tube(black_box(&next), &s, TubeStart::From(&[&base])))
+            b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
         });
     }
     g.finish();

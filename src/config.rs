@@ -16,6 +16,11 @@ pub const MIN_POINTS_SINGLE: usize = 100;
 pub const MAX_POINTS: usize = 200_000;
 /// Most values one swept parameter may take.
 pub const MAX_SWEEP: usize = 10_000;
+/// Where the free membrane is truncated unless a config says otherwise, in units of R
+/// (moving it to 4.5R changes the extrapolated E by < 1e-4).
+pub const DEFAULT_OUTER_RADIUS: f64 = 3.0;
+/// The neck floor unless a config says otherwise, in units of R.
+pub const DEFAULT_NECK_MIN: f64 = 0.005;
 
 /// A whole study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -79,6 +84,18 @@ pub struct SceneConfig {
 
 fn yes() -> bool {
     true
+}
+
+impl SceneConfig {
+    /// The truncation radius of the free membrane.
+    pub fn outer_radius(&self) -> f64 {
+        self.outer_radius.unwrap_or(DEFAULT_OUTER_RADIUS)
+    }
+
+    /// The smallest neck radius the wrapping constraints allow.
+    pub fn neck_min(&self) -> f64 {
+        self.neck_min.unwrap_or(DEFAULT_NECK_MIN)
+    }
 }
 
 /// Adhesion range ρ/R and strength u = UR²/κ: each a value, a list, or a range.

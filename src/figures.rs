@@ -8,6 +8,7 @@ use crate::error::Error;
 use crate::output::plot::{Plot, Series};
 use crate::output::{Csv, num, write_atomic};
 use crate::physics::morse;
+use crate::scene::tube::Branch;
 use crate::sqp::Settings;
 use crate::study::{RunOptions, StateRecord, run};
 use std::f64::consts::PI;
@@ -69,7 +70,11 @@ fn draw(
     .map_err(plot_err)
 }
 
-fn plot_err(e: String) -> Error {
+fn scene_err(e: crate::scene::SceneError) -> Error {
+    Error::Unavailable(e.to_string())
+}
+
+fn plot_err(e: crate::output::PlotError) -> Error {
     Error::io("cannot draw a plot", std::io::Error::other(e))
 }
 
@@ -152,7 +157,12 @@ fn by_rho(records: &[StateRecord], rho: f64) -> Vec<&StateRecord> {
 fn profile_series(r: &StateRecord, label: String) -> Series {
     Series::line(
         label,
-        r.profile.iter().filter(|p| p.0 <= 2.0).copied().collect(),
+        r.observed
+            .profile
+            .iter()
+            .filter(|p| p.0 <= 2.0)
+            .copied()
+            .collect(),
     )
 }
 
@@ -202,7 +212,9 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
         if rho != 0.2 {
             xs.push(Series::line(
                 format!("ρ = {rho}"),
-                rs.iter().map(|r| (r.u, r.wrapped_fraction)).collect(),
+                rs.iter()
+                    .map(|r| (r.u, r.observed.wrapped_fraction))
+                    .collect(),
             ));
         }
         es.push(Series::line(
@@ -259,7 +271,8 @@ fn fig4(out: &Path, progress: bool) -> Result<(), Error> {
         for r in recs.iter().filter(|r| r.converged()) {
             series.push(Series::line(
                 format!("u = {}", r.u),
-                r.densities
+                r.observed
+                    .densities
                     .iter()
                     .filter(|d| d.z <= 2.3)
                     .map(|d| (d.z, f(d)))
@@ -343,11 +356,11 @@ fn fig5(out: &Path, progress: bool) -> Result<(), Error> {
                 num(Some(t.energy)),
                 num(Some(s.energy)),
                 num(Some(de)),
-                num(t.spacing),
-                t.branch.clone().unwrap_or_default(),
-                t.active.iter().any(|a| a.name == "hard_sphere").to_string(),
+                num(t.observed.spacing),
+                t.observed.branch.map_or("", Branch::name).to_string(),
+                t.observed.contact_force.is_some().to_string(),
             ]);
-            lp.push((t.u, t.spacing.unwrap_or(f64::NAN)));
+            lp.push((t.u, t.observed.spacing.unwrap_or(f64::NAN)));
             dp.push((t.u, de));
         }
         ls.push(Series::line(format!("ρ = {rho}"), lp));
@@ -363,9 +376,19 @@ fn fig5(out: &Path, progress: bool) -> Result<(), Error> {
             continue;
         };
         let off = 3.0 * k as f64;
-        let l = t.spacing.unwrap_or(2.0);
-        let upper: Vec<(f64, f64)> = t.profile.iter().map(|&(r, z)| (z, off + r)).collect();
-        let lower: Vec<(f64, f64)> = t.profile.iter().map(|&(r, z)| (z, off - r)).collect();
+        let l = t.observed.spacing.unwrap_or(2.0);
+        let upper: Vec<(f64, f64)> = t
+            .observed
+            .profile
+            .iter()
+            .map(|&(r, z)| (z, off + r))
+            .collect();
+        let lower: Vec<(f64, f64)> = t
+            .observed
+            .profile
+            .iter()
+            .map(|&(r, z)| (z, off - r))
+            .collect();
         series.push(Series {
             color: Some(k),
             ..Series::line(format!("u = {u}, L = {l:.3}R"), upper)
@@ -420,7 +443,12 @@ fn fig6(out: &Path, progress: bool) -> Result<(), Error> {
     let curves = |recs: &[StateRecord], label: &dyn Fn(&StateRecord) -> String| -> Vec<Series> {
         recs.iter()
             .filter(|r| r.converged())
-            .map(|r| Series::line(label(r), r.densities.iter().map(|d| (d.z, d.e)).collect()))
+            .map(|r| {
+                Series::line(
+                    label(r),
+                    r.observed.densities.iter().map(|d| (d.z, d.e)).collect(),
+                )
+            })
             .collect()
     };
     draw(
@@ -445,7 +473,9 @@ fn fig6(out: &Path, progress: bool) -> Result<(), Error> {
 /// and without the hard-sphere bound, at ρ = 0.01 and 0.1 for u = 2, 2.4, 3, with the
 /// multipliers; and the membrane-mediated interaction E_tube(L) at u = 3 for L = 2R … 4R.
 fn constraints(out: &Path) -> Result<(), Error> {
-    use crate::scene::tube::{Spacing, TubeSpec, TubeStart, solve_tube};
+    use crate::scene::spacing::Spacing;
+    use crate::scene::tube::{Tube, TubeSpec, TubeState};
+    use crate::scene::{Scene, cold, from_neighbour};
     let s = Settings::default();
     let mut csv = Csv::new(&[
         "rho",
@@ -465,12 +495,11 @@ fn constraints(out: &Path) -> Result<(), Error> {
                 ("L pinned at 2R", Spacing::Pinned(2.0)),
                 ("no hard-sphere bound", Spacing::Free { hard_sphere: false }),
             ] {
-                let spec = TubeSpec {
-                    spacing,
-                    ..TubeSpec::new(rho, u, 1000)
-                };
-                let st = solve_tube(&spec, &s, TubeStart::Cold);
-                let o = st.observe();
+                let mut spec = TubeSpec::new(rho, u, 1000);
+                spec.options.spacing = spacing;
+                let st = cold::<Tube>(&spec, &s).map_err(scene_err)?;
+                let o = Tube::observe(&st);
+                let energy = st.solution.objective;
                 let active: Vec<String> = st
                     .solution
                     .active
@@ -482,14 +511,14 @@ fn constraints(out: &Path) -> Result<(), Error> {
                     u.to_string(),
                     case.into(),
                     st.solution.status.to_string(),
-                    num(Some(o.energy)),
-                    num(Some(o.spacing)),
+                    num(Some(energy)),
+                    num(o.spacing),
                     num(o.contact_force),
                     active.join(" "),
                 ]);
                 json.push(serde_json::json!({
                     "rho": rho, "u": u, "case": case, "status": st.solution.status,
-                    "energy": o.energy, "spacing": o.spacing, "dE_dL": o.contact_force,
+                    "energy": energy, "spacing": o.spacing, "dE_dL": o.contact_force,
                     "active": active, "iterations": st.solution.iterations,
                 }));
             }
@@ -502,27 +531,27 @@ fn constraints(out: &Path) -> Result<(), Error> {
     let mut el = Csv::new(&["rho", "u", "L", "E", "dE_dL"]);
     for rho in [0.01, 0.1] {
         let mut pts = Vec::new();
-        let mut prev: Option<crate::scene::tube::TubeState> = None;
+        let mut prev: Option<TubeState> = None;
         for k in 0..=20 {
             let l = 2.0 + 0.1 * k as f64;
-            let spec = TubeSpec {
-                spacing: Spacing::Pinned(l),
-                ..TubeSpec::new(rho, 3.0, 1000)
-            };
+            let mut spec = TubeSpec::new(rho, 3.0, 1000);
+            spec.options.spacing = Spacing::Pinned(l);
             let st = match &prev {
-                Some(p) => solve_tube(&spec, &s, TubeStart::From(&[p])),
-                None => solve_tube(&spec, &s, TubeStart::Cold),
-            };
+                Some(p) => from_neighbour(&spec, &s, p),
+                None => cold::<Tube>(&spec, &s),
+            }
+            .map_err(scene_err)?;
             if st.converged() {
-                let o = st.observe();
+                let o = Tube::observe(&st);
+                let energy = st.solution.objective;
                 el.row(&[
                     rho.to_string(),
                     "3".into(),
                     num(Some(l)),
-                    num(Some(o.energy)),
+                    num(Some(energy)),
                     num(o.contact_force),
                 ]);
-                pts.push((l, o.energy));
+                pts.push((l, energy));
                 prev = Some(st);
             }
         }

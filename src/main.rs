@@ -211,21 +211,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Solve(args) => {
             let cfg = args.config()?;
-            let mut rec = match cfg.scene.kind {
-                SceneKind::Single => {
-                    study::solve_single_state(&cfg, &cfg.solver, args.rho, args.u, None)
-                        .map_err(Error::Unavailable)?
-                        .1
-                }
-                SceneKind::Tube => {
-                    study::solve_tube_state(&cfg, &cfg.solver, args.rho, args.u, &[]).1
-                }
-                SceneKind::Chain => {
-                    study::solve_chain_state(&cfg, &cfg.solver, args.rho, args.u, None)
-                        .map_err(Error::Unavailable)?
-                        .1
-                }
-            };
+            let mut rec = study::solve_one(&cfg, args.rho, args.u)
+                .map_err(|e| Error::Unavailable(e.to_string()))?;
             rec.checkpoint = None;
             if args.json {
                 let json = serde_json::to_string_pretty(&rec).expect("records serialise");
@@ -252,7 +239,8 @@ fn run(cli: Cli) -> Result<(), Error> {
 }
 
 fn print_state(r: &study::StateRecord) {
-    let scene = match (&r.chain, r.spacing) {
+    let o = &r.observed;
+    let scene = match (&o.chain, o.spacing) {
         (Some(c), _) => format!(
             "chain of {} particles (energies of the whole chain)",
             c.particles
@@ -275,31 +263,30 @@ fn print_state(r: &study::StateRecord) {
         ),
         None => println!("E          {:.6}", r.energy),
     }
-    println!("E_be       {:.6}", r.bending);
-    println!("E_ad       {:.6}", r.adhesion);
+    println!("E_be       {:.6}", o.bending);
+    println!("E_ad       {:.6}", o.adhesion);
     println!(
         "wrapped    {:.4} (first order in the grid spacing)",
-        r.wrapped_fraction
+        o.wrapped_fraction
     );
-    if let Some(a) = r.contact_angle {
+    if let Some(a) = o.contact_angle {
         println!("contact    polar angle {a:.2}°");
     }
-    if let Some(n) = r.neck_radius {
+    if let Some(n) = o.neck_radius {
         println!("neck       r = {n:.4}");
     }
-    if let Some(l) = r.spacing {
+    if let Some(l) = o.spacing {
         println!(
             "spacing    L = {l:.6}{}",
-            r.branch
-                .as_deref()
-                .map(|b| format!(" ({b} branch)"))
+            o.branch
+                .map(|b| format!(" ({} branch)", b.name()))
                 .unwrap_or_default()
         );
     }
-    if let Some(f) = r.contact_force {
+    if let Some(f) = o.contact_force {
         println!("held L     dE/dL = {f:.6} (at L = 2R: the force between neighbours)");
     }
-    if let Some(c) = &r.chain {
+    if let Some(c) = &o.chain {
         println!("E/n        {:.6}", c.energy_per_particle);
         for (k, l) in c.spacings.iter().enumerate() {
             let held = c.contact_forces[k]
@@ -319,7 +306,7 @@ fn print_state(r: &study::StateRecord) {
             n.join(", ")
         );
     }
-    println!("charts     {}", r.charts);
+    println!("charts     {}", o.charts);
     if r.active.is_empty() {
         println!("active     none");
     }

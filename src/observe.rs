@@ -2,11 +2,77 @@
 //! particle, the contact line, the neck, the profile and the energy densities along the
 //! axis. Computed from the pieces and the solution vector alone, so every scene shares it.
 
+use crate::scene::chain::ChainRecord;
 use crate::scene::curve::{Chart, NodeEnergy, Piece};
-use serde::Serialize;
+use crate::scene::tube::Branch;
+use serde::{Deserialize, Serialize};
+
+/// What a scene reports of a state, besides the solver's outcome: the columns of a results
+/// table that depend on the scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Observed {
+    pub bending: f64,
+    pub adhesion: f64,
+    /// The (first) particle's wrapped fraction.
+    pub wrapped_fraction: f64,
+    pub contact_angle: Option<f64>,
+    pub neck_radius: Option<f64>,
+    /// The charts of the profile, e.g. `z(r) | r(z) | z(r)`.
+    pub charts: String,
+    /// Tube: the spacing L, dE/dL where L is held, and the branch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_force: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch: Option<Branch>,
+    /// Chain: spacings, contact forces and wrapped fractions of every particle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chain: Option<ChainRecord>,
+    pub profile: Vec<(f64, f64)>,
+    pub densities: Vec<DensitySample>,
+}
+
+impl Observed {
+    /// A state's profile observables, with no tube or chain parts.
+    pub fn of_profile(obs: Observables, charts: &str) -> Self {
+        Self {
+            bending: obs.bending,
+            adhesion: obs.adhesion,
+            wrapped_fraction: obs.wrapped_fraction.first().copied().unwrap_or(0.0),
+            contact_angle: obs.contact_angle,
+            neck_radius: obs.neck_radius,
+            charts: charts.into(),
+            spacing: None,
+            contact_force: None,
+            branch: None,
+            chain: None,
+            profile: obs.profile,
+            densities: obs.densities,
+        }
+    }
+
+    /// An empty observation (no state): NaN energies.
+    pub fn none() -> Self {
+        Self {
+            bending: f64::NAN,
+            adhesion: f64::NAN,
+            wrapped_fraction: f64::NAN,
+            contact_angle: None,
+            neck_radius: None,
+            charts: String::new(),
+            spacing: None,
+            contact_force: None,
+            branch: None,
+            chain: None,
+            profile: Vec::new(),
+            densities: Vec::new(),
+        }
+    }
+}
 
 /// Energy densities per unit z at one node (κ/R).
-#[derive(Clone, Copy, Debug, Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct DensitySample {
     pub z: f64,
     pub e_be: f64,

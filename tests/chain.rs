@@ -6,9 +6,11 @@
 use tubewrap::figures::chains::{
     MESH_PROFILE_POINTS, MESH_SEGMENTS, MESH_SPHERE_RINGS, state_meshes,
 };
-use tubewrap::scene::chain::{ChainSpec, ChainStart, ChainState, solve_chain};
-use tubewrap::scene::single::{SingleSpec, solve_cold};
-use tubewrap::scene::tube::{Spacing, TubeSpec, TubeStart, solve_tube};
+use tubewrap::scene::chain::{Chain, ChainRecord, ChainSpec, ChainState};
+use tubewrap::scene::single::{Single, SingleSpec};
+use tubewrap::scene::spacing::Spacing;
+use tubewrap::scene::tube::{Tube, TubeSpec};
+use tubewrap::scene::{Scene, cold};
 use tubewrap::sqp::Settings;
 use tubewrap::surface::{is_closed, write_obj};
 
@@ -17,11 +19,9 @@ use tubewrap::surface::{is_closed, write_obj};
 const PER_PARTICLE: usize = 750;
 
 fn chain(n: usize, u: f64, spacing: Spacing) -> ChainState {
-    let spec = ChainSpec {
-        spacing,
-        ..ChainSpec::new(0.1, u, n, PER_PARTICLE * n)
-    };
-    let st = solve_chain(&spec, &Settings::default(), ChainStart::Cold).expect("a chain start");
+    let mut spec = ChainSpec::new(0.1, u, n, PER_PARTICLE * n);
+    spec.options.spacing = spacing;
+    let st = cold::<Chain>(&spec, &Settings::default()).expect("a chain start");
     assert!(
         st.is_physical(),
         "n {n} u {u}: {} {:?}",
@@ -33,18 +33,20 @@ fn chain(n: usize, u: f64, spacing: Spacing) -> ChainState {
 
 const FREE: Spacing = Spacing::Free { hard_sphere: true };
 
+fn chain_record(st: &ChainState) -> ChainRecord {
+    Chain::observe(st)
+        .chain
+        .expect("a chain reports its particles")
+}
+
 fn single(u: f64) -> f64 {
-    let st = solve_cold(&SingleSpec::new(0.1, u, 1000), &Settings::default()).unwrap();
+    let st = cold::<Single>(&SingleSpec::new(0.1, u, 1000), &Settings::default()).unwrap();
     assert!(st.is_physical());
     st.solution.objective
 }
 
 fn tube(u: f64) -> f64 {
-    let st = solve_tube(
-        &TubeSpec::new(0.1, u, 1000),
-        &Settings::default(),
-        TubeStart::Cold,
-    );
+    let st = cold::<Tube>(&TubeSpec::new(0.1, u, 1000), &Settings::default()).unwrap();
     assert!(st.is_physical());
     st.solution.objective
 }
@@ -53,7 +55,7 @@ fn tube(u: f64) -> f64 {
 fn two_particles_touch_at_u_2_and_part_at_u_4() {
     // u = 2: L = 2R, held by the hard-sphere bound (positive multiplier: dE/dL > 0).
     let st = chain(2, 2.0, FREE);
-    let obs = st.observe();
+    let obs = chain_record(&st);
     assert!((obs.spacings[0] - 2.0).abs() < 1e-9, "{:?}", obs.spacings);
     let a = st
         .solution
@@ -69,7 +71,7 @@ fn two_particles_touch_at_u_2_and_part_at_u_4() {
     assert!(free.solution.active("hard_sphere[1]").is_none());
     let pinned = chain(2, 4.0, Spacing::Pinned(2.0));
     assert!(pinned.solution.objective > free.solution.objective);
-    let f = pinned.observe().contact_forces[0].expect("a pinned spacing reports dE/dL");
+    let f = chain_record(&pinned).contact_forces[0].expect("a pinned spacing reports dE/dL");
     assert!(
         f < 0.0,
         "dE/dL at L = 2R should pull the particles apart: {f}"
@@ -121,8 +123,9 @@ fn longer_chains_approach_the_tube() {
 #[test]
 fn meshes_are_read_back_by_an_obj_reader() {
     let st = chain(2, 3.0, FREE);
-    let obs = st.observe();
-    let meshes = state_meshes(&obs.profile, &obs.centres);
+    let obs = Chain::observe(&st);
+    let centres = chain_record(&st).centres;
+    let meshes = state_meshes(&obs.profile, &centres);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("two.obj");
     write_obj(&path, &meshes, "test").unwrap();
@@ -157,7 +160,7 @@ fn meshes_are_read_back_by_an_obj_reader() {
             "particle {k} is not a closed surface"
         );
         // On the unit sphere about its centre.
-        let c = obs.centres[k - 1];
+        let c = centres[k - 1];
         for p in mesh.positions.chunks(3) {
             let d = (p[0] * p[0] + p[1] * p[1] + (p[2] as f64 - c).powi(2) as f32).sqrt();
             assert!((d - 1.0).abs() < 1e-5, "vertex at distance {d}");

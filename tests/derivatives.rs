@@ -106,13 +106,13 @@ proptest! {
 /// clearance, slope limits, fold-back, pole symmetry) at a perturbed analytic start.
 #[test]
 fn single_particle_derivatives_match_differences() {
-    use tubewrap::scene::single::{Grid, Layout, SingleModel, SingleSpec, cap_and_catenoid};
+    use tubewrap::scene::profile::{Layout, cap_and_catenoid};
+    use tubewrap::scene::single::{SingleSpec, start_in};
     for (layout, theta) in [(Layout::Wrapped, 2.4), (Layout::Cap, 0.9)] {
         let spec = SingleSpec::new(0.1, 3.0, 150);
-        let shape = cap_and_catenoid(theta, spec.outer_radius);
-        let grid = Grid::fit(&spec, layout, &shape).unwrap();
-        let model = SingleModel::build(&spec, &grid);
-        let mut x = model.initial(&shape).unwrap();
+        let shape = cap_and_catenoid(theta, spec.options.outer_radius);
+        let start = start_in(&spec, layout, &shape).unwrap();
+        let (model, mut x) = (start.model, start.x0);
         for (i, v) in x.iter_mut().enumerate() {
             *v += 1e-3 * ((i as f64 * 0.7).sin());
         }
@@ -129,12 +129,11 @@ fn single_particle_derivatives_match_differences() {
 /// and the clearance rows of every particle, at a perturbed analytic start.
 #[test]
 fn chain_derivatives_match_differences() {
-    use tubewrap::scene::chain::{ChainModel, ChainSpec, chain_start, fit_grid};
+    use tubewrap::scene::chain::{ChainSpec, chain_start, start_from};
     let spec = ChainSpec::new(0.1, 3.0, 3, 330);
-    let (shape, l) = chain_start(3, 1.1, 2.4, spec.outer_radius);
-    let grid = fit_grid(&spec, &shape, &l).unwrap();
-    let model = ChainModel::build(&spec, &grid);
-    let mut x = model.initial(&shape, &l).unwrap();
+    let (shape, l) = chain_start(3, 1.1, 2.4, spec.options.outer_radius);
+    let start = start_from(&spec, &shape, &l, "perturbed analytic start").unwrap();
+    let (model, mut x) = (start.model, start.x0);
     for (i, v) in x.iter_mut().enumerate() {
         *v += 1e-3 * ((i as f64 * 0.7).sin());
     }

@@ -6,7 +6,8 @@
 
 use std::f64::consts::PI;
 use tubewrap::config::Config;
-use tubewrap::scene::single::{SingleSpec, SingleState, solve_cold};
+use tubewrap::scene::single::{Single, SingleSpec, SingleState};
+use tubewrap::scene::{Scene, cold};
 use tubewrap::sqp::Settings;
 use tubewrap::study::{ErrorEstimate, RunOptions, run};
 
@@ -15,7 +16,7 @@ const E1P_REF: f64 = -15.764;
 const E1P_REF_ERR: f64 = 0.001;
 
 fn solve(rho: f64, u: f64, points: usize) -> SingleState {
-    let st = solve_cold(&SingleSpec::new(rho, u, points), &Settings::default()).unwrap();
+    let st = cold::<Single>(&SingleSpec::new(rho, u, points), &Settings::default()).unwrap();
     assert!(
         st.is_physical(),
         "ρ {rho} u {u} N {points}: {:?} {:?}",
@@ -63,11 +64,9 @@ fn moving_the_truncation_outward_by_half_changes_nothing() {
         let e: Vec<f64> = [n, 2 * n]
             .iter()
             .map(|&p| {
-                let spec = SingleSpec {
-                    outer_radius: outer,
-                    ..SingleSpec::new(0.1, 3.0, p)
-                };
-                solve_cold(&spec, &Settings::default())
+                let mut spec = SingleSpec::new(0.1, 3.0, p);
+                spec.options.outer_radius = outer;
+                cold::<Single>(&spec, &Settings::default())
                     .unwrap()
                     .solution
                     .objective
@@ -116,12 +115,20 @@ fn small_range_limits_and_orderings() {
     }
     // The wrapped fraction rises monotonically with u and passes 1/2 near u = 2.
     for rho in [0.01, 0.1] {
-        let x: Vec<f64> = us.iter().map(|&u| at(rho, u).wrapped_fraction).collect();
+        let x: Vec<f64> = us
+            .iter()
+            .map(|&u| at(rho, u).observed.wrapped_fraction)
+            .collect();
         assert!(x.windows(2).all(|w| w[1] > w[0]), "ρ {rho}: {x:?}");
-        assert!(at(rho, 1.75).wrapped_fraction < 0.5 && at(rho, 2.25).wrapped_fraction > 0.5);
+        assert!(
+            at(rho, 1.75).observed.wrapped_fraction < 0.5
+                && at(rho, 2.25).observed.wrapped_fraction > 0.5
+        );
     }
     // … more steeply for the shorter range.
-    let rise = |rho: f64| at(rho, 2.25).wrapped_fraction - at(rho, 1.75).wrapped_fraction;
+    let rise = |rho: f64| {
+        at(rho, 2.25).observed.wrapped_fraction - at(rho, 1.75).observed.wrapped_fraction
+    };
     assert!(rise(0.01) > rise(0.1), "{} vs {}", rise(0.01), rise(0.1));
     // At fixed u, E decreases as ρ grows.
     let e003 = energy(0.03, 3.0, 1000);
@@ -134,7 +141,7 @@ fn small_range_limits_and_orderings() {
 /// and the membrane's distance d from the particle there.
 fn bound_deviations(points: usize) -> (f64, f64, Vec<f64>) {
     let (rho, u) = (0.01, 3.0);
-    let obs = solve(rho, u, points).observe();
+    let obs = Single::observe(&solve(rho, u, points));
     // The bound membrane sits at d = ρ² (the adhesion per solid angle V(d)(1 + d)² is least
     // there): a sphere of radius 1 + d, with e_be = 4π/(1 + d) and e_ad = 2π(1 + d)V(d) =
     // −2πu (1 + O(ρ²)).
@@ -218,7 +225,7 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
     .unwrap();
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
-        assert_eq!((x.u, x.status.as_str()), (y.u, y.status.as_str()));
+        assert_eq!((x.u, x.status), (y.u, y.status));
         assert_eq!(
             x.energy.to_bits(),
             y.energy.to_bits(),

@@ -2,16 +2,16 @@
 //! −18.530 (the paper and an independent computation agree), ΔE(0.1, 3) = −2.766, the
 //! constraint-active and inactive optima at ρ = 0.01, and pinned against free spacings.
 
-use tubewrap::scene::single::{SingleSpec, solve_cold};
-use tubewrap::scene::tube::{Spacing, TubeSpec, TubeStart, TubeState, solve_tube};
+use tubewrap::scene::single::{Single, SingleSpec};
+use tubewrap::scene::spacing::Spacing;
+use tubewrap::scene::tube::{Tube, TubeSpec, TubeState};
+use tubewrap::scene::{Scene, cold};
 use tubewrap::sqp::Settings;
 
 fn tube(rho: f64, u: f64, points: usize, spacing: Spacing) -> TubeState {
-    let spec = TubeSpec {
-        spacing,
-        ..TubeSpec::new(rho, u, points)
-    };
-    let st = solve_tube(&spec, &Settings::default(), TubeStart::Cold);
+    let mut spec = TubeSpec::new(rho, u, points);
+    spec.options.spacing = spacing;
+    let st = cold::<Tube>(&spec, &Settings::default()).unwrap();
     assert!(
         st.is_physical(),
         "ρ {rho} u {u} N {points}: {}",
@@ -40,12 +40,12 @@ fn tube_energy_matches_the_converged_reference() {
     );
     // L = 2R with the hard-sphere bound active, pushed together: dE/dL > 0.
     let st = tube(0.1, 3.0, 1000, FREE);
-    let obs = st.observe();
-    assert!((obs.spacing - 2.0).abs() < 1e-9);
+    let obs = Tube::observe(&st);
+    assert!((obs.spacing.unwrap() - 2.0).abs() < 1e-9);
     assert!(obs.contact_force.unwrap() > 0.0);
     // ΔE = E_tube − E_1p from the same grids: −2.766 ± 0.005.
     let s = [500, 1000, 2000].map(|n| {
-        solve_cold(&SingleSpec::new(0.1, 3.0, n), &Settings::default())
+        cold::<Single>(&SingleSpec::new(0.1, 3.0, n), &Settings::default())
             .unwrap()
             .solution
             .objective
@@ -61,12 +61,12 @@ fn tube_energy_matches_the_converged_reference() {
 #[test]
 fn at_short_range_the_spacing_bound_is_active_only_at_low_u() {
     let st = tube(0.01, 2.0, 1000, FREE);
-    let obs = st.observe();
-    assert!((obs.spacing - 2.0).abs() < 1e-9 && obs.contact_force.unwrap() > 0.0);
+    let obs = Tube::observe(&st);
+    assert!((obs.spacing.unwrap() - 2.0).abs() < 1e-9 && obs.contact_force.unwrap() > 0.0);
     assert!(st.solution.active("hard_sphere").is_some());
     for u in [2.4, 3.0] {
         let st = tube(0.01, u, 1000, FREE);
-        let l = st.spacing();
+        let l = st.spacings()[0];
         assert!(l > 2.1 && l < 2.6, "u {u}: L = {l}");
         assert!(st.solution.active("hard_sphere").is_none());
     }
@@ -91,7 +91,7 @@ fn a_pinned_spacing_never_beats_the_free_optimum() {
 fn delta_e(rho: f64, u: f64) -> f64 {
     let t = [1000, 2000].map(|n| tube(rho, u, n, FREE).solution.objective);
     let s = [1000, 2000].map(|n| {
-        solve_cold(&SingleSpec::new(rho, u, n), &Settings::default())
+        cold::<Single>(&SingleSpec::new(rho, u, n), &Settings::default())
             .unwrap()
             .solution
             .objective
@@ -134,12 +134,47 @@ fn the_largest_optimal_spacing_at_short_range_is_between_2_4_and_2_6() {
     let us = [2.3, 2.4, 2.5, 2.6, 2.7];
     let ls: Vec<f64> = us
         .iter()
-        .map(|&u| tube(0.01, u, 1000, FREE).spacing())
+        .map(|&u| tube(0.01, u, 1000, FREE).spacings()[0])
         .collect();
     let (_, l_max) = parabola_min(&us, &ls.iter().map(|l| -l).collect::<Vec<_>>());
     assert!(
         (2.4..2.6).contains(&-l_max),
         "max L = {} from {ls:?}",
         -l_max
+    );
+}
+
+/// Without the hard-sphere bound L falls to its floor R at ρ = 0.1, u = 2, and then image
+/// particles up to three periods away reach the half period. The reported energy must equal
+/// that of the same profile with every image out to 50 periods: the Morse tail beyond the
+/// 20ρ the scene models is below 2u·e^(−20) ≈ 8e-9 per unit area, on a membrane of area < 4.
+#[test]
+fn at_the_spacing_floor_every_image_particle_in_range_adheres() {
+    use tubewrap::nlp::LocalTerm;
+    use tubewrap::scene::curve::{Adhesion, Locals, NodeEnergy, Part};
+    let st = tube(0.1, 2.0, 600, Spacing::Free { hard_sphere: false });
+    assert_eq!(st.spacings()[0], 1.0, "L rests on its floor");
+    let all = NodeEnergy {
+        adhesion: Adhesion {
+            u: 2.0,
+            rho: 0.1,
+            centres: vec![0.0],
+            images: (-50..=50).filter(|&k| k != 0).map(|k| k as f64).collect(),
+        },
+        part: Part::Total,
+    };
+    let (pc, x) = (&st.model.pieces[0], &st.solution.x);
+    let brute: f64 = (0..=pc.n())
+        .map(|i| {
+            let mut loc = Locals::default();
+            let g = pc.geom(i, &mut loc);
+            let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+            all.eval(&local, &(g, 2.0 * pc.weight(i)))
+        })
+        .sum();
+    let e = st.solution.objective;
+    assert!(
+        (e - brute).abs() < 1e-7,
+        "E = {e}, with every image {brute}"
     );
 }

@@ -54,8 +54,18 @@ fn chain_profile(
     color: usize,
     label: String,
 ) -> (Vec<Series>, Vec<(f64, f64, f64)>) {
-    let right: Vec<(f64, f64)> = r.profile.iter().map(|&(x, z)| (offset + x, z)).collect();
-    let left: Vec<(f64, f64)> = r.profile.iter().map(|&(x, z)| (offset - x, z)).collect();
+    let right: Vec<(f64, f64)> = r
+        .observed
+        .profile
+        .iter()
+        .map(|&(x, z)| (offset + x, z))
+        .collect();
+    let left: Vec<(f64, f64)> = r
+        .observed
+        .profile
+        .iter()
+        .map(|&(x, z)| (offset - x, z))
+        .collect();
     let series = vec![
         Series {
             color: Some(color),
@@ -67,6 +77,7 @@ fn chain_profile(
         },
     ];
     let circles = r
+        .observed
         .chain
         .as_ref()
         .map(|c| c.centres.iter().map(|&z| (offset, z, 1.0)).collect())
@@ -114,7 +125,7 @@ pub fn fig7(out: &Path, progress: bool) -> Result<(), Error> {
         };
         let d = best_energy(c) - best_energy(s) - best_energy(t);
         let bar = [c, s, t].iter().filter_map(|r| error_bar(r)).sum::<f64>();
-        let ch = c.chain.as_ref();
+        let ch = c.observed.chain.as_ref();
         let force = ch.and_then(|c| c.contact_forces.first().copied().flatten());
         csv.row(&[
             c.u.to_string(),
@@ -138,7 +149,11 @@ pub fn fig7(out: &Path, progress: bool) -> Result<(), Error> {
         let Some(r) = find(&chain, 0.1, u) else {
             continue;
         };
-        let l = r.chain.as_ref().and_then(|c| c.spacings.first().copied());
+        let l = r
+            .observed
+            .chain
+            .as_ref()
+            .and_then(|c| c.spacings.first().copied());
         let label = format!("u = {u}, L = {:.3}R", l.unwrap_or(f64::NAN));
         let (s, c) = chain_profile(r, 4.0 * k as f64, k, label);
         series.extend(s);
@@ -225,7 +240,7 @@ pub fn chains(out: &Path, progress: bool) -> Result<(), Error> {
                 prev = None;
                 continue;
             };
-            let c = r.chain.as_ref();
+            let c = r.observed.chain.as_ref();
             let e = best_energy(r);
             let nf = *n as f64;
             let estimate = e1 + (nf - 1.0) * et;
@@ -408,11 +423,12 @@ pub fn fig1(out: &Path, progress: bool) -> Result<(), Error> {
     let c = find(&two, 0.1, 3.0).ok_or_else(|| missing("two-particle"))?;
     let t = find(&tube, 0.1, 3.0).ok_or_else(|| missing("tube"))?;
     let two_centres = c
+        .observed
         .chain
         .as_ref()
         .map(|c| c.centres.clone())
         .unwrap_or_default();
-    let l = t.spacing.unwrap_or(2.0);
+    let l = t.observed.spacing.unwrap_or(2.0);
     let tube_centres = [-l, 0.0, l];
     let states: [(&str, &StateRecord, Vec<f64>, f64); 3] = [
         ("single", s, vec![1.0], best_energy(s)),
@@ -422,7 +438,7 @@ pub fn fig1(out: &Path, progress: bool) -> Result<(), Error> {
     let mut meshes_summary = Vec::new();
     let mut prof = Csv::new(&["state", "r", "z"]);
     for (name, r, centres, _) in &states {
-        let meshes = state_meshes(&r.profile, centres);
+        let meshes = state_meshes(&r.observed.profile, centres);
         let path = out.join(format!("{name}.obj"));
         let comment = format!(
             "tubewrap {} fig1: {name}, rho = 0.1, u = 3 (R = 1); axis of revolution z\n\
@@ -441,7 +457,7 @@ pub fn fig1(out: &Path, progress: bool) -> Result<(), Error> {
                 "closed": is_closed(m.vertices.len(), &m.faces),
             })).collect::<Vec<_>>(),
         }));
-        for &(x, z) in &r.profile {
+        for &(x, z) in &r.observed.profile {
             prof.row(&[name.to_string(), num(Some(x)), num(Some(z))]);
         }
     }
@@ -451,19 +467,19 @@ pub fn fig1(out: &Path, progress: bool) -> Result<(), Error> {
         view(
             "(a) single particle",
             format!("E = {:.3} κ", states[0].3),
-            &s.profile,
+            &s.observed.profile,
             &states[0].2,
         ),
         view(
             "(b) two-particle tube",
             format!("E = {:.3} κ per particle", states[1].3),
-            &c.profile,
+            &c.observed.profile,
             &states[1].2,
         ),
         view(
             "(c) three central particles of a long tube",
             format!("E = {:.3} κ per particle", states[2].3),
-            &t.profile,
+            &t.observed.profile,
             &states[2].2,
         ),
     ];

@@ -8,10 +8,12 @@ use super::{draw, plot_err};
 use crate::error::Error;
 use crate::output::plot::{Plot, Series};
 use crate::output::{Csv, num, write_atomic};
-use crate::scene::chain::{ChainSpec, ChainStart, solve_chain};
-use crate::scene::single::{SingleSpec, solve_cold};
-use crate::scene::tube::{TubeSpec, TubeStart, solve_tube};
+use crate::scene::chain::{Chain, ChainSpec};
+use crate::scene::single::{Single, SingleSpec};
+use crate::scene::tube::{Tube, TubeSpec};
+use crate::scene::{Scene, SceneError, Spec, State, cold};
 use crate::sqp::Settings;
+use crate::study::richardson;
 use std::path::Path;
 use std::time::Instant;
 
@@ -49,23 +51,20 @@ impl Case {
     pub fn solve(&self, points: usize, settings: &Settings) -> (String, f64, f64, usize) {
         let t = Instant::now();
         // (physical, solution), or why there is no state.
+        fn run<S: Scene>(
+            spec: &Spec<S::Options>,
+            settings: &Settings,
+        ) -> Result<(bool, crate::sqp::Solution), SceneError> {
+            cold::<S>(spec, settings).map(|s: State<S>| (s.is_physical(), s.solution))
+        }
         let res = match *self {
             Case::Single { rho, graded } => {
-                let spec = SingleSpec {
-                    graded,
-                    ..SingleSpec::new(rho, 3.0, points)
-                };
-                solve_cold(&spec, settings).map(|s| (s.is_physical(), s.solution))
+                let mut spec = SingleSpec::new(rho, 3.0, points);
+                spec.options.graded = graded;
+                run::<Single>(&spec, settings)
             }
-            Case::Tube { rho } => {
-                let s = solve_tube(&TubeSpec::new(rho, 3.0, points), settings, TubeStart::Cold);
-                Ok((s.is_physical(), s.solution))
-            }
-            Case::Chain { rho } => {
-                let spec = ChainSpec::new(rho, 3.0, 2, points);
-                solve_chain(&spec, settings, ChainStart::Cold)
-                    .map(|s| (s.is_physical(), s.solution))
-            }
+            Case::Tube { rho } => run::<Tube>(&TubeSpec::new(rho, 3.0, points), settings),
+            Case::Chain { rho } => run::<Chain>(&ChainSpec::new(rho, 3.0, 2, points), settings),
         };
         let time = t.elapsed().as_secs_f64();
         match res {
@@ -121,7 +120,8 @@ pub fn extrapolate(e: &[(usize, f64)]) -> Option<(f64, f64, f64)> {
     }
     let (e1, e2, e3) = (fin[n - 3].1, fin[n - 2].1, fin[n - 1].1);
     let order = ((e1 - e2) / (e2 - e3)).abs().log2();
-    Some((e3 + (e3 - e2) / 3.0, 1.25 * (e3 - e2).abs() / 3.0, order))
+    let (e_inf, bar) = richardson(fin[n - 1].0, e3, fin[n - 2].0, e2);
+    Some((e_inf, bar, order))
 }
 
 pub fn convergence(out: &Path, progress: bool) -> Result<(), Error> {

@@ -70,6 +70,11 @@ impl Nlp {
         self
     }
 
+    /// The bounds (lower, upper) of variable `i`.
+    pub fn bounds(&self, i: usize) -> (f64, f64) {
+        (self.lower[i], self.upper[i])
+    }
+
     /// Name variable `i` (used when its bound is reported active).
     pub fn set_name(&mut self, i: usize, name: impl Into<String>) -> &mut Self {
         self.names[i] = Some(name.into());

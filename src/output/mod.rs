@@ -5,7 +5,33 @@ pub mod plot;
 pub mod view3d;
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Why a plot could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("cannot create {}: {source}", .path.display())]
+    Dir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The drawing backend failed (its message).
+    #[error("cannot draw a plot: {0}")]
+    Draw(String),
+}
+
+impl PlotError {
+    /// The directory a plot goes into, created.
+    pub(crate) fn create_parent(base: &Path) -> Result<(), PlotError> {
+        match base.parent() {
+            Some(dir) => std::fs::create_dir_all(dir).map_err(|source| PlotError::Dir {
+                path: dir.to_path_buf(),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+}
 
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename,
 /// so an interrupted run never leaves a half-written file.

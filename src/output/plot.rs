@@ -1,6 +1,7 @@
 //! Line plots in the style of the paper's panels, written as SVG and PNG. Text on PNGs uses
 //! the bundled DejaVu Sans (no system fonts needed).
 
+use super::PlotError;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use std::path::Path;
@@ -125,11 +126,11 @@ impl Plot {
     fn draw<DB: DrawingBackend>(
         &self,
         root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String>
+    ) -> Result<(), PlotError>
     where
         DB::ErrorType: 'static,
     {
-        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{err:?}");
+        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{err:?}"));
         root.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut chart = ChartBuilder::on(&root)
@@ -220,11 +221,9 @@ impl Plot {
     }
 
     /// Write `<base>.svg` and `<base>.png`.
-    pub fn write(&self, base: &Path) -> Result<(), String> {
+    pub fn write(&self, base: &Path) -> Result<(), PlotError> {
         register();
-        if let Some(dir) = base.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-        }
+        PlotError::create_parent(base)?;
         let size = self.size();
         let svg = base.with_extension("svg");
         let png = base.with_extension("png");

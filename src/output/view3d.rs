@@ -1,6 +1,7 @@
 //! Shaded 3D views of meshes, drawn as flat-shaded polygons back to front (the painter's
 //! algorithm) in an orthographic projection, so one drawing gives both the SVG and the PNG.
 
+use super::PlotError;
 use crate::surface::PolyMesh;
 use plotters::prelude::*;
 use std::path::Path;
@@ -95,11 +96,11 @@ impl Scene3d {
     fn draw<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), String>
+    ) -> Result<(), PlotError>
     where
         DB::ErrorType: 'static,
     {
-        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{err:?}");
+        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{err:?}"));
         let (w, h) = area.dim_in_pixel();
         let (top, bottom, margin) = (40.0, 40.0, 12.0);
         let faces = self.project();
@@ -143,11 +144,11 @@ impl Scene3d {
 fn draw_all<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     panels: &[Scene3d],
-) -> Result<(), String>
+) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
-    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| format!("{err:?}");
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{err:?}"));
     root.fill(&WHITE).map_err(e)?;
     let areas = root.split_evenly((1, panels.len().max(1)));
     for (p, a) in panels.iter().zip(&areas) {
@@ -159,11 +160,13 @@ where
 
 /// Write the panels side by side as `<base>.svg` and `<base>.png`, each panel
 /// `panel_size` pixels.
-pub fn write_views(base: &Path, panels: &[Scene3d], panel_size: (u32, u32)) -> Result<(), String> {
+pub fn write_views(
+    base: &Path,
+    panels: &[Scene3d],
+    panel_size: (u32, u32),
+) -> Result<(), PlotError> {
     super::plot::register();
-    if let Some(dir) = base.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
-    }
+    PlotError::create_parent(base)?;
     let size = (panel_size.0 * panels.len().max(1) as u32, panel_size.1);
     draw_all(
         SVGBackend::new(&base.with_extension("svg"), size).into_drawing_area(),

@@ -2,44 +2,51 @@
 //! (model.md, scene 3). The membrane starts at the pole below the first particle (centre
 //! z = 1), wraps every particle and leaves the last one for the free membrane.
 //!
-//! The layout is the single particle's wrapped one stretched over the chain: z(r) at the
-//! pole, one r(z) belt over all particles and the necks between them, and the z(r) flare
-//! beyond the last particle (its junction at a 45° tangent after the last particle's
-//! steepest point). Particle k + 1 sits at 1 + L_1 + … + L_k; the spacings L_k are the
-//! problem's last variables, each with the hard-sphere bound L_k ≥ 2R (or pinned). Every node
-//! feels every particle; clearance rows keep the pole and belt off the first particle's core,
-//! the belt off every core, and the flare off the last one's.
+//! The layout is the single particle's wrapped [`profile`](super::profile) stretched over
+//! the chain: z(r) at the pole, one r(z) belt over all particles and the necks between them,
+//! and the z(r) flare beyond the last particle (its junction at a 45° tangent after the last
+//! particle's steepest point). Particle k + 1 sits at 1 + L_1 + … + L_k; the spacings L_k are
+//! the problem's last variables, each with the hard-sphere bound L_k ≥ 2R (or pinned). Every
+//! node feels every particle; clearance rows keep the pole and belt off the first particle's
+//! core, the belt off every core, and the flare off the last one's.
 
-use super::better;
-use super::curve::{Adhesion, CLEARANCE_DEPTH, Clearance, NodeEnergy, Part, Piece, Src};
-use super::refit::{self, Refit};
-use super::shape::Shape;
-use super::single::{
-    CENTRE, COARSE_POINTS, FLARE_JUNCTION_ANGLE, Grid, JUNCTION_RADIUS, Layout, add_profile_terms,
-    cap_and_catenoid, cold_angle, initial_wrapped, wrapped_grid, wrapped_pieces, wrapping_limits,
+use super::curve::{Adhesion, NodeEnergy, Part, Src};
+use super::profile::{
+    CENTRE, FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance,
+    coarse_points, cold_angle, fit_wrapped, initial_wrapped, refit_start, wrapped_pieces,
 };
-use super::tube::{Spacing, start_profile};
+use super::roles::Problem;
+use super::shape::Shape;
+use super::spacing::Spacing;
+use super::tube::start_profile;
+use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
+use crate::config::{Config, DEFAULT_NECK_MIN, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
-use crate::nlp::Nlp;
-use crate::observe::{DensitySample, Observables, observe};
-use crate::sqp::{Settings, Solution};
-use serde::Serialize;
+use crate::observe::{Observed, observe};
+use crate::sqp::Solution;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Most particles a chain may hold: every spacing is a local variable of every node, and a
 /// belt node's stencil (3 values, 2 junctions, n − 1 spacings) must stay within
 /// [`crate::nlp::MAX_LOCAL_ARITY`].
 pub const MAX_PARTICLES: usize = 8;
+/// The flare junction is sought beyond this depth below the last particle's centre (past
+/// the last neck).
+pub const LAST_NECK_DEPTH: f64 = 0.3;
+/// A chain's exit leaves its last particle at least this polar angle wrapped.
+const MIN_EXIT_ANGLE_DEG: f64 = 100.0;
+/// Segments per quarter circle and per half period of the analytic start.
+const START_SEGMENTS: usize = 400;
 
-/// What defines a chain problem besides its grid.
+/// A chain of particles.
+pub struct Chain;
+
+/// What a chain state has besides (ρ, u, points).
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ChainSpec {
-    pub rho: f64,
-    pub u: f64,
+pub struct ChainOptions {
     /// Number of particles, 2 ≤ n ≤ [`MAX_PARTICLES`].
     pub particles: usize,
-    /// Total number of profile points.
-    pub points: usize,
     /// Truncation radius of the free membrane.
     pub outer_radius: f64,
     /// Smallest radius of the belt (keeps the necks open).
@@ -47,139 +54,44 @@ pub struct ChainSpec {
     pub spacing: Spacing,
 }
 
-impl ChainSpec {
-    pub fn new(rho: f64, u: f64, particles: usize, points: usize) -> Self {
+pub type ChainSpec = Spec<ChainOptions>;
+pub type ChainState = State<Chain>;
+
+impl ChainOptions {
+    /// `particles` particles with L_k free under the hard-sphere bound, the default
+    /// truncation and neck floor.
+    pub fn new(particles: usize) -> Self {
         Self {
-            rho,
-            u,
             particles,
-            points,
-            outer_radius: 3.0,
-            neck_min: 0.005,
+            outer_radius: DEFAULT_OUTER_RADIUS,
+            neck_min: DEFAULT_NECK_MIN,
             spacing: Spacing::Free { hard_sphere: true },
         }
     }
 }
 
-/// Bounds on every L_k and the name an active bound is reported under.
-fn spacing_bounds(spacing: Spacing) -> (f64, f64, &'static str) {
-    match spacing {
-        Spacing::Free { hard_sphere: true } => (2.0, f64::INFINITY, "hard_sphere"),
-        Spacing::Free { hard_sphere: false } => (1.0, f64::INFINITY, "spacing_floor"),
-        Spacing::Pinned(l) => (l, l, "pinned_spacing"),
+impl Spec<ChainOptions> {
+    /// A chain of `particles` with the default options.
+    pub fn new(rho: f64, u: f64, particles: usize, points: usize) -> Self {
+        Spec::with_options(rho, u, points, ChainOptions::new(particles))
     }
 }
 
-/// A built chain problem.
-pub struct ChainModel {
-    pub spec: ChainSpec,
-    pub grid: Grid,
-    pub pieces: Vec<Piece>,
-    pub nlp: Nlp,
-    pub energy: NodeEnergy,
-    /// The variables holding L_1 … L_(n−1).
-    pub spacing_vars: Vec<usize>,
-}
-
-impl ChainModel {
-    pub fn build(spec: &ChainSpec, grid: &Grid) -> ChainModel {
-        let n = spec.particles;
-        assert!(
-            (2..=MAX_PARTICLES).contains(&n),
-            "a chain has 2 to {MAX_PARTICLES} particles"
-        );
-        let r_out = spec.outer_radius;
-        let (pieces, nv) = wrapped_pieces(grid, r_out);
-        let spacing_vars: Vec<usize> = (nv..nv + n - 1).collect();
-        let centres: Vec<Vec<(Src, f64)>> = (0..n)
-            .map(|j| {
-                let mut c = vec![(Src::Const(CENTRE), 1.0)];
-                c.extend(spacing_vars[..j].iter().map(|&v| (Src::Var(v), 1.0)));
-                c
-            })
-            .collect();
-        let pieces: Vec<Piece> = pieces
-            .into_iter()
-            .map(|p| p.with_centres(centres.clone()))
-            .collect();
-        let energy = NodeEnergy {
-            adhesion: Adhesion {
-                u: spec.u,
-                rho: spec.rho,
-                centres: Vec::new(),
-                images: Vec::new(),
-            },
-            part: Part::Total,
-        };
-        let mut nlp = Nlp::new(nv + n - 1);
-        let d_min = -CLEARANCE_DEPTH * spec.rho;
-        let clearance = |piece: usize| {
-            let which: Vec<usize> = match piece {
-                0 => vec![0],
-                1 => (0..n).collect(),
-                _ => vec![n - 1],
-            };
-            which
-                .into_iter()
-                .map(|j| {
-                    (
-                        format!(".p{}", j + 1),
-                        Clearance {
-                            centre: 0.0,
-                            d_min,
-                            image: None,
-                            moving: Some(j),
-                        },
-                    )
-                })
-                .collect()
-        };
-        add_profile_terms(
-            &mut nlp,
-            &pieces,
-            Layout::Wrapped,
-            &energy,
-            spec.neck_min,
-            r_out,
-            &clearance,
-        );
-        let (lo, hi, name) = spacing_bounds(spec.spacing);
-        for (k, &v) in spacing_vars.iter().enumerate() {
-            nlp.set_bounds(v, lo, hi)
-                .set_name(v, format!("{name}[{}]", k + 1));
-        }
-        ChainModel {
-            spec: spec.clone(),
-            grid: grid.clone(),
-            pieces,
-            nlp,
-            energy,
-            spacing_vars,
-        }
-    }
-
-    /// The start vector: the shape interpolated onto this grid, with the given spacings.
-    pub fn initial(&self, shape: &Shape, spacings: &[f64]) -> Result<Vec<f64>, String> {
-        let mut x = vec![0.0; self.nlp.num_vars()];
-        let (lo, hi, _) = spacing_bounds(self.spec.spacing);
-        for (&v, &l) in self.spacing_vars.iter().zip(spacings) {
-            x[v] = l.clamp(lo, hi);
-        }
-        let fj = flare_junction(shape, last_centre(spacings))
-            .ok_or("the start shape never turns steeper than 45° after the last particle")?;
-        initial_wrapped(&self.pieces, shape, self.spec.outer_radius, fj, &mut x)?;
-        Ok(x)
-    }
-
-    /// The particle centres at x.
-    pub fn centres(&self, x: &[f64]) -> Vec<f64> {
-        self.pieces[0].centre_values(x)
-    }
-
-    /// The profile at x as a polyline from the pole outwards.
-    pub fn shape(&self, x: &[f64]) -> Shape {
-        Shape::of_pieces(&self.pieces, x)
-    }
+/// What a chain state adds to a record.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ChainRecord {
+    pub particles: usize,
+    /// E_np / n.
+    pub energy_per_particle: f64,
+    /// L_1 … L_(n−1).
+    pub spacings: Vec<f64>,
+    /// dE/dL_k where L_k is held (on a bound, or pinned), else None.
+    pub contact_forces: Vec<Option<f64>>,
+    /// Each particle's wrapped fraction.
+    pub wrapped_fractions: Vec<f64>,
+    /// Narrowest radius between neighbours, then of the exit neck.
+    pub necks: Vec<f64>,
+    pub centres: Vec<f64>,
 }
 
 fn last_centre(spacings: &[f64]) -> f64 {
@@ -187,36 +99,63 @@ fn last_centre(spacings: &[f64]) -> f64 {
 }
 
 /// The flare junction of a chain's shape: the first point at a 45° tangent after the
-/// steepest point beyond the last particle's lower part (its centre minus 0.3R, past the last
-/// neck).
+/// steepest point beyond the last particle's lower part (past the last neck).
 pub fn flare_junction(shape: &Shape, last_centre: f64) -> Option<(usize, (f64, f64))> {
-    let (k0, _, _) = shape.crossing(1, last_centre - 0.3, 0)?;
+    let (k0, _, _) = shape.crossing(1, last_centre - LAST_NECK_DEPTH, 0)?;
     let k_steep =
         (k0..shape.segments()).max_by(|&a, &b| shape.angle(a).total_cmp(&shape.angle(b)))?;
-    if shape.angle(k_steep) < FLARE_JUNCTION_ANGLE + 0.1 {
+    if shape.angle(k_steep) < FLARE_JUNCTION_ANGLE + super::single::WRAPPED_MIN_EXCESS {
         return None;
     }
     shape.angle_point_after_steepest_from(k0, FLARE_JUNCTION_ANGLE)
 }
 
+fn no_flare() -> SceneError {
+    SceneError::Shape("the profile never turns steeper than 45° after the last particle".into())
+}
+
 /// The grid for a chain's shape: the wrapped layout's split of points, uniform.
-pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Grid, String> {
-    let (ka, _, za) = shape
-        .crossing(0, JUNCTION_RADIUS, 0)
-        .ok_or("the profile does not reach the pole junction")?;
-    let (_, (rb, zb)) = flare_junction(shape, last_centre(spacings))
-        .ok_or("the profile never turns steeper than 45° after the last particle")?;
-    let span = zb - za;
-    if span <= 0.0 {
-        return Err("the profile's chart-1 part has no length".into());
+pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Grid, SceneError> {
+    let (_, fj) = flare_junction(shape, last_centre(spacings)).ok_or_else(no_flare)?;
+    fit_wrapped(spec, shape, spec.options.outer_radius, fj, |_, _| {
+        Mapping::Uniform
+    })
+}
+
+/// The start vector of `model`: the shape interpolated onto its grid, with the given
+/// spacings.
+fn initial(model: &Model<Chain>, shape: &Shape, spacings: &[f64]) -> Result<Vec<f64>, SceneError> {
+    let mut x = vec![0.0; model.nlp.num_vars()];
+    let (lo, hi, _, _) = model.spec.options.spacing.bounds();
+    for (s, &l) in model.spacings.iter().zip(spacings) {
+        x[s.var] = l.clamp(lo, hi);
     }
-    Ok(wrapped_grid(
-        spec.points,
-        shape.angle(ka),
-        span,
-        spec.outer_radius - rb,
-        Mapping::Uniform,
-    ))
+    let fj = flare_junction(shape, last_centre(spacings)).ok_or_else(no_flare)?;
+    initial_wrapped(
+        &model.pieces,
+        shape,
+        model.spec.options.outer_radius,
+        fj,
+        &mut x,
+    )?;
+    Ok(x)
+}
+
+/// A start from a shape and spacings on a grid fitted to them.
+pub fn start_from(
+    spec: &ChainSpec,
+    shape: &Shape,
+    spacings: &[f64],
+    label: &str,
+) -> Result<Start<Chain>, SceneError> {
+    let model = Chain::build(spec, &fit_grid(spec, shape, spacings)?);
+    let x0 = initial(&model, shape, spacings)?;
+    Ok(Start {
+        label: label.into(),
+        model,
+        x0,
+        multipliers: None,
+    })
 }
 
 /// An analytic start: particle 1 wrapped from its pole to its equator; between neighbours
@@ -224,7 +163,7 @@ pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Gri
 /// particle wrapped up to the polar angle θ₀ and left along the tangent catenoid out to
 /// `outer`. Returns the shape and the spacings.
 pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<f64>) {
-    let m = 400;
+    let m = START_SEGMENTS;
     let mut pts: Vec<(f64, f64)> = (0..=m)
         .map(|i| {
             let th = 0.5 * PI * i as f64 / m as f64;
@@ -244,7 +183,7 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
         }
         c += 2.0 * half;
     }
-    let exit = cap_and_catenoid(theta0.max(100f64.to_radians()), outer);
+    let exit = cap_and_catenoid(theta0.max(MIN_EXIT_ANGLE_DEG.to_radians()), outer);
     pts.extend(
         exit.points
             .iter()
@@ -254,87 +193,135 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
     (Shape::new(pts), vec![2.0 * half; n - 1])
 }
 
-/// A solved (or failed) chain state and how it was reached.
-pub struct ChainState {
-    pub model: ChainModel,
-    pub solution: Solution,
-    pub path: Vec<String>,
-}
+impl Scene for Chain {
+    const NAME: &'static str = "chain";
+    type Grid = Grid;
+    type Options = ChainOptions;
+    const SWEEP: Sweep = Sweep::OneWay;
+    /// At u = 3 both cold starts reach physical states.
+    const FALLBACK: Fallback = Fallback { u: 3.0, step: 0.5 };
 
-/// What a chain state shows, beyond the profile observables.
-#[derive(Clone, Debug, Serialize)]
-pub struct ChainObservables {
-    /// E_np, the whole chain.
-    pub energy: f64,
-    pub energy_per_particle: f64,
-    pub bending: f64,
-    pub adhesion: f64,
-    /// L_1 … L_(n−1).
-    pub spacings: Vec<f64>,
-    /// dE/dL_k where L_k is held (its hard-sphere bound active, or pinned), else None.
-    pub contact_forces: Vec<Option<f64>>,
-    /// Each particle's wrapped fraction.
-    pub wrapped_fraction: Vec<f64>,
-    /// Narrowest radius between neighbours k and k + 1, then of the exit neck.
-    pub necks: Vec<f64>,
-    pub centres: Vec<f64>,
-    pub profile: Vec<(f64, f64)>,
-    pub densities: Vec<DensitySample>,
-    pub contact_angle: Option<f64>,
-}
-
-impl ChainState {
-    pub fn converged(&self) -> bool {
-        self.solution.converged()
+    fn min_points(o: &ChainOptions) -> usize {
+        MIN_POINTS_SINGLE * o.particles
     }
 
-    pub fn spacings(&self) -> Vec<f64> {
-        self.model
-            .spacing_vars
-            .iter()
-            .map(|&v| self.solution.x[v])
+    /// (A config's validation guarantees the number of particles.)
+    fn options(cfg: &Config) -> ChainOptions {
+        let mut o = ChainOptions::new(cfg.scene.particles.unwrap_or(2));
+        (o.outer_radius, o.neck_min) = (cfg.scene.outer_radius(), cfg.scene.neck_min());
+        o.spacing = Spacing::of(cfg);
+        o
+    }
+
+    fn build(spec: &ChainSpec, grid: &Grid) -> Model<Chain> {
+        let n = spec.options.particles;
+        assert!(
+            (2..=MAX_PARTICLES).contains(&n),
+            "a chain has 2 to {MAX_PARTICLES} particles"
+        );
+        let r_out = spec.options.outer_radius;
+        let (pieces, nv) = wrapped_pieces(grid, r_out);
+        let spacing_vars: Vec<usize> = (nv..nv + n - 1).collect();
+        let centres: Vec<Vec<(Src, f64)>> = (0..n)
+            .map(|j| {
+                let mut c = vec![(Src::Const(CENTRE), 1.0)];
+                c.extend(spacing_vars[..j].iter().map(|&v| (Src::Var(v), 1.0)));
+                c
+            })
+            .collect();
+        let pieces: Vec<_> = pieces
+            .into_iter()
+            .map(|p| p.with_centres(centres.clone()))
+            .collect();
+        let adhesion = Adhesion {
+            u: spec.u,
+            rho: spec.rho,
+            centres: Vec::new(),
+            images: Vec::new(),
+        };
+        let energy = NodeEnergy {
+            adhesion,
+            part: Part::Total,
+        };
+        let mut prob = Problem::new(nv + n - 1);
+        let rho = spec.rho;
+        // The pole off the first particle, the belt off every one, the flare off the last.
+        let clearances = |piece: usize| {
+            let which: Vec<usize> = match piece {
+                0 => vec![0],
+                1 => (0..n).collect(),
+                _ => vec![n - 1],
+            };
+            which
+                .into_iter()
+                .map(|j| (format!(".p{}", j + 1), clearance(rho, 0.0, Some(j))))
+                .collect()
+        };
+        let terms = ProfileTerms {
+            layout: Layout::Wrapped,
+            energy: &energy,
+            neck_min: spec.options.neck_min,
+            r_out,
+            clearances: &clearances,
+        };
+        terms.add(&mut prob, &pieces);
+        let (lo, hi, role, name) = spec.options.spacing.bounds();
+        for (k, &v) in spacing_vars.iter().enumerate() {
+            prob.bound(v, lo, hi, role);
+            prob.nlp.set_name(v, format!("{name}[{}]", k + 1));
+        }
+        let spacings = spacing_vars
+            .into_iter()
+            .map(|var| SpacingVar { var, factor: 1.0 })
+            .collect();
+        Model::new(spec, grid, prob, pieces, energy, spacings)
+    }
+
+    fn refit(model: &Model<Chain>, solution: &Solution) -> Option<Start<Chain>> {
+        let sh = Shape::of_pieces(&model.pieces, &solution.x);
+        let l: Vec<f64> = model.spacings.iter().map(|s| solution.x[s.var]).collect();
+        refit_start(model, fit_grid(&model.spec, &sh, &l), |m| {
+            initial(m, &sh, &l)
+        })
+    }
+
+    /// The contact lines are found on a coarse grid, then refined.
+    fn coarse(spec: &ChainSpec) -> Option<ChainSpec> {
+        Some(spec.with_points(coarse_points(spec.points, spec.options.particles)?))
+    }
+
+    /// Touching particles and deeply wrapped ones (or the pinned spacing).
+    fn cold_starts(spec: &ChainSpec) -> Vec<Result<Start<Chain>, SceneError>> {
+        let theta0 = cold_angle(spec.u);
+        let o = &spec.options;
+        o.spacing
+            .starts()
+            .into_iter()
+            .map(|(l, label)| {
+                let (shape, ls) = chain_start(o.particles, 0.5 * l, theta0, o.outer_radius);
+                start_from(spec, &shape, &ls, label)
+            })
             .collect()
     }
 
-    pub fn shape(&self) -> Shape {
-        self.model.shape(&self.solution.x)
+    fn same_grid(prev: &ChainSpec, next: &ChainSpec) -> bool {
+        let (a, b) = (&prev.options, &next.options);
+        prev.points == next.points && a.particles == b.particles && a.outer_radius == b.outer_radius
     }
 
-    /// Active wrapping limits (neck floor, slope, fold-back, flare junction radius).
-    pub fn wrapping_limits(&self) -> Vec<String> {
-        wrapping_limits(&self.solution)
+    fn start_like(spec: &ChainSpec, prev: &ChainState) -> Result<Start<Chain>, SceneError> {
+        let label = "start from a neighbouring state on another grid";
+        start_from(spec, &prev.shape(), &prev.spacings(), label)
     }
 
-    pub fn is_physical(&self) -> bool {
-        self.converged() && self.wrapping_limits().is_empty()
-    }
-
-    /// The profile observables (energies, wrapped fractions, densities).
-    pub fn profile_observables(&self) -> Observables {
-        observe(&self.model.pieces, &self.model.energy, &self.solution.x)
-    }
-
-    pub fn observe(&self) -> ChainObservables {
-        let x = &self.solution.x;
-        let obs = self.profile_observables();
-        let centres = self.model.centres(x);
-        let (_, _, held_name) = spacing_bounds(self.model.spec.spacing);
-        let pinned = matches!(self.model.spec.spacing, Spacing::Pinned(_));
-        let contact_forces = self
-            .model
-            .spacing_vars
-            .iter()
-            .enumerate()
-            .map(|(k, &v)| {
-                let name = format!("{held_name}[{}]", k + 1);
-                let held = pinned || self.solution.active.iter().any(|a| a.name == name);
-                held.then(|| self.solution.bound_multipliers[v])
-            })
-            .collect();
+    fn observe(state: &ChainState) -> Observed {
+        let (x, m) = (&state.solution.x, &state.model);
+        let obs = observe(&m.pieces, &m.energy, x);
+        let centres = m.pieces[0].centre_values(x);
         // Necks: the narrowest radius between neighbouring centres, then beyond the last
         // (the profile's pole part lies below the first centre; its flare is wider than the
         // exit neck).
-        let necks = (0..centres.len())
+        let necks: Vec<f64> = (0..centres.len())
             .map(|k| {
                 let hi = centres.get(k + 1).copied().unwrap_or(f64::INFINITY);
                 obs.profile
@@ -344,257 +331,18 @@ impl ChainState {
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
-        let np = self.model.spec.particles as f64;
-        ChainObservables {
-            energy: obs.energy,
-            energy_per_particle: obs.energy / np,
-            bending: obs.bending,
-            adhesion: obs.adhesion,
-            spacings: self.spacings(),
-            contact_forces,
-            wrapped_fraction: obs.wrapped_fraction,
-            necks,
+        let record = ChainRecord {
+            particles: m.spec.options.particles,
+            energy_per_particle: obs.energy / m.spec.options.particles as f64,
+            spacings: state.spacings(),
+            contact_forces: state.spacing_forces(),
+            wrapped_fractions: obs.wrapped_fraction.clone(),
+            necks: necks.clone(),
             centres,
-            profile: obs.profile,
-            densities: obs.densities,
-            contact_angle: obs.contact_angle,
-        }
-    }
-
-    /// A state rebuilt from a stored grid and solution (to continue a sweep from it).
-    pub fn restore(
-        spec: &ChainSpec,
-        grid: &Grid,
-        x: Vec<f64>,
-        multipliers: Vec<f64>,
-    ) -> Option<Self> {
-        let model = ChainModel::build(spec, grid);
-        if x.len() != model.nlp.num_vars() || multipliers.len() != model.nlp.num_constraints() {
-            return None;
-        }
-        Some(Self {
-            model,
-            solution: Solution::restored(x, multipliers),
-            path: vec!["restored from a checkpoint".into()],
-        })
-    }
-}
-
-impl super::Candidate for ChainState {
-    fn solution(&self) -> &Solution {
-        &self.solution
-    }
-    fn is_physical(&self) -> bool {
-        ChainState::is_physical(self)
-    }
-}
-
-impl Refit for ChainModel {
-    fn nlp(&self) -> &Nlp {
-        &self.nlp
-    }
-
-    fn refitted(&self, solution: &Solution) -> Option<(Self, Vec<f64>, String)> {
-        let sh = self.shape(&solution.x);
-        let l: Vec<f64> = self.spacing_vars.iter().map(|&v| solution.x[v]).collect();
-        let grid = fit_grid(&self.spec, &sh, &l)
-            .ok()
-            .filter(|g| self.grid.should_refit(g))?;
-        let m = ChainModel::build(&self.spec, &grid);
-        let x = m.initial(&sh, &l).ok()?;
-        let what = format!(
-            "grid refit: {:?} → {:?}",
-            self.grid.intervals, m.grid.intervals
-        );
-        Some((m, x, what))
-    }
-}
-
-/// Solve on a model from x0, re-fitting the grid to the solution until it stays put.
-fn solve_refitting(
-    settings: &Settings,
-    model: ChainModel,
-    x0: Vec<f64>,
-    lambda: Option<Vec<f64>>,
-    mut path: Vec<String>,
-) -> ChainState {
-    let (model, solution) = refit::solve_refitting(settings, model, x0, lambda, &mut path);
-    ChainState {
-        model,
-        solution,
-        path,
-    }
-}
-
-/// Solve from a shape and spacings on a grid fitted to them.
-fn solve_from_shape(
-    spec: &ChainSpec,
-    settings: &Settings,
-    shape: &Shape,
-    spacings: &[f64],
-    what: &str,
-) -> Result<ChainState, String> {
-    let model = ChainModel::build(spec, &fit_grid(spec, shape, spacings)?);
-    let x0 = model.initial(shape, spacings)?;
-    Ok(solve_refitting(
-        settings,
-        model,
-        x0,
-        None,
-        vec![what.to_string()],
-    ))
-}
-
-/// Solve from a neighbouring state: warm on its grid when the grid fits, else from its
-/// shape and spacings (no cold fallback: continuations must not recurse into cold starts).
-fn solve_warm(
-    spec: &ChainSpec,
-    settings: &Settings,
-    prev: &ChainState,
-) -> Result<ChainState, String> {
-    let same = prev.model.spec.points == spec.points
-        && prev.model.spec.particles == spec.particles
-        && prev.model.spec.outer_radius == spec.outer_radius;
-    if !same {
-        return solve_from_shape(
-            spec,
-            settings,
-            &prev.shape(),
-            &prev.spacings(),
-            "start from a neighbouring state on another grid",
-        );
-    }
-    let model = ChainModel::build(spec, &prev.model.grid);
-    let mut x0 = prev.solution.x.clone();
-    let (lo, hi, _) = spacing_bounds(spec.spacing);
-    for &v in &model.spacing_vars {
-        x0[v] = x0[v].clamp(lo, hi);
-    }
-    Ok(solve_refitting(
-        settings,
-        model,
-        x0,
-        Some(prev.solution.multipliers.clone()),
-        vec!["warm start".into()],
-    ))
-}
-
-/// Where a cold start that fails continues from.
-pub const FALLBACK_U: f64 = 3.0;
-
-/// Continue from a cold state at u = [`FALLBACK_U`] towards `spec.u` in steps of at most
-/// 0.5; an error names the step that failed.
-fn continue_from_fallback(spec: &ChainSpec, settings: &Settings) -> Result<ChainState, String> {
-    let mut s = ChainSpec {
-        u: FALLBACK_U,
-        ..spec.clone()
-    };
-    let mut cur = solve_chain(&s, settings, ChainStart::Cold)?;
-    let steps = ((spec.u - FALLBACK_U).abs() / 0.5).ceil().max(1.0) as usize;
-    for k in 1..=steps {
-        s.u = if k == steps {
-            spec.u
-        } else {
-            FALLBACK_U + (spec.u - FALLBACK_U) * k as f64 / steps as f64
         };
-        let next = solve_warm(&s, settings, &cur)?;
-        if !next.converged() {
-            return Err(format!(
-                "the continuation from u = {FALLBACK_U} failed at u = {}: {}",
-                s.u, next.solution.message
-            ));
-        }
-        cur = next;
-    }
-    cur.path.insert(
-        0,
-        format!("continued from u = {FALLBACK_U} in {steps} steps"),
-    );
-    Ok(cur)
-}
-
-/// Where a chain solve starts.
-pub enum ChainStart<'a> {
-    /// From analytic starts: touching particles and deeply wrapped ones; the lower wins.
-    Cold,
-    /// From a neighbouring state (a sweep's previous point, or the same chain on another
-    /// grid).
-    From(&'a ChainState),
-}
-
-/// Solve a chain state.
-pub fn solve_chain(
-    spec: &ChainSpec,
-    settings: &Settings,
-    start: ChainStart,
-) -> Result<ChainState, String> {
-    match start {
-        ChainStart::From(prev) => {
-            let st = solve_warm(spec, settings, prev)?;
-            if st.converged() {
-                return Ok(st);
-            }
-            let cold = solve_chain(spec, settings, ChainStart::Cold)?;
-            Ok(better(st, cold))
-        }
-        ChainStart::Cold => {
-            if spec.points > 2 * COARSE_POINTS * spec.particles {
-                // Nested iteration, as for a single particle: the contact lines are found on
-                // a coarse grid, then refined.
-                let coarse_spec = ChainSpec {
-                    points: (spec.points / 4).max(COARSE_POINTS * spec.particles),
-                    ..spec.clone()
-                };
-                let coarse = solve_chain(&coarse_spec, settings, ChainStart::Cold)?;
-                if coarse.converged() {
-                    // (Not ChainStart::From: its cold fallback would come back here.)
-                    let mut fine = solve_warm(spec, settings, &coarse)?;
-                    if fine.converged() {
-                        fine.path.insert(
-                            0,
-                            format!("refined from a {}-point solution", coarse_spec.points),
-                        );
-                        return Ok(fine);
-                    }
-                }
-            }
-            let theta0 = cold_angle(spec.u);
-            let halves: Vec<(f64, &str)> = match spec.spacing {
-                Spacing::Pinned(l) => vec![(0.5 * l, "start at the pinned spacing")],
-                Spacing::Free { .. } => vec![
-                    (1.0, "shallow start, L = 2R"),
-                    (1.175, "deep start, L = 2.35R"),
-                ],
-            };
-            let mut best: Option<ChainState> = None;
-            let mut err = String::new();
-            for (half, what) in halves {
-                let (shape, l) = chain_start(spec.particles, half, theta0, spec.outer_radius);
-                match solve_from_shape(spec, settings, &shape, &l, what) {
-                    Ok(st) => {
-                        best = Some(match best {
-                            None => st,
-                            Some(b) => better(b, st),
-                        })
-                    }
-                    Err(e) => err = e,
-                }
-            }
-            if best.as_ref().is_some_and(|b| b.is_physical()) || spec.u == FALLBACK_U {
-                return best.ok_or(err);
-            }
-            // No start reached a physical state: continue from u = 3, where both starts
-            // do, in steps of at most 0.5.
-            match (best, continue_from_fallback(spec, settings)) {
-                (Some(b), Ok(c)) => Ok(better(b, c)),
-                (None, Ok(c)) => Ok(c),
-                (Some(b), Err(e)) => {
-                    let mut b = b;
-                    b.path.push(e);
-                    Ok(b)
-                }
-                (None, Err(e)) => Err(format!("{err}; {e}")),
-            }
-        }
+        let mut o = Observed::of_profile(obs, m.grid.layout.charts());
+        o.neck_radius = necks.first().copied();
+        o.chain = Some(record);
+        o
     }
 }

@@ -1,28 +1,346 @@
 //! Scenes: the arrangements that are minimised. A scene knows its charts, the particles in
-//! range and its symmetry; it builds an [`crate::nlp::Nlp`] from the physics and reads the
-//! solver's answer back as a profile.
+//! range and its symmetry; it builds an [`Nlp`] from the physics and reads the solver's
+//! answer back as a profile.
+//!
+//! Every scene implements [`Scene`]: build the problem from a [`Spec`] on a grid, the
+//! candidate cold starts, a continuation step from a neighbouring state, and what a state
+//! shows. The algorithms that combine these — cold solves with nested iteration and a
+//! continuation fallback, warm steps, sub-steps, the choice between two states — are written
+//! once, in [`drive`], for every scene. Constraint groups and bounds carry a [`Role`], and
+//! whether a state is physical is decided from the roles of its active constraints.
+//!
+//! Adding a scene: a file with a marker type implementing [`Scene`], a variant of
+//! [`crate::config::SceneKind`], and its arm in [`with_scene!`].
 
 pub mod chain;
 pub mod curve;
-pub mod refit;
+pub mod drive;
+pub mod profile;
+pub mod roles;
 pub mod shape;
 pub mod single;
+pub mod spacing;
 pub mod tube;
 
-/// A solved state as the scenes compare them when several starts or paths lead to one (ρ, u).
-pub trait Candidate {
-    fn solution(&self) -> &crate::sqp::Solution;
-    /// Converged and off the wrapping limits.
-    fn is_physical(&self) -> bool;
+pub use drive::{better, cold, from_neighbour, warm};
+pub use roles::{Problem, Role, Roles};
+
+use crate::config::Config;
+use crate::nlp::Nlp;
+use crate::observe::Observed;
+use crate::sqp::{ActiveKind, ConstraintRef, Settings, Solution, SolveError};
+use curve::{NodeEnergy, Piece};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use shape::Shape;
+use std::fmt::Debug;
+
+/// What defines one state: the point in parameter space, the resolution, and the scene's
+/// options.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spec<O> {
+    pub rho: f64,
+    pub u: f64,
+    /// Number of profile points.
+    pub points: usize,
+    pub options: O,
 }
 
-/// The better of two states: physical first, then converged, then the lower energy.
-pub fn better<S: Candidate>(a: S, b: S) -> S {
-    let key = |s: &S| (!s.is_physical(), !s.solution().converged());
-    match key(&a).cmp(&key(&b)) {
-        std::cmp::Ordering::Less => a,
-        std::cmp::Ordering::Greater => b,
-        _ if a.solution().objective <= b.solution().objective => a,
-        _ => b,
+impl<O: Clone> Spec<O> {
+    pub fn with_options(rho: f64, u: f64, points: usize, options: O) -> Self {
+        Self {
+            rho,
+            u,
+            points,
+            options,
+        }
     }
+
+    /// The same spec at another (ρ, u).
+    pub fn at(&self, rho: f64, u: f64) -> Self {
+        Self {
+            rho,
+            u,
+            ..self.clone()
+        }
+    }
+
+    /// The same spec on another number of points.
+    pub fn with_points(&self, points: usize) -> Self {
+        Self {
+            points,
+            ..self.clone()
+        }
+    }
+}
+
+/// How a sweep in u continues its states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sweep {
+    /// Upwards in the order given, each state from the last converged one.
+    OneWay,
+    /// Upwards and downwards, keeping at each u the better state (for scenes with two
+    /// branches that a one-way sweep can miss).
+    BothWays,
+}
+
+/// Where a cold solve that found no physical state continues from, and in what steps of u.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fallback {
+    pub u: f64,
+    pub step: f64,
+}
+
+/// A start: a built problem and a vector to start its solve from.
+pub struct Start<S: Scene> {
+    /// What the start is, for the state's path.
+    pub label: String,
+    pub model: Model<S>,
+    pub x0: Vec<f64>,
+    pub multipliers: Option<Vec<f64>>,
+}
+
+/// Why a scene could not produce a state.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// A start shape does not fit the charts (e.g. it never turns steep enough for chart 1).
+    #[error("{0}")]
+    Shape(String),
+    /// The solver refused the problem (a bug in the scene: it built an inconsistent one).
+    #[error("the scene built an invalid problem: {0}")]
+    Solve(#[from] SolveError),
+}
+
+/// A scene: one arrangement of particles and membrane, and how to solve it.
+pub trait Scene: Sized + Send + Sync + 'static {
+    /// The name of the scene in configs and outputs.
+    const NAME: &'static str;
+    const SWEEP: Sweep;
+    const FALLBACK: Fallback;
+    /// What a config sets besides (ρ, u, points).
+    type Options: Clone + Debug + PartialEq + Send + Sync;
+    /// The discretisation a problem is built on (stored in checkpoints).
+    type Grid: Clone + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync;
+
+    /// The options a config describes.
+    fn options(cfg: &Config) -> Self::Options;
+    /// Fewest points the scene accepts.
+    fn min_points(options: &Self::Options) -> usize;
+    /// The problem of `spec` on `grid`.
+    fn build(spec: &Spec<Self::Options>, grid: &Self::Grid) -> Model<Self>;
+    /// The problem on a grid fitted to `solution`, the solution interpolated onto it, and a
+    /// line saying how the grid changed; None if the grid should stay.
+    fn refit(_model: &Model<Self>, _solution: &Solution) -> Option<Start<Self>> {
+        None
+    }
+    /// A coarser spec to solve first (nested iteration), if the scene uses one.
+    fn coarse(_spec: &Spec<Self::Options>) -> Option<Spec<Self::Options>> {
+        None
+    }
+    /// The analytic starts a cold solve tries (the better state wins).
+    fn cold_starts(spec: &Spec<Self::Options>) -> Vec<Result<Start<Self>, SceneError>>;
+    /// Whether a state of `prev` can warm-start `next` on its own grid.
+    fn same_grid(prev: &Spec<Self::Options>, next: &Spec<Self::Options>) -> bool;
+    /// A start for `spec` shaped like the state `prev` (on a grid fitted to it).
+    fn start_like(
+        spec: &Spec<Self::Options>,
+        prev: &State<Self>,
+    ) -> Result<Start<Self>, SceneError>;
+    /// One continuation step from a neighbouring state (no cold fallback).
+    fn step(
+        spec: &Spec<Self::Options>,
+        settings: &Settings,
+        prev: &State<Self>,
+    ) -> Result<State<Self>, SceneError> {
+        warm(spec, settings, prev)
+    }
+    /// A solved state, possibly re-solved in other charts (the better of the two).
+    fn choose_charts(
+        _spec: &Spec<Self::Options>,
+        _settings: &Settings,
+        state: State<Self>,
+    ) -> State<Self> {
+        state
+    }
+    /// What a state shows.
+    fn observe(state: &State<Self>) -> Observed;
+}
+
+/// A spacing of a scene's particles held by a variable: L = factor · x[var].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpacingVar {
+    pub var: usize,
+    pub factor: f64,
+}
+
+/// A built problem: the NLP with the roles of its constraints, and the profile's pieces and
+/// energy to read solutions back.
+pub struct Model<S: Scene> {
+    pub spec: Spec<S::Options>,
+    pub grid: S::Grid,
+    pub nlp: Nlp,
+    pub roles: Roles,
+    pub pieces: Vec<Piece>,
+    pub energy: NodeEnergy,
+    /// The particle spacings, in order along the axis.
+    pub spacings: Vec<SpacingVar>,
+}
+
+impl<S: Scene> Model<S> {
+    /// The model of `spec` on `grid`: the problem as built, and the profile it describes.
+    pub fn new(
+        spec: &Spec<S::Options>,
+        grid: &S::Grid,
+        problem: Problem,
+        pieces: Vec<Piece>,
+        energy: NodeEnergy,
+        spacings: Vec<SpacingVar>,
+    ) -> Self {
+        Self {
+            spec: spec.clone(),
+            grid: grid.clone(),
+            nlp: problem.nlp,
+            roles: problem.roles,
+            pieces,
+            energy,
+            spacings,
+        }
+    }
+}
+
+/// A solved (or failed) state and how it was reached.
+pub struct State<S: Scene> {
+    pub model: Model<S>,
+    pub solution: Solution,
+    /// The steps taken: starts, grid refits, chart switches, continuations.
+    pub path: Vec<String>,
+}
+
+/// Whether a state answers the question.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// Converged, on no wrapping limit.
+    Physical,
+    /// Converged, but held by limits that keep the model on its physical branch (named).
+    OnLimits(Vec<String>),
+    /// The solver did not converge.
+    Unconverged,
+}
+
+/// What a continuation needs to resume from a state: its grid and solution.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    /// The scene's grid, as it serialises.
+    pub grid: serde_json::Value,
+    pub x: Vec<f64>,
+    pub multipliers: Vec<f64>,
+}
+
+impl<S: Scene> State<S> {
+    pub fn converged(&self) -> bool {
+        self.solution.converged()
+    }
+
+    /// Names of the active constraints whose role is a wrapping limit.
+    pub fn wrapping_limits(&self) -> Vec<String> {
+        self.solution
+            .active
+            .iter()
+            .filter(|a| self.model.roles.of(a).is_some_and(Role::is_wrapping_limit))
+            .map(|a| a.name.clone())
+            .collect()
+    }
+
+    pub fn verdict(&self) -> Verdict {
+        if !self.converged() {
+            return Verdict::Unconverged;
+        }
+        match self.wrapping_limits() {
+            l if l.is_empty() => Verdict::Physical,
+            l => Verdict::OnLimits(l),
+        }
+    }
+
+    /// Converged and on no wrapping limit.
+    pub fn is_physical(&self) -> bool {
+        self.verdict() == Verdict::Physical
+    }
+
+    /// The profile as a polyline from its start outwards.
+    pub fn shape(&self) -> Shape {
+        Shape::of_pieces(&self.model.pieces, &self.solution.x)
+    }
+
+    /// The particle spacings L_k.
+    pub fn spacings(&self) -> Vec<f64> {
+        let x = &self.solution.x;
+        self.model
+            .spacings
+            .iter()
+            .map(|s| s.factor * x[s.var])
+            .collect()
+    }
+
+    /// dE/dL_k where L_k is held (pinned, or on an active bound), else None.
+    pub fn spacing_forces(&self) -> Vec<Option<f64>> {
+        let nlp = &self.model.nlp;
+        self.model
+            .spacings
+            .iter()
+            .map(|s| {
+                let pinned = nlp.bounds(s.var).0 == nlp.bounds(s.var).1;
+                let on_bound = self.solution.active.iter().any(|a| {
+                    a.at == ConstraintRef::Bound { var: s.var }
+                        && matches!(a.kind, ActiveKind::LowerBound | ActiveKind::UpperBound)
+                });
+                (pinned || on_bound).then(|| self.solution.bound_multipliers[s.var] / s.factor)
+            })
+            .collect()
+    }
+
+    /// What a continuation needs to resume from this state.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            grid: serde_json::to_value(&self.model.grid).unwrap_or(serde_json::Value::Null),
+            x: self.solution.x.clone(),
+            multipliers: self.solution.multipliers.clone(),
+        }
+    }
+
+    /// A state rebuilt from a checkpoint of a state of `spec` (to continue a sweep from it);
+    /// None if the checkpoint does not fit the problem.
+    pub fn restore(spec: &Spec<S::Options>, c: &Checkpoint) -> Option<Self> {
+        let grid: S::Grid = serde_json::from_value(c.grid.clone()).ok()?;
+        let model = S::build(spec, &grid);
+        if c.x.len() != model.nlp.num_vars() || c.multipliers.len() != model.nlp.num_constraints() {
+            return None;
+        }
+        Some(Self {
+            model,
+            solution: Solution::restored(c.x.clone(), c.multipliers.clone()),
+            path: vec!["restored from a checkpoint".into()],
+        })
+    }
+}
+
+/// Run `$body` with the type alias `$S` bound to the scene a [`crate::config::SceneKind`]
+/// names: the one place a new scene's kind is connected to its type.
+#[macro_export]
+macro_rules! with_scene {
+    ($kind:expr, $S:ident => $body:expr) => {
+        match $kind {
+            $crate::config::SceneKind::Single => {
+                type $S = $crate::scene::single::Single;
+                $body
+            }
+            $crate::config::SceneKind::Tube => {
+                type $S = $crate::scene::tube::Tube;
+                $body
+            }
+            $crate::config::SceneKind::Chain => {
+                type $S = $crate::scene::chain::Chain;
+                $body
+            }
+        }
+    };
 }

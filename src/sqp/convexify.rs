@@ -6,6 +6,7 @@
 //! metric, so δ means the same on every grid), δ growing geometrically from a start
 //! remembered across iterations.
 
+use super::Values;
 use super::qp::QpLayout;
 use super::settings::Settings;
 use nalgebra_sparse::factorization::{CscCholesky, CscSymbolicCholesky};
@@ -31,17 +32,27 @@ const MIN_ACTIVE_SLACK: f64 = 1e-12;
 /// Floor of ‖a_q‖² in the augmentation weight (a row of zeros must not divide by zero).
 const MIN_ROW_NORM: f64 = 1e-12;
 
-/// What the QP model is built from at one iterate.
+/// What the QP model is built from at one iterate: the iterate's values, the QP's
+/// right-hand side and the last duals (which rows are expected active), the variable metric
+/// of the shift and the smallest shift to use (forced after a failed QP or line search; 0 to
+/// try none).
 pub(crate) struct ModelInput<'a> {
     pub layout: &'a QpLayout,
-    pub h_diag: &'a [usize],
+    pub values: &'a Values,
+    pub rhs_and_duals: (&'a [f64], &'a [f64]),
     pub metric: &'a [f64],
-    /// QP matrix values, right-hand side and the last duals.
-    pub a: &'a [f64],
-    pub b: &'a [f64],
-    pub z: &'a [f64],
-    /// Smallest shift to use (forced after a failed QP or line search); 0 to try none.
     pub min_delta: f64,
+}
+
+/// The augmentable QP rows expected active: equalities, and inequalities whose last dual
+/// exceeds their slack (the usual interior-point identification: z → λ* > 0, slack → 0 on
+/// active rows).
+fn expected_active(inp: &ModelInput) -> Vec<usize> {
+    let (l, (b, z)) = (inp.layout, inp.rhs_and_duals);
+    let active = |q: usize| z.get(q).is_some_and(|&v| v > b[q].max(MIN_ACTIVE_SLACK));
+    (0..l.rows.len())
+        .filter(|&q| l.augmentable(q) && (l.is_equality(q) || active(q)))
+        .collect()
 }
 
 impl Convexifier {
@@ -75,34 +86,19 @@ impl Convexifier {
             return Some(c);
         }
         let l = inp.layout;
-        let rows: Vec<usize> = (0..l.rows.len())
-            .filter(|&q| {
-                l.augmentable(q)
-                    && (l.is_equality(q)
-                        || inp
-                            .z
-                            .get(q)
-                            .is_some_and(|&v| v > inp.b[q].max(MIN_ACTIVE_SLACK)))
-            })
-            .collect();
+        let (a, (b, _)) = (&inp.values.a, inp.rhs_and_duals);
+        let rows = expected_active(inp);
         if !rows.is_empty() {
-            let hmax = inp.h_diag.iter().fold(1.0f64, |m, &d| m.max(h[d].abs()));
-            let amax = rows
-                .iter()
-                .map(|&q| {
-                    l.a_rows[q]
-                        .iter()
-                        .map(|&(_, s)| inp.a[s] * inp.a[s])
-                        .sum::<f64>()
-                })
-                .fold(MIN_ROW_NORM, f64::max);
+            let hmax = l.h_diag.iter().fold(1.0f64, |m, &d| m.max(h[d].abs()));
+            let norm = |q: usize| l.a_rows[q].iter().map(|&(_, s)| a[s] * a[s]).sum::<f64>();
+            let amax = rows.iter().map(|&q| norm(q)).fold(MIN_ROW_NORM, f64::max);
             let rho0 = hmax / amax;
             let (h0, g0) = (h.to_vec(), g.to_vec());
             // (When a shift is forced, the last augmentation stays under the shift.)
             for w in AUGMENT_WEIGHTS {
                 h.copy_from_slice(&h0);
                 g.copy_from_slice(&g0);
-                l.augment(&rows, w * rho0, inp.a, inp.b, h, g);
+                l.augment(&rows, w * rho0, a, b, h, g);
                 if inp.min_delta == 0.0
                     && let Some(c) = self.try_factor(h)
                 {
@@ -110,7 +106,7 @@ impl Convexifier {
                 }
             }
         }
-        self.shift(h, inp.h_diag, inp.metric, inp.min_delta, settings)
+        self.shift(h, &l.h_diag, inp.metric, inp.min_delta, settings)
     }
 
     /// Shift `h` (values on the full pattern) in place by δ·w until it factorises. The first

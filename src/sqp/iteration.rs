@@ -162,7 +162,7 @@ impl Run<'_> {
             }
             Err(StepError::Failed(msg)) => return self.qp_failed(it, &cx, &msg),
         };
-        it.z = step.z.clone();
+        it.z = step.qp.z.clone();
         let lambda_new = self.layout.constraint_multipliers(&it.z);
         match self.converged(it, &model, &step, &lambda_new) {
             Test::Continue => {}
@@ -206,11 +206,9 @@ impl Run<'_> {
         let t = Instant::now();
         let inp = ModelInput {
             layout: &self.layout,
-            h_diag: &self.asm.h_diag,
+            values: &it.values,
+            rhs_and_duals: (b, &it.z),
             metric: &self.nlp.metric,
-            a: &it.values.a,
-            b,
-            z: &it.z,
             min_delta: it.min_delta,
         };
         let cx = self.convexifier.model(&inp, self.settings, h, g);
@@ -291,8 +289,8 @@ impl Run<'_> {
             0.0
         };
         let mut hp = vec![0.0; self.layout.n];
-        self.asm.h_mul(m.h, &step.p, &mut hp);
-        let decrease = dot(&it.values.ev.g, &step.p).abs() + dot(&step.p, &hp).abs();
+        self.asm.h_mul(m.h, &step.qp.p, &mut hp);
+        let decrease = dot(&it.values.ev.g, &step.qp.p).abs() + dot(&step.qp.p, &hp).abs();
         self.record(it, m, step, r, floor);
         if (r.stationarity.is_nan() || r.stationarity >= DIVERGED) && m.violation <= s.tol.sqrt() {
             // (Far from feasibility diverging multipliers are the infeasibility's sign; the
@@ -331,10 +329,10 @@ impl Run<'_> {
             iteration: it.k,
             objective: it.values.ev.f,
             kkt: r,
-            step_norm: inf_norm(&step.p),
+            step_norm: inf_norm(&step.qp.p),
             step_length: 0.0,
             delta: m.cx.delta,
-            qp_iterations: step.iterations,
+            qp_iterations: step.qp.iterations,
             elastic: step.elastic,
         };
         if self.settings.verbose {
@@ -348,7 +346,7 @@ impl Run<'_> {
                 r.complementarity,
                 record.step_norm,
                 m.cx.delta,
-                step.iterations,
+                step.qp.iterations,
                 if step.elastic { " elastic" } else { "" },
                 step.note.as_deref().unwrap_or("")
             );

@@ -40,10 +40,10 @@ impl Run<'_> {
         mu: f64,
     ) -> Option<(Vec<f64>, f64)> {
         let s = self.settings;
-        let (f, p) = (m.values.ev.f, &step.p);
+        let (f, p) = (m.values.ev.f, &step.qp.p);
         let viol = m.violation;
         let phi0 = f + mu * viol;
-        let slope = dot(&m.values.ev.g, p) - mu * viol + mu * step.linear_violation;
+        let slope = dot(&m.values.ev.g, p) - mu * viol + mu * step.qp.elastic_violation;
         let noise = MERIT_NOISE * (1.0 + f.abs() + mu * viol) * MERIT_NOISE_FACTOR;
         let accept = |phi: f64, alpha: f64| phi <= phi0 + s.armijo * alpha * slope.min(0.0) + noise;
         let xt = self.trial(x, p, 1.0);

@@ -45,7 +45,7 @@ pub(crate) struct QpLayout {
     a_from_jac: Vec<usize>,
     jac_sign: Vec<f64>,
     /// Slots of the Hessian's diagonal.
-    h_diag: Vec<usize>,
+    pub h_diag: Vec<usize>,
     /// (column, slot) of every entry of each QP row, columns ascending.
     pub a_rows: Vec<Vec<(usize, usize)>>,
     /// Hessian slots of each row's outer product (row-major over `a_rows[q]`); empty for

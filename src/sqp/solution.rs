@@ -48,7 +48,7 @@ impl Kkt {
 }
 
 /// What kind of constraint an active-set entry is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ActiveKind {
     Inequality,
@@ -63,6 +63,16 @@ pub enum ActiveKind {
 pub enum ConstraintRef {
     Row { group: GroupId, index: usize },
     Bound { var: usize },
+}
+
+impl std::fmt::Display for ActiveKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ActiveKind::Inequality => "inequality",
+            ActiveKind::LowerBound => "lower_bound",
+            ActiveKind::UpperBound => "upper_bound",
+        })
+    }
 }
 
 /// An inequality or bound that holds with equality at the solution.
@@ -149,18 +159,6 @@ pub struct Solution {
 }
 
 impl Solution {
-    /// The multipliers of the group called `name`.
-    pub fn group_multipliers(&self, name: &str) -> Option<&[f64]> {
-        let mut first = 0;
-        for (g, _, len) in &self.groups {
-            if g == name {
-                return Some(&self.multipliers[first..first + len]);
-            }
-            first += len;
-        }
-        None
-    }
-
     /// The active-set entry called `name`, if active.
     pub fn active(&self, name: &str) -> Option<&ActiveConstraint> {
         self.active.iter().find(|a| a.name == name)

@@ -18,13 +18,11 @@ pub(crate) enum StepError {
     Failed(String),
 }
 
+/// The QP's answer (its elastic violation is the linearised l1 violation at x + p, 0
+/// unless elastic) and how it was obtained.
 pub(crate) struct Step {
-    pub p: Vec<f64>,
-    pub z: Vec<f64>,
+    pub qp: QpSolution,
     pub elastic: bool,
-    /// Linearised l1 violation at x + p (0 unless elastic).
-    pub linear_violation: f64,
-    pub iterations: u32,
     /// How the QP was solved when not plainly by Clarabel (for the verbose log).
     pub note: Option<String>,
 }
@@ -129,17 +127,16 @@ impl Run<'_> {
     }
 
     /// Clarabel's answer, polished by the active-set solve where it is not plainly solved.
-    fn polished(&mut self, m: &Model, q: QpSolution) -> Result<Step, StepError> {
+    fn polished(&mut self, m: &Model, mut q: QpSolution) -> Result<Step, StepError> {
         let mut note = note(q.status);
-        let (mut p, mut z) = (q.p, q.z);
         if self.settings.polish && q.status != SolverStatus::Solved {
             let t = Instant::now();
-            let guess = ActiveGuess::Interior { p: &p, z: &z };
+            let guess = ActiveGuess::Interior { p: &q.p, z: &q.z };
             let polish = self.active_set_qp(m).solve(guess);
             self.stats.timing.qp += t.elapsed().as_secs_f64();
             match polish {
-                Some((pp, zz)) => {
-                    (p, z) = (pp, zz);
+                Some((p, z)) => {
+                    (q.p, q.z) = (p, z);
                     note = Some(format!("{} polished", note.unwrap_or_default()));
                 }
                 // Neither the interior point nor the polish is accurate: retry with a larger
@@ -155,9 +152,9 @@ impl Run<'_> {
             }
         }
         Ok(Step {
-            iterations: q.iterations,
+            qp: q,
+            elastic: false,
             note,
-            ..Step::plain(p, z)
         })
     }
 
@@ -210,23 +207,26 @@ impl Run<'_> {
         let q = last.expect("at least one elastic QP solved");
         *mu = mu.max(penalty);
         Ok(Step {
-            elastic: true,
-            linear_violation: q.elastic_violation,
-            iterations: q.iterations,
             note: note(q.status),
-            ..Step::plain(q.p, q.z)
+            qp: q,
+            elastic: true,
         })
     }
 }
 
 impl Step {
+    /// A step solved exactly by factorisation (no interior-point iterations).
     fn plain(p: Vec<f64>, z: Vec<f64>) -> Self {
-        Self {
+        let qp = QpSolution {
             p,
             z,
-            elastic: false,
-            linear_violation: 0.0,
+            elastic_violation: 0.0,
             iterations: 0,
+            status: SolverStatus::Solved,
+        };
+        Self {
+            qp,
+            elastic: false,
             note: None,
         }
     }

@@ -1,0 +1,220 @@
+//! How any [`Scene`] is solved: a start solved with grid refits, the better of two states,
+//! warm continuation steps (split into sub-steps where a step leaves the physical branch),
+//! cold solves (nested iteration from a coarse grid, every candidate start, and a
+//! continuation from an easy state when none is physical), and the continuation a sweep
+//! takes from a neighbouring state.
+
+use super::{Scene, SceneError, Spec, Start, State, Verdict};
+use crate::sqp::{Settings, Sqp};
+
+/// Most re-fits of a grid after the first solve.
+pub const MAX_REFITS: usize = 3;
+
+/// Solve a start, re-fitting the grid to the solution while it moves (the scene's
+/// [`Scene::refit`]), so that a state's grid is a function of the state, not of the start.
+pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>, SceneError> {
+    let sqp = Sqp::new(settings.clone());
+    let mut path = vec![start.label];
+    let (mut model, mut x0, mut lambda) = (start.model, start.x0, start.multipliers);
+    for refits in 0.. {
+        let solution = sqp.solve_warm(&model.nlp, &x0, lambda.as_deref())?;
+        let what = match refits {
+            0 => "solve",
+            _ => "re-solve on the refitted grid",
+        };
+        path.push(format!(
+            "{what}: {} in {} iterations",
+            solution.status, solution.iterations
+        ));
+        let next = match solution.converged() && refits < MAX_REFITS {
+            true => S::refit(&model, &solution),
+            false => None,
+        };
+        let Some(next) = next else {
+            return Ok(State {
+                model,
+                solution,
+                path,
+            });
+        };
+        path.push(next.label);
+        (model, x0, lambda) = (next.model, next.x0, None);
+    }
+    unreachable!("the refit loop returns")
+}
+
+/// Whether `a` is at least as good as `b`: physical first, then converged, then the lower
+/// energy.
+pub fn prefers<S: Scene>(a: &State<S>, b: &State<S>) -> bool {
+    let key = |s: &State<S>| match s.verdict() {
+        Verdict::Physical => 0,
+        Verdict::OnLimits(_) => 1,
+        Verdict::Unconverged => 2,
+    };
+    match key(a).cmp(&key(b)) {
+        std::cmp::Ordering::Less => true,
+        std::cmp::Ordering::Greater => false,
+        _ => a.solution.objective <= b.solution.objective,
+    }
+}
+
+/// The better of two states of one (ρ, u) (see [`prefers`]).
+pub fn better<S: Scene>(a: State<S>, b: State<S>) -> State<S> {
+    if prefers(&a, &b) { a } else { b }
+}
+
+/// A warm start from a neighbouring state: on its grid with its solution and multipliers
+/// when the grid fits, else from its shape on a grid fitted to it.
+pub fn warm<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+) -> Result<State<S>, SceneError> {
+    let start = if S::same_grid(&prev.model.spec, spec) {
+        Start {
+            label: "warm start".into(),
+            model: S::build(spec, &prev.model.grid),
+            x0: prev.solution.x.clone(),
+            multipliers: Some(prev.solution.multipliers.clone()),
+        }
+    } else {
+        S::start_like(spec, prev)?
+    };
+    solve(settings, start)
+}
+
+/// Continue from `prev` to `spec` in `n` equal steps of (ρ, u); None if a step fails.
+pub fn substeps<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+    n: usize,
+) -> Option<State<S>> {
+    let (u0, r0) = (prev.model.spec.u, prev.model.spec.rho);
+    let mut cur: Option<State<S>> = None;
+    for k in 1..=n {
+        let t = k as f64 / n as f64;
+        let s = spec.at(r0 + t * (spec.rho - r0), u0 + t * (spec.u - u0));
+        let next = warm(&s, settings, cur.as_ref().unwrap_or(prev)).ok()?;
+        if !next.converged() {
+            return None;
+        }
+        cur = Some(next);
+    }
+    let mut st = cur?;
+    st.path.insert(0, format!("continued in {n} sub-steps"));
+    Some(st)
+}
+
+/// The better state from the scene's cold starts, re-solved in other charts if the scene
+/// prefers; the last start's error if none could be solved.
+fn best_start<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+) -> Result<State<S>, SceneError> {
+    let mut best: Option<State<S>> = None;
+    let mut err = None;
+    for start in S::cold_starts(spec) {
+        match start.and_then(|s| solve(settings, s)) {
+            Ok(st) => {
+                best = Some(match best {
+                    None => st,
+                    Some(b) => better(b, st),
+                })
+            }
+            Err(e) => err = Some(e),
+        }
+    }
+    match best {
+        Some(b) => Ok(S::choose_charts(spec, settings, b)),
+        None => Err(err.unwrap_or_else(|| SceneError::Shape("the scene has no cold start".into()))),
+    }
+}
+
+/// Solve from the scene's analytic starts. Fine grids first solve a coarse grid (nested
+/// iteration: each of its iterations is cheap, and the fine grid then starts close to its
+/// solution). If no start reaches a physical state, continue from the scene's fallback u
+/// (an easy state) and keep the better.
+pub fn cold<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+) -> Result<State<S>, SceneError> {
+    if let Some(c) = S::coarse(spec) {
+        let coarse = cold::<S>(&c, settings)?;
+        if coarse.converged() {
+            let mut fine = S::step(spec, settings, &coarse)?;
+            if fine.converged() {
+                let note = format!("refined from a {}-point solution", c.points);
+                fine.path.insert(0, note);
+                return Ok(fine);
+            }
+        }
+    }
+    let direct = best_start(spec, settings);
+    if direct.as_ref().is_ok_and(State::is_physical) || spec.u == S::FALLBACK.u {
+        return direct;
+    }
+    match (direct, fallback(spec, settings)) {
+        (Ok(d), Ok(c)) => Ok(better(d, c)),
+        (Err(_), Ok(c)) => Ok(c),
+        (Ok(mut d), Err(e)) => {
+            d.path.push(e);
+            Ok(d)
+        }
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+/// Continue from a cold state at the scene's fallback u towards `spec.u` in steps of at
+/// most its fallback step; the state at `spec.u` if every step converged, else a line
+/// saying where the continuation stopped.
+fn fallback<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Result<State<S>, String> {
+    let f = S::FALLBACK;
+    let start = spec.at(spec.rho, f.u);
+    let mut cur = cold::<S>(&start, settings).map_err(|e| e.to_string())?;
+    let steps = ((spec.u - f.u).abs() / f.step).ceil().max(1.0) as usize;
+    for k in 1..=steps {
+        if !cur.converged() {
+            break;
+        }
+        let u = match k == steps {
+            true => spec.u,
+            false => f.u + (spec.u - f.u) * k as f64 / steps as f64,
+        };
+        match S::step(&spec.at(spec.rho, u), settings, &cur) {
+            Ok(next) => cur = next,
+            Err(e) => {
+                return Err(format!(
+                    "the continuation from u = {} failed at u = {u}: {e}",
+                    f.u
+                ));
+            }
+        }
+    }
+    if !(cur.converged() && cur.model.spec.u == spec.u) {
+        return Err(format!(
+            "the continuation from u = {} stopped at u = {}: {}",
+            f.u, cur.model.spec.u, cur.solution.message
+        ));
+    }
+    cur.path
+        .insert(0, format!("continued from u = {} in {steps} steps", f.u));
+    Ok(cur)
+}
+
+/// The continuation a sweep takes from a neighbouring state: a warm step, and a cold solve
+/// if that does not converge (the better of the two).
+pub fn from_neighbour<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+) -> Result<State<S>, SceneError> {
+    let st = S::step(spec, settings, prev)?;
+    if st.converged() {
+        return Ok(st);
+    }
+    Ok(match cold(spec, settings) {
+        Ok(c) => better(st, c),
+        Err(_) => st,
+    })
+}

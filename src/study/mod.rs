@@ -1,0 +1,149 @@
+//! Studies: sweeps over (ρ, u) with continuation, an optional error estimate from the
+//! half-resolution grid, checkpoints that let an interrupted sweep resume, and the result
+//! files (CSV tables, summary.json). Any [`Scene`] is driven the same way.
+//!
+//! A sweep is split into branches, one per ρ, each continuing in u as its scene's
+//! [`crate::scene::Sweep`] says: the first state starts cold, every next one from the last
+//! state that converged. The branches are independent and run in parallel. Every finished
+//! state is appended to `checkpoint.jsonl` with what a continuation needs (grid and solution
+//! vector), so a rerun skips what is done and continues from the same states: the results
+//! are those of a run straight through.
+
+mod checkpoint;
+pub mod estimate;
+mod record;
+mod results;
+mod shard;
+mod sweep;
+
+pub use estimate::{ErrorEstimate, richardson};
+pub use record::{Active, RecordStatus, StateRecord};
+pub use results::write_results;
+pub use shard::{Shard, ShardError, merge};
+
+use crate::config::Config;
+use crate::error::Error;
+use crate::scene::{Scene, SceneError, Spec, State, cold, from_neighbour};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Solve one state of a study (cold, or continued from `prev`), with the error estimate
+/// from the half grid if the config asks for it.
+pub fn solve_state<S: Scene>(
+    cfg: &Config,
+    spec: &Spec<S::Options>,
+    prev: Option<&State<S>>,
+) -> Result<(State<S>, StateRecord), SceneError> {
+    let t = Instant::now();
+    let settings = &cfg.solver;
+    let st = match prev {
+        Some(p) => from_neighbour(spec, settings, p)?,
+        None => cold(spec, settings)?,
+    };
+    let mut rec = StateRecord::of(spec, &st, 0.0);
+    // (Skipped when the half grid would be below the scene's minimum.)
+    let half = spec.with_points(spec.points / 2);
+    if cfg.output.error_estimate && st.converged() && half.points >= S::min_points(&spec.options) {
+        let hs = from_neighbour(&half, settings, &st)?;
+        rec.error = hs.converged().then(|| {
+            ErrorEstimate::new(
+                spec.points,
+                st.solution.objective,
+                half.points,
+                hs.solution.objective,
+            )
+        });
+    }
+    rec.explain_limits();
+    rec.time_s = t.elapsed().as_secs_f64();
+    Ok((st, rec))
+}
+
+/// Solve the one state a config describes at (ρ, u), cold.
+pub fn solve_one(cfg: &Config, rho: f64, u: f64) -> Result<StateRecord, SceneError> {
+    crate::with_scene!(cfg.scene.kind, S => {
+        let spec = Spec::with_options(rho, u, cfg.grid.points, S::options(cfg));
+        solve_state::<S>(cfg, &spec, None).map(|(_, rec)| rec)
+    })
+}
+
+/// Where a study writes and how it reports progress.
+pub struct RunOptions {
+    pub out: PathBuf,
+    pub progress: bool,
+}
+
+/// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
+pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
+    run_shard(cfg, opts, None)
+}
+
+/// Run the branches of a sweep that belong to `shard` (all without one).
+pub fn run_shard(
+    cfg: &Config,
+    opts: &RunOptions,
+    shard: Option<Shard>,
+) -> Result<Vec<StateRecord>, Error> {
+    let io = |what: &str, p: &Path| {
+        let what = format!("{what} {}", p.display());
+        move |e| Error::io(what, e)
+    };
+    std::fs::create_dir_all(&opts.out).map_err(io("cannot create", &opts.out))?;
+    let ckpt_path = opts.out.join("checkpoint.jsonl");
+    let done = checkpoint::read(&ckpt_path);
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&ckpt_path)
+        .map_err(io("cannot open", &ckpt_path))?;
+    let ckpt = Mutex::new(file);
+    let rhos: Vec<f64> = cfg
+        .model
+        .rho
+        .values()
+        .into_iter()
+        .enumerate()
+        .filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
+        .map(|(_, r)| r)
+        .collect();
+    let us = cfg.model.u.values();
+    let bar = progress_bar((rhos.len() * us.len()) as u64, opts.progress);
+    let start = Instant::now();
+    let branches: Vec<Vec<StateRecord>> = rhos
+        .par_iter()
+        .map(|&rho| {
+            let branch = sweep::Branch {
+                cfg,
+                rho,
+                us: &us,
+                done: &done,
+                ckpt: &ckpt,
+                bar: &bar,
+            };
+            crate::with_scene!(cfg.scene.kind, S => branch.run::<S>())
+        })
+        .collect();
+    bar.finish_and_clear();
+    let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
+    let wall = start.elapsed().as_secs_f64();
+    write_results(cfg, &opts.out, &records, wall, shard)?;
+    Ok(records)
+}
+
+fn progress_bar(total: u64, show: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !show || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} states, eta {eta}  {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar
+}

@@ -1,0 +1,149 @@
+//! Sweeps split for a cluster's job array: shard I of N runs every N-th branch (one per ρ),
+//! and [`merge`] joins the shards' output directories into the files one run would write.
+
+use super::checkpoint::{self, Key};
+use super::record::StateRecord;
+use super::results::write_results;
+use crate::config::Config;
+use crate::error::Error;
+use crate::output::write_atomic;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// One part of a sweep split for a job array: shard `index` (from 1) of `count`. Branch k
+/// of the sweep (the k-th ρ, from 0) belongs to shard k mod count + 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub(crate) fn takes(&self, branch: usize) -> bool {
+        branch % self.count == self.index - 1
+    }
+}
+
+/// A `--shard` value that is not I/N with 1 ≤ I ≤ N.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("`{0}` is not I/N with 1 ≤ I ≤ N (for example 2/8)")]
+pub struct ShardError(String);
+
+impl std::str::FromStr for Shard {
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let bad = || ShardError(s.to_string());
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let parse = |v: &str| v.trim().parse::<usize>().map_err(|_| bad());
+        let (index, count) = (parse(i)?, parse(n)?);
+        if count == 0 || index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What `merge` reads from a shard's summary.json.
+#[derive(Deserialize)]
+struct ShardSummary {
+    config: Config,
+    shard: Option<Shard>,
+    wall_time_s: f64,
+}
+
+fn bad(msg: String) -> Error {
+    Error::Unavailable(format!("merge: {msg}"))
+}
+
+/// The shards' config, the shards seen, their summed wall time and their records.
+struct Shards {
+    cfg: Option<Config>,
+    seen: Vec<Shard>,
+    wall: f64,
+    done: HashMap<Key, StateRecord>,
+}
+
+impl Shards {
+    /// Read one shard's directory, checking that it is a shard of the same sweep.
+    fn read(&mut self, dir: &Path, first: &Path) -> Result<(), Error> {
+        let p = dir.join("summary.json");
+        let text = std::fs::read_to_string(&p)
+            .map_err(|e| Error::io(format!("cannot read {}", p.display()), e))?;
+        let sum: ShardSummary = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("{} is not a tubewrap summary: {e}", p.display())))?;
+        let Some(sh) = sum.shard else {
+            let why = "is a whole sweep, not a shard (run with --shard I/N)";
+            return Err(bad(format!("{} {why}", dir.display())));
+        };
+        match &self.cfg {
+            None => self.cfg = Some(sum.config),
+            Some(c) if *c != sum.config => {
+                let (d, f) = (dir.display(), first.display());
+                return Err(bad(format!("{d} ran another config than {f}")));
+            }
+            _ => {}
+        }
+        if self.seen.iter().any(|s| s.count != sh.count) {
+            return Err(bad(format!(
+                "shard {sh} does not split the sweep like the others"
+            )));
+        }
+        if self.seen.contains(&sh) {
+            return Err(bad(format!("shard {sh} given twice")));
+        }
+        self.seen.push(sh);
+        self.wall += sum.wall_time_s;
+        self.done
+            .extend(checkpoint::read(&dir.join("checkpoint.jsonl")));
+        Ok(())
+    }
+}
+
+/// Join the results of a sweep's shards (their output directories) into `out`: the tables,
+/// summary and checkpoint one machine running the whole sweep would have written (the
+/// summary's wall time is the shards' sum).
+pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> {
+    let mut s = Shards {
+        cfg: None,
+        seen: Vec::new(),
+        wall: 0.0,
+        done: HashMap::new(),
+    };
+    for dir in shards {
+        s.read(dir, &shards[0])?;
+    }
+    let cfg = s
+        .cfg
+        .ok_or_else(|| bad("no shard directories given".into()))?;
+    let count = s.seen[0].count;
+    if let Some(i) = (1..=count).find(|&i| !s.seen.iter().any(|sh| sh.index == i)) {
+        return Err(bad(format!("shard {i}/{count} is missing")));
+    }
+    let mut records = Vec::new();
+    for (k, &rho) in cfg.model.rho.values().iter().enumerate() {
+        for u in cfg.model.u.values() {
+            let rec = s.done.get(&checkpoint::key(rho, u)).ok_or_else(|| {
+                bad(format!(
+                    "the state ρ = {rho}, u = {u} is not in shard {}/{count}'s checkpoint: \
+                     rerun that shard (it resumes from what it wrote)",
+                    k % count + 1
+                ))
+            })?;
+            records.push(rec.clone());
+        }
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
+    let ck = out.join("checkpoint.jsonl");
+    write_atomic(&ck, checkpoint::lines(&records).as_bytes())
+        .map_err(|e| Error::io(format!("cannot write {}", ck.display()), e))?;
+    write_results(&cfg, out, &records, s.wall, None)?;
+    Ok(records)
+}

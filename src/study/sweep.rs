@@ -1,0 +1,141 @@
+//! One branch of a sweep: a fixed ρ, continued in u as the scene's [`Sweep`] says, each
+//! state solved with [`solve_state`] and appended to the checkpoint.
+
+use super::checkpoint::{self, Key};
+use super::record::StateRecord;
+use super::solve_state;
+use crate::config::Config;
+use crate::scene::drive::prefers;
+use crate::scene::{Scene, Spec, State, Sweep};
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+/// One ρ of a sweep and what it writes to.
+pub(crate) struct Branch<'a> {
+    pub cfg: &'a Config,
+    pub rho: f64,
+    pub us: &'a [f64],
+    pub done: &'a HashMap<Key, StateRecord>,
+    pub ckpt: &'a Mutex<std::fs::File>,
+    pub bar: &'a indicatif::ProgressBar,
+}
+
+impl Branch<'_> {
+    pub fn run<S: Scene>(&self) -> Vec<StateRecord> {
+        match S::SWEEP {
+            Sweep::OneWay => self.one_way::<S>(),
+            Sweep::BothWays => self.both_ways::<S>(),
+        }
+    }
+
+    fn spec<S: Scene>(&self, u: f64) -> Spec<S::Options> {
+        Spec::with_options(self.rho, u, self.cfg.grid.points, S::options(self.cfg))
+    }
+
+    /// A state solved (cold, or from `prev`), its record marked failed if no start could
+    /// be solved.
+    fn solve<S: Scene>(&self, u: f64, prev: Option<&State<S>>) -> (Option<State<S>>, StateRecord) {
+        match solve_state::<S>(self.cfg, &self.spec::<S>(u), prev) {
+            Ok((st, rec)) => (Some(st), rec),
+            Err(e) => {
+                let rec = StateRecord::failed(self.rho, u, self.cfg.grid.points, e.to_string());
+                (None, rec)
+            }
+        }
+    }
+
+    fn report(&self, rec: &StateRecord) {
+        self.bar.inc(1);
+        self.bar.set_message(format!(
+            "ρ = {}, u = {}: {} E = {:.6}",
+            rec.rho, rec.u, rec.status, rec.energy
+        ));
+    }
+
+    /// Continue in u in the order given, each state from the last converged one (restored
+    /// from its checkpoint record, so a resumed sweep continues from the same states).
+    fn one_way<S: Scene>(&self) -> Vec<StateRecord> {
+        let mut out = Vec::new();
+        let mut prev: Option<State<S>> = None;
+        for &u in self.us {
+            let rec = match self.done.get(&checkpoint::key(self.rho, u)) {
+                Some(r) => r.clone(),
+                None => {
+                    let (_, rec) = self.solve(u, prev.as_ref());
+                    checkpoint::append(self.ckpt, &rec);
+                    rec
+                }
+            };
+            if rec.converged()
+                && let Some(s) = rec
+                    .checkpoint
+                    .as_ref()
+                    .and_then(|c| State::restore(&self.spec::<S>(u), c))
+            {
+                prev = Some(s);
+            }
+            self.report(&rec);
+            out.push(rec);
+        }
+        out
+    }
+
+    /// One pass over the u in `order`, each state from the last converged one.
+    fn pass<S: Scene>(
+        &self,
+        order: impl Iterator<Item = usize>,
+    ) -> Vec<(Option<State<S>>, StateRecord)> {
+        let mut out: Vec<Option<(Option<State<S>>, StateRecord)>> =
+            (0..self.us.len()).map(|_| None).collect();
+        let mut prev: Option<usize> = None;
+        for k in order {
+            let from = prev
+                .and_then(|p| out[p].as_ref())
+                .and_then(|(s, _)| s.as_ref());
+            let (st, rec) = self.solve(self.us[k], from);
+            let ok = st.as_ref().is_some_and(State::converged);
+            out[k] = Some((st, rec));
+            if ok {
+                prev = Some(k);
+            }
+        }
+        out.into_iter()
+            .map(|o| o.expect("every u solved"))
+            .collect()
+    }
+
+    /// Continue upwards and downwards in u and keep at each u the better state. A branch
+    /// whose states are all in the checkpoint is read back; otherwise it is recomputed
+    /// whole (deterministically, so the results are those of a straight run).
+    fn both_ways<S: Scene>(&self) -> Vec<StateRecord> {
+        let keys: Vec<Key> = self
+            .us
+            .iter()
+            .map(|&u| checkpoint::key(self.rho, u))
+            .collect();
+        if keys.iter().all(|k| self.done.contains_key(k)) {
+            self.bar.inc(self.us.len() as u64);
+            return keys.iter().map(|k| self.done[k].clone()).collect();
+        }
+        let up = self.pass::<S>(0..self.us.len());
+        let down = self.pass::<S>((0..self.us.len()).rev());
+        let mut recs = Vec::new();
+        for ((sa, mut ra), (sb, mut rb)) in up.into_iter().zip(down) {
+            let first = match (&sa, &sb) {
+                (Some(a), Some(b)) => prefers(a, b),
+                (a, _) => a.is_some(),
+            };
+            let rec = if first {
+                ra.path.insert(0, "upward sweep".into());
+                ra
+            } else {
+                rb.path.insert(0, "downward sweep".into());
+                rb
+            };
+            checkpoint::append(self.ckpt, &rec);
+            self.report(&rec);
+            recs.push(rec);
+        }
+        recs
+    }
+}
