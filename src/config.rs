@@ -115,17 +115,49 @@ pub enum Values {
     Range { from: f64, to: f64, step: f64 },
 }
 
+/// A range's end counts as on its step grid when (to − from)/step is within this of a whole
+/// number (relative): round-off in the division, not a step off.
+const ON_GRID: f64 = 1e-9;
+
+/// Digits after the decimal point of the shortest decimal that reads back as `v`.
+fn decimals(v: f64) -> usize {
+    format!("{v}").split_once('.').map_or(0, |(_, f)| f.len())
+}
+
+/// `v` written with `digits` decimals and read back: the number a person writes.
+fn as_written(v: f64, digits: usize) -> f64 {
+    format!("{v:.digits$}").parse().unwrap_or(v)
+}
+
 impl Values {
-    /// The values in order (a range includes both ends when `to` lies on the step grid).
+    /// The values in order. A range's values are from + k·step with the decimals of `from`
+    /// and `step` (1.5 + 3 × 0.3 is 2.4, not 2.4000000000000004), both ends included.
     pub fn values(&self) -> Vec<f64> {
         match self {
             Values::One(v) => vec![*v],
             Values::List(v) => v.clone(),
             Values::Range { from, to, step } => {
-                let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-                (0..n).map(|i| from + step * i as f64).collect()
+                let n = ((to - from) / step).round().max(0.0) as usize + 1;
+                let d = decimals(*from).max(decimals(*step));
+                (0..n)
+                    .map(|i| as_written(from + step * i as f64, d))
+                    .collect()
             }
         }
+    }
+
+    /// For a range whose end is off its step grid, the two nearest ends that are on it.
+    fn off_grid_ends(&self) -> Option<(f64, f64)> {
+        let Values::Range { from, to, step } = *self else {
+            return None;
+        };
+        let k = (to - from) / step;
+        if (k - k.round()).abs() <= ON_GRID * k.abs().max(1.0) {
+            return None;
+        }
+        let d = decimals(from).max(decimals(step));
+        let end = |j: f64| as_written(from + step * j, d);
+        Some((end(k.floor()), end(k.ceil())))
     }
 }
 
@@ -398,6 +430,17 @@ fn check_values(
                 "needs finite from ≤ to",
             ));
         }
+        if let Some((below, above)) = values.off_grid_ends() {
+            return Err(InputError::new(
+                name,
+                format!("{key}.to"),
+                Some(to.to_string()),
+                format!(
+                    "is not on the grid from {from} in steps of {step}: the nearest ends are \
+                     {below} and {above}"
+                ),
+            ));
+        }
         if (to - from) / step > MAX_SWEEP as f64 {
             return Err(InputError::new(
                 name,
@@ -505,6 +548,18 @@ mod tests {
         .values();
         assert_eq!(v.len(), 31);
         assert!((v[30] - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_range_yields_the_decimals_a_person_writes() {
+        let r = |from, to, step| Values::Range { from, to, step };
+        assert_eq!(
+            r(1.5, 3.9, 0.3).values(),
+            [1.5, 1.8, 2.1, 2.4, 2.7, 3.0, 3.3, 3.6, 3.9]
+        );
+        assert_eq!(r(1.0, 1.6, 0.2).values(), [1.0, 1.2, 1.4, 1.6]);
+        assert_eq!(r(1.5, 4.0, 0.3).off_grid_ends(), Some((3.9, 4.2)));
+        assert_eq!(r(1.0, 4.0, 0.1).off_grid_ends(), None);
     }
 
     #[test]

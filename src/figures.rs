@@ -5,12 +5,13 @@ use crate::config::{
     Config, GridConfig, GridKind, ModelConfig, OutputConfig, SceneConfig, SceneKind, Values,
 };
 use crate::error::Error;
+use crate::observe::Observed;
 use crate::output::plot::{Plot, Series};
 use crate::output::{Csv, num, write_atomic};
 use crate::physics::morse;
 use crate::scene::tube::Branch;
 use crate::sqp::Settings;
-use crate::study::{RunOptions, StateRecord, run};
+use crate::study::{RunOptions, StateRecord};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -147,14 +148,47 @@ fn fig2(out: &Path) -> Result<(), Error> {
     .map_err(plot_err)
 }
 
-fn by_rho(records: &[StateRecord], rho: f64) -> Vec<&StateRecord> {
+/// A record of a physical solution, with its numbers at hand (the record's other fields
+/// through `Deref`).
+#[derive(Clone, Copy)]
+pub(crate) struct Solved<'a> {
+    rec: &'a StateRecord,
+    pub energy: f64,
+    pub observed: &'a Observed,
+}
+
+impl<'a> Solved<'a> {
+    pub fn of(rec: &'a StateRecord) -> Option<Self> {
+        let v = rec.values.as_ref().filter(|_| rec.converged())?;
+        Some(Self {
+            rec,
+            energy: v.energy,
+            observed: &v.observed,
+        })
+    }
+}
+
+impl std::ops::Deref for Solved<'_> {
+    type Target = StateRecord;
+    fn deref(&self) -> &StateRecord {
+        self.rec
+    }
+}
+
+/// Run a sweep of a figure; its records.
+pub(crate) fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
+    Ok(crate::study::run(cfg, opts)?.records)
+}
+
+fn by_rho(records: &[StateRecord], rho: f64) -> Vec<Solved<'_>> {
     records
         .iter()
-        .filter(|r| r.rho == rho && r.converged())
+        .filter(|r| r.rho == rho)
+        .filter_map(Solved::of)
         .collect()
 }
 
-fn profile_series(r: &StateRecord, label: String) -> Series {
+fn profile_series(r: Solved, label: String) -> Series {
     Series::line(
         label,
         r.observed
@@ -185,10 +219,7 @@ fn fig3(out: &Path, progress: bool) -> Result<(), Error> {
     // (a)
     let mut series = Vec::new();
     for u in [1.0, 2.0, 2.2, 2.5, 3.0, 4.0] {
-        if let Some(r) = recs
-            .iter()
-            .find(|r| r.rho == 0.01 && (r.u - u).abs() < 1e-9 && r.converged())
-        {
+        if let Some(r) = find(&recs, 0.01, u) {
             series.push(profile_series(r, format!("u = {u}")));
         }
     }
@@ -268,7 +299,7 @@ fn fig4(out: &Path, progress: bool) -> Result<(), Error> {
     ];
     for (name, label, f) in panels {
         let mut series = Vec::new();
-        for r in recs.iter().filter(|r| r.converged()) {
+        for r in recs.iter().filter_map(Solved::of) {
             series.push(Series::line(
                 format!("u = {}", r.u),
                 r.observed
@@ -303,9 +334,10 @@ fn fig4(out: &Path, progress: bool) -> Result<(), Error> {
 /// The ρ values of the tube figures.
 const TUBE_RHOS: [f64; 4] = [0.01, 0.03, 0.1, 0.2];
 
-fn find(recs: &[StateRecord], rho: f64, u: f64) -> Option<&StateRecord> {
+fn find(recs: &[StateRecord], rho: f64, u: f64) -> Option<Solved<'_>> {
     recs.iter()
-        .find(|r| r.rho == rho && (r.u - u).abs() < 1e-9 && r.converged())
+        .filter(|r| r.rho == rho && (r.u - u).abs() < 1e-9)
+        .find_map(Solved::of)
 }
 
 /// Fig. 5: (a) three central particles of the tube at ρ = 0.01 for u = 2, 2.4, 3; (b) the
@@ -345,7 +377,7 @@ fn fig5(out: &Path, progress: bool) -> Result<(), Error> {
     for rho in TUBE_RHOS {
         let mut lp = Vec::new();
         let mut dp = Vec::new();
-        for t in tube.iter().filter(|r| r.rho == rho && r.converged()) {
+        for t in by_rho(&tube, rho) {
             let Some(s) = find(&single, rho, t.u) else {
                 continue;
             };
@@ -442,10 +474,10 @@ fn fig6(out: &Path, progress: bool) -> Result<(), Error> {
     )?;
     let curves = |recs: &[StateRecord], label: &dyn Fn(&StateRecord) -> String| -> Vec<Series> {
         recs.iter()
-            .filter(|r| r.converged())
+            .filter_map(Solved::of)
             .map(|r| {
                 Series::line(
-                    label(r),
+                    label(&r),
                     r.observed.densities.iter().map(|d| (d.z, d.e)).collect(),
                 )
             })
@@ -500,9 +532,8 @@ fn constraints(out: &Path) -> Result<(), Error> {
                 let st = cold::<Tube>(&spec, &s).map_err(scene_err)?;
                 let o = Tube::observe(&st);
                 let energy = st.solution.objective;
-                let active: Vec<String> = st
-                    .solution
-                    .active
+                // (Multipliers of spacing bounds per unit L: dE/dL.)
+                let active: Vec<String> = crate::study::Active::of(&st)
                     .iter()
                     .map(|a| format!("{} ({:.4})", a.name, a.multiplier))
                     .collect();

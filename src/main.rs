@@ -156,175 +156,123 @@ impl SolveArgs {
     }
 }
 
+/// Write to standard output; a reader that closed the pipe (`| head`) ends the program
+/// quietly.
+fn emit(text: &str) -> Result<(), Error> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        r => r.map_err(|e| Error::io("cannot write to standard output", e)),
+    }
+}
+
+/// The states of a run that are not physical solutions, one line each, and the error that
+/// makes the run exit 1 (None if every state is physical).
+fn failures(records: &[study::StateRecord]) -> (String, Option<Error>) {
+    let bad: Vec<&study::StateRecord> = records.iter().filter(|r| !r.converged()).collect();
+    let mut lines = String::new();
+    for r in &bad {
+        lines += &format!(
+            "  ρ = {}, u = {}: {}: {}\n",
+            r.rho, r.u, r.status, r.message
+        );
+    }
+    let err = (!bad.is_empty()).then(|| {
+        Error::Unavailable(format!(
+            "{} of {} states are not physical solutions (listed above; their energy columns \
+             are empty)",
+            bad.len(),
+            records.len()
+        ))
+    });
+    (lines, err)
+}
+
+/// Report a finished sweep; an error if a state is not a physical solution.
+fn report(what: &str, rep: &study::RunReport, out: &std::path::Path) -> Result<(), Error> {
+    let ok = rep.records.iter().filter(|r| r.converged()).count();
+    let (lines, err) = failures(&rep.records);
+    emit(&format!(
+        "{what}: {ok} of {} states physical; {}; results in {}\n{lines}",
+        rep.records.len(),
+        rep.reuse_line(),
+        out.display()
+    ))?;
+    err.map_or(Ok(()), Err)
+}
+
+fn run_config(
+    config: PathBuf,
+    out: Option<PathBuf>,
+    shard: Option<study::Shard>,
+) -> Result<(), Error> {
+    let cfg = Config::load(&config)?;
+    let out = out.or(cfg.output.dir.clone()).unwrap_or_else(|| {
+        let base = PathBuf::from("results").join(config.file_stem().unwrap_or_default());
+        match shard {
+            Some(s) => base.join(format!("shard-{}-of-{}", s.index, s.count)),
+            None => base,
+        }
+    });
+    let opts = study::RunOptions {
+        out: out.clone(),
+        progress: true,
+    };
+    let rep = study::run_shard(&cfg, &opts, shard)?;
+    report(&config.display().to_string(), &rep, &out)
+}
+
+fn solve(args: SolveArgs) -> Result<(), Error> {
+    let cfg = args.config()?;
+    let mut rec =
+        study::solve_one(&cfg, args.rho, args.u).map_err(|e| Error::Unavailable(e.to_string()))?;
+    rec.checkpoint = None;
+    let text = match args.json {
+        true => serde_json::to_string_pretty(&rec).expect("records serialise") + "\n",
+        false => tubewrap::output::text::state(&rec, cfg.scene.kind),
+    };
+    emit(&text)?;
+    match rec.converged() {
+        true => Ok(()),
+        false => Err(Error::Unavailable(format!(
+            "the state is not a physical solution ({}): {}",
+            rec.status, rec.message
+        ))),
+    }
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Check { config } => {
             let cfg = Config::load(&config)?;
             let states = cfg.model.rho.values().len() * cfg.model.u.values().len();
-            println!(
-                "{}: ok: scene {}, {states} state(s), {} points",
+            emit(&format!(
+                "{}: ok: scene {}, {states} state(s), {} points\n",
                 config.display(),
                 cfg.scene.kind,
                 cfg.grid.points
-            );
-            Ok(())
+            ))
         }
         Command::Merge { out, shards } => {
             let recs = study::merge(&out, &shards)?;
             let ok = recs.iter().filter(|r| r.converged()).count();
-            println!(
-                "merged {} shards: {ok} of {} states converged; results in {}",
+            let (lines, err) = failures(&recs);
+            emit(&format!(
+                "merged {} shards: {ok} of {} states physical; results in {}\n{lines}",
                 shards.len(),
                 recs.len(),
                 out.display()
-            );
-            Ok(())
+            ))?;
+            err.map_or(Ok(()), Err)
         }
-        Command::Run { config, out, shard } => {
-            let cfg = Config::load(&config)?;
-            let out = out.or(cfg.output.dir.clone()).unwrap_or_else(|| {
-                let base = PathBuf::from("results").join(config.file_stem().unwrap_or_default());
-                match shard {
-                    Some(s) => base.join(format!("shard-{}-of-{}", s.index, s.count)),
-                    None => base,
-                }
-            });
-            let recs = study::run_shard(
-                &cfg,
-                &study::RunOptions {
-                    out: out.clone(),
-                    progress: true,
-                },
-                shard,
-            )?;
-            let ok = recs.iter().filter(|r| r.converged()).count();
-            println!(
-                "{}: {ok} of {} states converged; results in {}",
-                config.display(),
-                recs.len(),
-                out.display()
-            );
-            for r in recs.iter().filter(|r| !r.converged()) {
-                println!("  ρ = {}, u = {}: {}: {}", r.rho, r.u, r.status, r.message);
-            }
-            Ok(())
-        }
-        Command::Solve(args) => {
-            let cfg = args.config()?;
-            let mut rec = study::solve_one(&cfg, args.rho, args.u)
-                .map_err(|e| Error::Unavailable(e.to_string()))?;
-            rec.checkpoint = None;
-            if args.json {
-                let json = serde_json::to_string_pretty(&rec).expect("records serialise");
-                println!("{json}");
-            } else {
-                print_state(&rec);
-            }
-            if rec.converged() {
-                Ok(())
-            } else {
-                Err(Error::Unavailable(format!(
-                    "the state did not converge: {}",
-                    rec.message
-                )))
-            }
-        }
+        Command::Run { config, out, shard } => run_config(config, out, shard),
+        Command::Solve(args) => solve(args),
         Command::Figure { name, out } => {
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&name));
             tubewrap::figures::figure(&name, &out, true)?;
-            println!("{name}: written to {}", out.display());
-            Ok(())
+            emit(&format!("{name}: written to {}\n", out.display()))
         }
-    }
-}
-
-fn print_state(r: &study::StateRecord) {
-    let o = &r.observed;
-    let scene = match (&o.chain, o.spacing) {
-        (Some(c), _) => format!(
-            "chain of {} particles (energies of the whole chain)",
-            c.particles
-        ),
-        (None, Some(_)) => "tube (energies per particle)".to_string(),
-        _ => "single".to_string(),
-    };
-    println!(
-        "scene {scene}, rho = {}, u = {}, {} points",
-        r.rho, r.u, r.points
-    );
-    println!(
-        "status     {} ({}), {} iterations, {:.3} s",
-        r.status, r.message, r.iterations, r.time_s
-    );
-    match &r.error {
-        Some(e) => println!(
-            "E          {:.6}  (extrapolated {:.6} ± {:.1e}, from {} points: {:.6})",
-            r.energy, e.extrapolated, e.error_bar, e.half_points, e.half_energy
-        ),
-        None => println!("E          {:.6}", r.energy),
-    }
-    println!("E_be       {:.6}", o.bending);
-    println!("E_ad       {:.6}", o.adhesion);
-    println!(
-        "wrapped    {:.4} (first order in the grid spacing)",
-        o.wrapped_fraction
-    );
-    if let Some(a) = o.contact_angle {
-        println!("contact    polar angle {a:.2}°");
-    }
-    if let Some(n) = o.neck_radius {
-        println!("neck       r = {n:.4}");
-    }
-    if let Some(l) = o.spacing {
-        println!(
-            "spacing    L = {l:.6}{}",
-            o.branch
-                .map(|b| format!(" ({} branch)", b.name()))
-                .unwrap_or_default()
-        );
-    }
-    if let Some(f) = o.contact_force {
-        println!("held L     dE/dL = {f:.6} (at L = 2R: the force between neighbours)");
-    }
-    if let Some(c) = &o.chain {
-        println!("E/n        {:.6}", c.energy_per_particle);
-        for (k, l) in c.spacings.iter().enumerate() {
-            let held = c.contact_forces[k]
-                .map(|f| format!(", held: dE/dL = {f:.6}"))
-                .unwrap_or_default();
-            println!("spacing    L_{} = {l:.6}{held}", k + 1);
-        }
-        let w: Vec<String> = c
-            .wrapped_fractions
-            .iter()
-            .map(|w| format!("{w:.4}"))
-            .collect();
-        println!("wrapped    {} (each particle)", w.join(", "));
-        let n: Vec<String> = c.necks.iter().map(|w| format!("{w:.4}")).collect();
-        println!(
-            "necks      {} (between neighbours, then the exit)",
-            n.join(", ")
-        );
-    }
-    println!("charts     {}", o.charts);
-    if r.active.is_empty() {
-        println!("active     none");
-    }
-    for a in &r.active {
-        println!(
-            "active     {} ({}), multiplier {:.4e}",
-            a.name, a.kind, a.multiplier
-        );
-    }
-    if !r.wrapping_limits.is_empty() {
-        let n = r.wrapping_limits.len();
-        let shown = r.wrapping_limits[..n.min(6)].join(", ");
-        let more = if n > 6 {
-            format!(", … ({n} rows in all; --json lists them)")
-        } else {
-            String::new()
-        };
-        println!("warning    on a wrapping limit: {shown}{more}");
     }
 }
 

@@ -78,16 +78,26 @@ fn two_particles_touch_at_u_2_and_part_at_u_4() {
     );
 }
 
+/// A bound on the discretisation error of E_2p − E_1p − E_tube on these grids: the chain
+/// (1500 points) and the single particle (1000) each lie 1.8e-4 from their E∞, the tube
+/// 1e-6 (make convergence, u = 3).
+const PAIR_ERROR: f64 = 4e-4;
+
 #[test]
 fn two_particles_cost_a_single_particle_plus_a_tube_particle() {
-    // model.md, converged column: E_2p ≈ E_1p + E_tube to 0.01 for u ≳ 3 (the issue asks for
-    // 0.1). Each energy's discretisation error here is below 3e-4.
-    for u in [3.0, 4.0] {
-        let e2 = chain(2, u, FREE).solution.objective;
-        let (e1, et) = (single(u), tube(u));
-        let d = e2 - e1 - et;
-        assert!(d.abs() < 0.01, "u {u}: E_2p − E_1p − E_tube = {d}");
-    }
+    let diff = |u: f64| chain(2, u, FREE).solution.objective - single(u) - tube(u);
+    // model.md, converged column: E_2p ≈ E_1p + E_tube to 0.01 for u ≳ 3.
+    // u = 4: the particles part (L free) and each is a single or a tube particle: the
+    // difference is zero within the discretisation error.
+    let d4 = diff(4.0);
+    assert!(d4.abs() < PAIR_ERROR, "u = 4: E_2p − E_1p − E_tube = {d4}");
+    // u = 3: the particles touch (L = 2R held) and the pair gains a little more than the
+    // sum, by more than the discretisation error and less than model.md's 0.01.
+    let d3 = diff(3.0);
+    assert!(
+        d3 < -PAIR_ERROR && d3 > -0.01,
+        "u = 3: E_2p − E_1p − E_tube = {d3}"
+    );
 }
 
 #[test]
@@ -107,8 +117,19 @@ fn longer_chains_approach_the_tube() {
         );
         steps.push(e - prev - et);
         prev = e;
-        // Every spacing is a variable and reported: at u = 3 each is held at 2R.
+        // Every spacing is a variable and reported: at u = 3 each is held at 2R by its
+        // hard-sphere bound, pushed together (dE/dL > 0).
         assert_eq!(st.spacings().len(), n - 1);
+        let rec = chain_record(&st);
+        for (k, (&l, f)) in rec.spacings.iter().zip(&rec.contact_forces).enumerate() {
+            assert_eq!(l, 2.0, "n {n}: L_{} = {l}", k + 1);
+            let name = format!("hard_sphere[{}]", k + 1);
+            assert!(
+                st.solution.active(&name).is_some(),
+                "n {n}: {name} is not active"
+            );
+            assert!(f.is_some_and(|f| f > 0.0), "n {n}: dE/dL_{} = {f:?}", k + 1);
+        }
     }
     // E_(n+1) − E_n → E_tube: the first step (E_2p − E_1p) differs by 3e-3, every later one
     // by less than 1e-3 — the chain's middle particles are tube particles to within the

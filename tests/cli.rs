@@ -433,3 +433,242 @@ fn interrupted_sweep_resumes(text: &str) {
     run();
     assert_eq!(before, results_without_times(dir.path()));
 }
+
+/// Run `text` as a config into `dir`; the exit code and stdout.
+fn run_into(text: &str, dir: &std::path::Path) -> (i32, String) {
+    let f = config(text);
+    let out = tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .unwrap();
+    let code = out.status.code().expect("exited");
+    (code, String::from_utf8(out.stdout).unwrap())
+}
+
+const TUBE: &str = "[scene]\nkind = \"tube\"\nSCENE\n[model]\nrho = 0.1\nu = [2.5, 3.0]\n\
+                    [grid]\nGRID\nMORE";
+const SINGLE: &str = "[scene]\nkind = \"single\"\nSCENE\n[model]\nrho = 0.1\nu = [2.0, 3.0]\n\
+                      [grid]\nGRID\nMORE";
+
+/// A config from `base` with scene keys, grid keys (300 points unless given) and further
+/// tables.
+fn variant(base: &str, scene: &str, grid: &str, more: &str) -> String {
+    let grid = if grid.contains("points") {
+        grid.to_string()
+    } else {
+        format!("points = 300\n{grid}")
+    };
+    base.replace("SCENE", scene)
+        .replace("GRID", &grid)
+        .replace("MORE", more)
+}
+
+#[test]
+fn a_rerun_under_other_settings_recomputes_what_changed() {
+    let cases = [
+        (TUBE, "", "points = 200", "", "points 300 → 200"),
+        (
+            TUBE,
+            "",
+            "",
+            "[solver]\ntol = 1e-6\n",
+            "solver.tol 1e-8 → 1e-6",
+        ),
+        (TUBE, "pin_spacing = 2.2", "", "", "spacing"),
+        (TUBE, "neck_min = 0.01", "", "", "neck_min 0.005 → 0.01"),
+        (
+            TUBE,
+            "",
+            "",
+            "[output]\nerror_estimate = true\n",
+            "error_estimate false → true",
+        ),
+        (SINGLE, "", "kind = \"graded\"", "", "graded false → true"),
+        (
+            SINGLE,
+            "outer_radius = 3.5",
+            "",
+            "",
+            "outer_radius 3.0 → 3.5",
+        ),
+    ];
+    for (base, scene, grid, more, change) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let (code, _) = run_into(&variant(base, "", "", ""), dir.path());
+        assert_eq!(code, 0);
+        let changed = variant(base, scene, grid, more);
+        let (code, said) = run_into(&changed, dir.path());
+        assert_eq!(code, 0, "{said}");
+        assert!(
+            said.contains("0 reused, 2 computed") && said.contains(change),
+            "{said}"
+        );
+        let fresh = tempfile::tempdir().unwrap();
+        run_into(&changed, fresh.path());
+        assert_eq!(
+            results_without_times(dir.path()),
+            results_without_times(fresh.path()),
+            "{change}"
+        );
+        // Under the same settings everything is reused.
+        let (_, said) = run_into(&changed, dir.path());
+        assert!(said.contains("2 reused, 0 computed"), "{said}");
+    }
+}
+
+#[test]
+fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = [3.0, 12.0]\n\
+                [grid]\npoints = 300\n";
+    let f = config(text);
+    let out = tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(dir.path())
+        .assert()
+        .code(1);
+    let said = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        said.contains("ρ = 0.1, u = 12: on_wrapping_limit:"),
+        "{said}"
+    );
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("1 of 2 states are not physical"), "{err}");
+    let table = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    let mut rows = csv_rows(&table);
+    let header = rows.remove(0);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let failed = &rows[1];
+    assert_eq!(failed[col("status")], "on_wrapping_limit");
+    for name in [
+        "energy",
+        "bending",
+        "adhesion",
+        "wrapped_fraction",
+        "spacing",
+    ] {
+        assert_eq!(failed[col(name)], "", "{name} of a failed state");
+    }
+    assert_ne!(rows[0][col("energy")], "");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    let state = &summary["per_state"][1];
+    assert!(state["energy"].is_null());
+    assert_eq!(state["last_iterate"]["is_solution"], false);
+    assert!(state["last_iterate"]["energy"].is_number());
+    assert_eq!(summary["fingerprint"].as_str().unwrap().len(), 16);
+}
+
+/// The rows of a CSV table (cells with commas are quoted).
+fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .map(|l| {
+            let (mut cells, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+            for c in l.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cur)),
+                    c => cur.push(c),
+                }
+            }
+            cells.push(cur);
+            cells
+        })
+        .collect()
+}
+
+#[test]
+fn multipliers_and_labels_are_those_of_the_spacing_itself() {
+    // At u = 0.3 the hard-sphere bound holds L = 2R: the bound's multiplier is dE/dL, the
+    // variable L/2 notwithstanding.
+    let v = solve_json("tube", 0.1, 0.3);
+    let a = &v["active"][0];
+    assert_eq!(a["name"], "hard_sphere");
+    let f = v["contact_force"].as_f64().unwrap();
+    assert!((a["multiplier"].as_f64().unwrap() - f).abs() < 1e-12 * f.abs());
+    // A pinned spacing is an active equality with its multiplier dE/dL, and the text says
+    // where L is held.
+    let args = [
+        "solve",
+        "--scene",
+        "tube",
+        "--rho",
+        "0.1",
+        "--u",
+        "3",
+        "--pin-spacing",
+        "2.4",
+    ];
+    let out = tubewrap().args(args).arg("--json").assert().success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let a = &v["active"][0];
+    assert_eq!(
+        (a["name"].as_str(), a["kind"].as_str()),
+        (Some("pinned_spacing"), Some("fixed"))
+    );
+    let f = v["contact_force"].as_f64().unwrap();
+    assert!((a["multiplier"].as_f64().unwrap() - f).abs() < 1e-12 * f.abs());
+    let out = tubewrap().args(args).assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        text.contains("pinned at L = 2.4") && !text.contains("2R"),
+        "{text}"
+    );
+    assert!(!text.contains("active     none"), "{text}");
+}
+
+#[test]
+fn the_text_view_condenses_constraint_groups_and_json_keeps_every_row() {
+    let args = [
+        "solve", "--scene", "tube", "--rho", "0.1", "--u", "12", "--points", "300",
+    ];
+    let out = tubewrap().args(args).assert().code(1);
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("active")).collect();
+    assert!(
+        lines.iter().any(|l| l.contains("slope (inequality): ")),
+        "{text}"
+    );
+    let out = tubewrap().args(args).arg("--json").assert().code(1);
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["status"], "on_wrapping_limit");
+    let rows = v["active"].as_array().unwrap().len();
+    assert!(rows > lines.len(), "{rows} rows in {} lines", lines.len());
+}
+
+#[test]
+fn a_reader_that_closes_the_pipe_ends_the_output_quietly() {
+    use std::io::Read;
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("tubewrap"))
+        .args([
+            "solve", "--scene", "tube", "--rho", "0.1", "--u", "3", "--json",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read the first bytes only (the record is far larger than a pipe's buffer), then close.
+    let mut head = [0u8; 64];
+    child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.is_empty(),
+        "{:?}: {err}",
+        out.status
+    );
+}
+
+#[test]
+fn a_range_whose_end_is_off_its_step_names_the_nearest_ends() {
+    rejects(
+        "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = { from = 1.5, to = 4.0, step = 0.3 }\n",
+        &["model.u.to", "3.9", "4.2"],
+    );
+}

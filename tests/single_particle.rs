@@ -43,9 +43,11 @@ fn e1p_converges_at_second_order_to_the_reference() {
     // Observed: 2.0 (the wrapped layout crosses two chart junctions).
     assert!((1.8..2.3).contains(&order), "order {order}, energies {e:?}");
     let extrapolated = e[2] + (e[2] - e[1]) / 3.0;
+    // Within the reference's stated uncertainty plus the extrapolation's own GCI bar.
+    let bar = 1.25 * (e[2] - e[1]).abs() / 3.0;
     assert!(
-        (extrapolated - E1P_REF).abs() < 0.003,
-        "E∞ = {extrapolated}"
+        (extrapolated - E1P_REF).abs() < E1P_REF_ERR + bar,
+        "E∞ = {extrapolated} ± {bar}"
     );
     // The default resolution lies within the error bar reported for it (plus the
     // reference's own uncertainty).
@@ -93,6 +95,7 @@ fn sweep(rho: &[f64], u: &[f64]) -> Vec<tubewrap::study::StateRecord> {
         },
     )
     .unwrap()
+    .records
 }
 
 #[test]
@@ -103,7 +106,10 @@ fn small_range_limits_and_orderings() {
         recs.iter()
             .all(|r| r.converged() && r.wrapping_limits.is_empty())
     );
-    let at = |rho: f64, u: f64| recs.iter().find(|r| r.rho == rho && r.u == u).unwrap();
+    let at = |rho: f64, u: f64| {
+        let r = recs.iter().find(|r| r.rho == rho && r.u == u).unwrap();
+        r.values.as_ref().expect("a physical state")
+    };
     // ρ → 0: E → 0 below u = 2 and 4π(2 − u) above; at ρ = 0.01 within 0.5 (the deviation
     // is linear in ρ: −12.849 at u = 3 against −12.566).
     assert!(at(0.01, 1.0).energy.abs() < 0.5);
@@ -203,7 +209,8 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
             progress: false,
         },
     )
-    .unwrap();
+    .unwrap()
+    .records;
     // A run killed after two states, in the middle of writing the third.
     let resumed = tempfile::tempdir().unwrap();
     let ckpt = std::fs::read_to_string(straight.path().join("checkpoint.jsonl")).unwrap();
@@ -222,18 +229,21 @@ fn an_interrupted_sweep_resumes_to_the_same_results() {
             progress: false,
         },
     )
-    .unwrap();
+    .unwrap()
+    .records;
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((x.u, x.status), (y.u, y.status));
+        let bits = |r: &tubewrap::study::StateRecord| r.energy().map(f64::to_bits);
         assert_eq!(
-            x.energy.to_bits(),
-            y.energy.to_bits(),
-            "u {}: {} vs {}",
+            bits(x),
+            bits(y),
+            "u {}: {:?} vs {:?}",
             x.u,
-            x.energy,
-            y.energy
+            x.energy(),
+            y.energy()
         );
+        assert!(bits(x).is_some(), "u {}: {}", x.u, x.status);
     }
 }
 

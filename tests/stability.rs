@@ -34,10 +34,15 @@ fn solve(args: &[&str]) -> Outcome {
     }
 }
 
-/// Words with which a message tells the user what to do.
-const ADVICE: [&str; 9] = [
-    "raise", "loosen", "lower", "start", "must", "sweep", "rerun", "use", "set",
-];
+/// What a case must end in.
+#[derive(Clone, Copy, Debug)]
+enum Expect {
+    /// A physical state: finite values that obey the orderings of model.md.
+    Physical,
+    /// No physical state exists there (the open-neck branch has ended): this status, exit 1,
+    /// the wrapping limits named as the cause and what to change, no energies in the record.
+    OffBranch(&'static str),
+}
 
 fn finite(v: &serde_json::Value, what: &str) -> f64 {
     let x = v
@@ -64,55 +69,68 @@ fn all_finite(v: &serde_json::Value, label: &str) {
     }
 }
 
-/// The state converged to finite values obeying the orderings that hold in every scene, or
-/// failed with advice. Returns the energy of a converged physical state.
-fn check(args: &[&str], particles: f64) -> Option<f64> {
+/// A physical state: converged to finite values obeying the orderings that hold in every
+/// scene. Returns its energy.
+fn physical(label: &str, o: Outcome, args: &[&str], particles: f64) -> f64 {
+    assert_eq!(o.code, 0, "{label}: {}", o.stderr);
+    let v = o.json.expect("a JSON record");
+    assert_eq!(v["status"], "converged", "{label}");
+    assert!(
+        v["wrapping_limits"].as_array().unwrap().is_empty(),
+        "{label}"
+    );
+    all_finite(&v, label);
+    let (rho, u): (f64, f64) = (arg(args, "--rho"), arg(args, "--u"));
+    let e = finite(&v["energy"], label);
+    // No run-away: above the adhesion of membrane covering every particle's shell within 2ρ
+    // (model.md, spurious modes).
+    let floor = -4.0 * PI * u * (1.0 + 2.0 * rho).powi(2) * particles;
+    assert!(e > floor, "{label}: E = {e} below {floor}");
+    let x = finite(&v["wrapped_fraction"], label);
+    assert!((0.0..=1.0).contains(&x), "{label}: wrapped fraction {x}");
+    if let Some(l) = v["spacing"].as_f64() {
+        assert!(l >= 2.0 - 1e-9, "{label}: L = {l}");
+    }
+    e
+}
+
+/// No physical state: the expected status, exit 1, one line on stderr naming the cause and
+/// what to change, and no number in the record that looks like a result.
+fn off_branch(label: &str, o: Outcome, status: &str) {
+    assert_eq!(o.code, 1, "{label}: {}", o.stderr);
+    assert_eq!(o.stderr.trim().lines().count(), 1, "{label}: {}", o.stderr);
+    for cause in ["not a physical solution", "wrapping limit", "lower u"] {
+        assert!(
+            o.stderr.contains(cause),
+            "{label}: `{cause}` missing: {}",
+            o.stderr
+        );
+    }
+    let v = o.json.expect("a JSON record");
+    assert_eq!(v["status"], status, "{label}: {}", v["message"]);
+    assert!(
+        !v["wrapping_limits"].as_array().unwrap().is_empty(),
+        "{label}"
+    );
+    for key in ["energy", "bending", "adhesion", "profile"] {
+        assert!(
+            v.get(key).is_none(),
+            "{label}: a failed state carries `{key}`"
+        );
+    }
+    assert_eq!(v["last_iterate"]["is_solution"], false, "{label}");
+}
+
+/// Run a case and check it ends as expected; the energy of a physical state.
+fn check(args: &[&str], particles: f64, expect: Expect) -> Option<f64> {
     let label = args.join(" ");
     let o = solve(args);
-    match o.code {
-        0 => {
-            let v = o.json.expect("a JSON record");
-            assert_eq!(v["status"], "converged", "{label}");
-            all_finite(&v, &label);
-            let rho: f64 = arg(args, "--rho");
-            let u: f64 = arg(args, "--u");
-            let e = finite(&v["energy"], &label);
-            // No run-away: above the adhesion of membrane covering every particle's shell
-            // within 2ρ (model.md, spurious modes).
-            let floor = -4.0 * PI * u * (1.0 + 2.0 * rho).powi(2) * particles;
-            assert!(e > floor, "{label}: E = {e} below {floor}");
-            let x = finite(&v["wrapped_fraction"], &label);
-            assert!((0.0..=1.0).contains(&x), "{label}: wrapped fraction {x}");
-            if let Some(l) = v["spacing"].as_f64() {
-                assert!(l >= 2.0 - 1e-9, "{label}: L = {l}");
-            }
-            let limits = v["wrapping_limits"].as_array().unwrap();
-            if limits.is_empty() {
-                Some(e)
-            } else {
-                // Converged on a limit of the model: said in the message.
-                let m = v["message"].as_str().unwrap();
-                assert!(
-                    m.contains("wrapping limit") && m.contains("lower u"),
-                    "{label}: {m}"
-                );
-                None
-            }
-        }
-        1 | 2 => {
-            assert_eq!(o.stderr.trim().lines().count(), 1, "{label}: {}", o.stderr);
-            assert!(
-                ADVICE.iter().any(|w| o.stderr.contains(w)),
-                "{label}: the message does not say what to change: {}",
-                o.stderr
-            );
-            if let Some(v) = o.json {
-                assert_ne!(v["status"], "converged");
-                all_finite(&v, &label);
-            }
+    match expect {
+        Expect::Physical => Some(physical(&label, o, args, particles)),
+        Expect::OffBranch(status) => {
+            off_branch(&label, o, status);
             None
         }
-        c => panic!("{label}: exit code {c}"),
     }
 }
 
@@ -121,13 +139,31 @@ fn arg(args: &[&str], name: &str) -> f64 {
     args[i + 1].parse().unwrap()
 }
 
+use Expect::{OffBranch as Fails, Physical};
+
 #[test]
 fn single_particle_at_the_extremes() {
     let mut by_rho = Vec::new();
-    for u in ["0.5", "10"] {
+    // u = 10 at ρ = 0.1 and 0.3 lies past the end of the open-neck branch (a fold near
+    // u = 7.68 at ρ = 0.1): the solve ends on the wrapping limits.
+    for (u, expect) in [
+        ("0.5", [Physical, Physical, Physical]),
+        (
+            "10",
+            [
+                Physical,
+                Fails("numerical_failure"),
+                Fails("numerical_failure"),
+            ],
+        ),
+    ] {
         let mut es = Vec::new();
-        for rho in ["0.005", "0.1", "0.3"] {
-            es.push(check(&["--scene", "single", "--rho", rho, "--u", u], 1.0));
+        for (rho, ex) in ["0.005", "0.1", "0.3"].into_iter().zip(expect) {
+            es.push(check(
+                &["--scene", "single", "--rho", rho, "--u", u],
+                1.0,
+                ex,
+            ));
         }
         by_rho.push(es);
     }
@@ -150,6 +186,7 @@ fn single_particle_at_the_extremes() {
             "--scene", "single", "--rho", "0.1", "--u", "3", "--points", "8000",
         ],
         1.0,
+        Physical,
     );
     assert!((fine.unwrap() - (-15.764061)).abs() < 1e-5);
     let fine = check(
@@ -157,6 +194,7 @@ fn single_particle_at_the_extremes() {
             "--scene", "single", "--rho", "0.01", "--u", "3", "--points", "8000",
         ],
         1.0,
+        Physical,
     );
     assert!((fine.unwrap() - (-12.849475)).abs() < 4e-5);
     let o = solve(&[
@@ -178,18 +216,23 @@ fn single_particle_at_the_extremes() {
             "1.5",
         ],
         1.0,
+        Physical,
     );
     assert!((short.unwrap() - (-15.764)).abs() < 1e-3);
 }
 
 #[test]
 fn tube_at_the_extremes() {
-    for u in ["0.5", "10"] {
-        for rho in ["0.005", "0.3"] {
-            check(&["--scene", "tube", "--rho", rho, "--u", u], 1.0);
-        }
+    // At u = 10 and ρ ≥ 0.1 the tube's necks close: on the wrapping limits.
+    for (u, rho, expect) in [
+        ("0.5", "0.005", Physical),
+        ("0.5", "0.3", Physical),
+        ("10", "0.005", Physical),
+        ("10", "0.3", Fails("on_wrapping_limit")),
+        ("10", "0.1", Fails("on_wrapping_limit")),
+    ] {
+        check(&["--scene", "tube", "--rho", rho, "--u", u], 1.0, expect);
     }
-    check(&["--scene", "tube", "--rho", "0.1", "--u", "10"], 1.0);
     // 50 and 8000 points on the half period: the tube's single chart converges fast (at 50
     // points E is 4e-4 from E∞ = −18.52973; the reference −18.530 is rounded to 5e-4).
     let coarse = check(
@@ -197,6 +240,7 @@ fn tube_at_the_extremes() {
             "--scene", "tube", "--rho", "0.1", "--u", "3", "--points", "50",
         ],
         1.0,
+        Physical,
     );
     assert!((coarse.unwrap() - (-18.530)).abs() < 1e-3);
     let fine = check(
@@ -204,11 +248,17 @@ fn tube_at_the_extremes() {
             "--scene", "tube", "--rho", "0.01", "--u", "3", "--points", "8000",
         ],
         1.0,
+        Physical,
     );
     // E∞ = −13.1287705 ± 1e-6; the 8000-point value lies 1e-6 below it.
     assert!((fine.unwrap() - (-13.1287705)).abs() < 5e-6);
     // L pinned at 2R at u = 6 (the free optimum is L ≈ 2.43R): higher, and pushed apart.
-    let free = check(&["--scene", "tube", "--rho", "0.1", "--u", "6"], 1.0).unwrap();
+    let free = check(
+        &["--scene", "tube", "--rho", "0.1", "--u", "6"],
+        1.0,
+        Physical,
+    )
+    .unwrap();
     let pinned = solve(&[
         "--scene",
         "tube",
@@ -230,17 +280,19 @@ fn chain_at_the_extremes() {
     let with = |extra: &[&'static str]| -> Vec<&'static str> {
         two.iter().chain(extra).copied().collect()
     };
-    for extra in [
-        ["--rho", "0.1", "--u", "0.5"],
-        ["--rho", "0.1", "--u", "10"],
-        ["--rho", "0.005", "--u", "3"],
-        ["--rho", "0.3", "--u", "3"],
+    for (extra, expect) in [
+        (["--rho", "0.1", "--u", "0.5"], Physical),
+        // Past the end of the open-neck branch, as for one particle.
+        (["--rho", "0.1", "--u", "10"], Fails("on_wrapping_limit")),
+        (["--rho", "0.005", "--u", "3"], Physical),
+        (["--rho", "0.3", "--u", "3"], Physical),
     ] {
-        check(&with(&extra), 2.0);
+        check(&with(&extra), 2.0, expect);
     }
     let fine = check(
         &with(&["--rho", "0.1", "--u", "3", "--points", "8000"]),
         2.0,
+        Physical,
     )
     .unwrap();
     // E∞ = −34.296467 ± 8e-6 (make convergence); the 8000-point value lies 6e-6 above it.
@@ -249,10 +301,11 @@ fn chain_at_the_extremes() {
     assert_eq!(o.code, 2);
     assert!(o.stderr.contains("100 per particle"), "{}", o.stderr);
     // Pinned at 2R at u = 6 against free.
-    let free = check(&with(&["--rho", "0.1", "--u", "6"]), 2.0).unwrap();
+    let free = check(&with(&["--rho", "0.1", "--u", "6"]), 2.0, Physical).unwrap();
     let pinned = check(
         &with(&["--rho", "0.1", "--u", "6", "--pin-spacing", "2"]),
         2.0,
+        Physical,
     )
     .unwrap();
     assert!(pinned > free, "pinned {pinned}, free {free}");

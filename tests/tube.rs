@@ -31,7 +31,12 @@ fn extrapolate(coarse: f64, fine: f64) -> f64 {
 fn tube_energy_matches_the_converged_reference() {
     let e = [500, 1000, 2000].map(|n| tube(0.1, 3.0, n, FREE).solution.objective);
     let e_inf = extrapolate(e[1], e[2]);
-    assert!((e_inf - (-18.530)).abs() < 0.003, "E∞ = {e_inf} from {e:?}");
+    // The reference −18.530 is rounded to 5e-4; E∞ itself is known to 2e-8 (make
+    // convergence).
+    assert!(
+        (e_inf - (-18.530)).abs() < 5e-4 + 1e-6,
+        "E∞ = {e_inf} from {e:?}"
+    );
     // One chart, symmetric ends: the differences are already 3e-6 and 1e-6 (near the
     // solver tolerance), so an observed order would be noise; the spread is the check.
     assert!(
@@ -51,9 +56,12 @@ fn tube_energy_matches_the_converged_reference() {
             .objective
     });
     let s_inf = extrapolate(s[1], s[2]);
+    // The converged reference −2.766 carries the independent computation's error (< 1e-3,
+    // model.md); our two extrapolations add their GCI bars (1.25 |E_2N − E_N| / 3 each).
+    let bars = [(e[1], e[2]), (s[1], s[2])].map(|(a, b)| 1.25 * (b - a).abs() / 3.0);
     assert!(
-        (e_inf - s_inf - (-2.766)).abs() < 0.005,
-        "ΔE = {}",
+        (e_inf - s_inf - (-2.766)).abs() < 1e-3 + bars[0] + bars[1],
+        "ΔE = {} (bars {bars:?})",
         e_inf - s_inf
     );
 }

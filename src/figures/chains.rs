@@ -1,13 +1,13 @@
 //! The chain figures: Fig. 7 (two-particle tubes), `chains` (n = 2 … 6, beyond the paper)
 //! and Fig. 1 (the three minimum-energy states as 3D surfaces, with mesh files).
 
-use super::{draw, find, plot_err, single_sweep, tube_sweep};
+use super::{Solved, draw, find, plot_err, run, single_sweep, tube_sweep};
 use crate::config::{Config, SceneKind, Values};
 use crate::error::Error;
 use crate::output::plot::{Plot, Series};
 use crate::output::view3d::{Body, Scene3d, write_views};
 use crate::output::{Csv, num, write_atomic};
-use crate::study::{RunOptions, StateRecord, run};
+use crate::study::RunOptions;
 use crate::surface::{PolyMesh, is_closed, resample, revolve, sphere, write_obj};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -21,11 +21,11 @@ pub fn chain_sweep(n: usize, rho: Vec<f64>, u: Values, points: usize) -> Config 
 }
 
 /// The best energy a record offers: extrapolated when it has an error estimate.
-fn best_energy(r: &StateRecord) -> f64 {
+fn best_energy(r: Solved) -> f64 {
     r.error.as_ref().map_or(r.energy, |e| e.extrapolated)
 }
 
-fn error_bar(r: &StateRecord) -> Option<f64> {
+fn error_bar(r: Solved) -> Option<f64> {
     r.error.as_ref().map(|e| e.error_bar)
 }
 
@@ -49,7 +49,7 @@ fn chain_points(n: usize) -> usize {
 
 /// A profile panel of a chain: the profile (r, z) and its mirror image, with the particles.
 fn chain_profile(
-    r: &StateRecord,
+    r: Solved,
     offset: f64,
     color: usize,
     label: String,
@@ -119,12 +119,12 @@ pub fn fig7(out: &Path, progress: bool) -> Result<(), Error> {
         "dE_dL",
     ]);
     let mut diff = Vec::new();
-    for c in chain.iter().filter(|r| r.converged()) {
+    for c in chain.iter().filter_map(Solved::of) {
         let (Some(s), Some(t)) = (find(&single, 0.1, c.u), find(&tube, 0.1, c.u)) else {
             continue;
         };
         let d = best_energy(c) - best_energy(s) - best_energy(t);
-        let bar = [c, s, t].iter().filter_map(|r| error_bar(r)).sum::<f64>();
+        let bar = [c, s, t].into_iter().filter_map(error_bar).sum::<f64>();
         let ch = c.observed.chain.as_ref();
         let force = ch.and_then(|c| c.contact_forces.first().copied().flatten());
         csv.row(&[
@@ -430,7 +430,7 @@ pub fn fig1(out: &Path, progress: bool) -> Result<(), Error> {
         .unwrap_or_default();
     let l = t.observed.spacing.unwrap_or(2.0);
     let tube_centres = [-l, 0.0, l];
-    let states: [(&str, &StateRecord, Vec<f64>, f64); 3] = [
+    let states: [(&str, Solved, Vec<f64>, f64); 3] = [
         ("single", s, vec![1.0], best_energy(s)),
         ("two_particles", c, two_centres, best_energy(c) / 2.0),
         ("tube", t, tube_centres.to_vec(), best_energy(t)),

@@ -2,6 +2,7 @@
 //! tables, and plots (SVG and PNG).
 
 pub mod plot;
+pub mod text;
 pub mod view3d;
 
 use std::io::Write;

@@ -28,7 +28,7 @@ pub use roles::{Problem, Role, Roles};
 use crate::config::Config;
 use crate::nlp::Nlp;
 use crate::observe::Observed;
-use crate::sqp::{ActiveKind, ConstraintRef, Settings, Solution, SolveError};
+use crate::sqp::{ConstraintRef, Settings, Solution, SolveError};
 use curve::{NodeEnergy, Piece};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -283,17 +283,13 @@ impl<S: Scene> State<S> {
 
     /// dE/dL_k where L_k is held (pinned, or on an active bound), else None.
     pub fn spacing_forces(&self) -> Vec<Option<f64>> {
-        let nlp = &self.model.nlp;
         self.model
             .spacings
             .iter()
             .map(|s| {
-                let pinned = nlp.bounds(s.var).0 == nlp.bounds(s.var).1;
-                let on_bound = self.solution.active.iter().any(|a| {
-                    a.at == ConstraintRef::Bound { var: s.var }
-                        && matches!(a.kind, ActiveKind::LowerBound | ActiveKind::UpperBound)
-                });
-                (pinned || on_bound).then(|| self.solution.bound_multipliers[s.var] / s.factor)
+                let at = ConstraintRef::Bound { var: s.var };
+                let held = self.solution.active.iter().any(|a| a.at == at);
+                held.then(|| self.solution.bound_multipliers[s.var] / s.factor)
             })
             .collect()
     }

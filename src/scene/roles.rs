@@ -6,7 +6,7 @@ use crate::nlp::{ConstraintKind, GroupId, LocalTerm, Nlp};
 use crate::sqp::{ActiveConstraint, ActiveKind, ConstraintRef};
 
 /// The purpose of a constraint group or a bound.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
     /// Two chart pieces meet: a ghost node on the other piece's curve, a junction's angle.
@@ -34,6 +34,23 @@ pub enum Role {
 }
 
 impl Role {
+    /// Its name in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Junction => "junction",
+            Role::Symmetry => "symmetry",
+            Role::Clearance => "clearance",
+            Role::NeckFloor => "neck_floor",
+            Role::FlareReach => "flare_reach",
+            Role::SlopeLimit => "slope_limit",
+            Role::FoldBack => "fold_back",
+            Role::ChartLength => "chart_length",
+            Role::HardSphere => "hard_sphere",
+            Role::SpacingFloor => "spacing_floor",
+            Role::PinnedSpacing => "pinned_spacing",
+        }
+    }
+
     /// Limits drawn around the model's physical branch (open necks, no fold-back, no
     /// spurious steep modes): a state resting on one is not a physical answer.
     pub fn is_wrapping_limit(self) -> bool {

@@ -305,17 +305,15 @@ impl Run<'_> {
                 ),
             ));
         }
+        let threshold = s.decrease_tol * (1.0 + it.values.ev.f.abs());
         let message = if feasible && r.stationarity <= s.tol.max(floor) {
             "KKT residuals below tolerance".to_string()
-        } else if feasible
-            && !step.elastic
-            && m.cx.delta == 0.0
-            && decrease <= s.decrease_tol * (1.0 + it.values.ev.f.abs())
-        {
+        } else if feasible && !step.elastic && m.cx.delta == 0.0 && decrease <= threshold {
             format!(
-                "predicted decrease {decrease:.1e} below tolerance (stationarity {:.1e}, its \
-                 round-off floor {floor:.1e})",
-                r.stationarity
+                "feasible, and the predicted decrease {decrease:.1e} is below decrease_tol·(1 + \
+                 |f|) = {threshold:.1e}; the stationarity residual {:.1e} stays above the \
+                 tolerance {:.0e} and its round-off floor {floor:.1e}",
+                r.stationarity, s.tol
             )
         } else {
             return Test::Continue;

@@ -214,7 +214,8 @@ impl Run<'_> {
         }
     }
 
-    /// Inequalities and bounds holding with equality (to [`ACTIVE_TOL`]).
+    /// Inequalities and bounds holding with equality (to [`ACTIVE_TOL`]), and fixed
+    /// variables.
     fn active_set(
         &self,
         x: &[f64],
@@ -252,9 +253,8 @@ impl Run<'_> {
                 value,
             };
             if l == u {
-                continue;
-            }
-            if l.is_finite() && x[i] - l <= ACTIVE_TOL * (1.0 + l.abs()) {
+                active.push(bound(ActiveKind::Fixed, nu[i], 0.0));
+            } else if l.is_finite() && x[i] - l <= ACTIVE_TOL * (1.0 + l.abs()) {
                 active.push(bound(ActiveKind::LowerBound, nu[i], x[i] - l));
             } else if u.is_finite() && u - x[i] <= ACTIVE_TOL * (1.0 + u.abs()) {
                 active.push(bound(ActiveKind::UpperBound, -nu[i], u - x[i]));

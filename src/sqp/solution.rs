@@ -54,6 +54,8 @@ pub enum ActiveKind {
     Inequality,
     LowerBound,
     UpperBound,
+    /// A variable fixed by equal bounds (an equality that always holds).
+    Fixed,
 }
 
 /// Which constraint an active-set entry is: a row of a constraint group, or a variable's
@@ -71,6 +73,7 @@ impl std::fmt::Display for ActiveKind {
             ActiveKind::Inequality => "inequality",
             ActiveKind::LowerBound => "lower_bound",
             ActiveKind::UpperBound => "upper_bound",
+            ActiveKind::Fixed => "fixed",
         })
     }
 }
@@ -83,8 +86,9 @@ pub struct ActiveConstraint {
     pub kind: ActiveKind,
     /// The group row or the variable (to recognise it without reading its name).
     pub at: ConstraintRef,
-    /// Its multiplier (≥ 0 at a KKT point): the rate at which the optimum would fall if the
-    /// constraint were relaxed by one unit.
+    /// Its multiplier: for inequalities and bounds (≥ 0 at a KKT point) the rate at which the
+    /// optimum would fall if the constraint were relaxed by one unit; for a fixed variable
+    /// ∂f/∂x there (the rate at which the optimum rises with the fixed value).
     pub multiplier: f64,
     /// The constraint value (c(x), or the distance to the bound).
     pub value: f64,

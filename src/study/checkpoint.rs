@@ -1,8 +1,11 @@
-//! The checkpoint of a sweep: every finished state appended as one JSON line, flushed at
-//! once, so an interrupted sweep resumes from what it wrote (a line cut short by a kill is
-//! skipped when read back).
+//! The checkpoint of a sweep: every finished state appended as one JSON line with the
+//! identity it was computed under, flushed at once, so an interrupted sweep resumes from
+//! what it wrote (a line cut short by a kill is skipped when read back, and a state is
+//! reused only under the same identity).
 
+use super::identity::Identity;
 use super::record::StateRecord;
+use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -15,23 +18,39 @@ pub fn key(rho: f64, u: f64) -> Key {
     (rho.to_bits(), u.to_bits())
 }
 
+/// One line of a checkpoint.
+#[derive(Serialize, Deserialize)]
+struct Line<'a> {
+    identity: std::borrow::Cow<'a, Identity>,
+    record: std::borrow::Cow<'a, StateRecord>,
+}
+
+fn line(identity: &Identity, rec: &StateRecord) -> Option<String> {
+    serde_json::to_string(&Line {
+        identity: std::borrow::Cow::Borrowed(identity),
+        record: std::borrow::Cow::Borrowed(rec),
+    })
+    .ok()
+}
+
 /// Append one finished state.
-pub fn append(file: &Mutex<std::fs::File>, rec: &StateRecord) {
-    if let Ok(line) = serde_json::to_string(rec) {
+pub fn append(file: &Mutex<std::fs::File>, identity: &Identity, rec: &StateRecord) {
+    if let Some(l) = line(identity, rec) {
         let mut f = file.lock().unwrap_or_else(|e| e.into_inner());
-        let _ = writeln!(f, "{line}");
+        let _ = writeln!(f, "{l}");
         let _ = f.flush();
     }
 }
 
-/// Read a checkpoint file (ignoring lines that do not parse, such as a partly written last
-/// one).
-pub fn read(path: &Path) -> HashMap<Key, StateRecord> {
+/// The states a checkpoint file holds, each with its identity (the last line of a key
+/// wins; lines that do not parse, such as a partly written last one, are skipped).
+pub fn read(path: &Path) -> HashMap<Key, (Identity, StateRecord)> {
     let mut map = HashMap::new();
     if let Ok(f) = std::fs::File::open(path) {
-        for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
-            if let Ok(r) = serde_json::from_str::<StateRecord>(&line) {
-                map.insert(key(r.rho, r.u), r);
+        for text in std::io::BufReader::new(f).lines().map_while(Result::ok) {
+            if let Ok(l) = serde_json::from_str::<Line>(&text) {
+                let r = l.record.into_owned();
+                map.insert(key(r.rho, r.u), (l.identity.into_owned(), r));
             }
         }
     }
@@ -39,13 +58,11 @@ pub fn read(path: &Path) -> HashMap<Key, StateRecord> {
 }
 
 /// The records as checkpoint lines.
-pub fn lines(records: &[StateRecord]) -> String {
+pub fn lines(identity: &Identity, records: &[StateRecord]) -> String {
     let mut out = String::new();
-    for r in records {
-        if let Ok(l) = serde_json::to_string(r) {
-            out.push_str(&l);
-            out.push('\n');
-        }
+    for l in records.iter().filter_map(|r| line(identity, r)) {
+        out.push_str(&l);
+        out.push('\n');
     }
     out
 }

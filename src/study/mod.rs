@@ -11,13 +11,15 @@
 
 mod checkpoint;
 pub mod estimate;
+pub mod identity;
 mod record;
 mod results;
 mod shard;
 mod sweep;
 
 pub use estimate::{ErrorEstimate, richardson};
-pub use record::{Active, RecordStatus, StateRecord};
+pub use identity::Identity;
+pub use record::{Active, LastIterate, RecordStatus, StateRecord, Values};
 pub use results::write_results;
 pub use shard::{Shard, ShardError, merge};
 
@@ -30,9 +32,10 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 /// Solve one state of a study (cold, or continued from `prev`), with the error estimate
-/// from the half grid if the config asks for it.
+/// from the half grid if the config asks for it; `fingerprint` is the run's identity.
 pub fn solve_state<S: Scene>(
     cfg: &Config,
+    fingerprint: &str,
     spec: &Spec<S::Options>,
     prev: Option<&State<S>>,
 ) -> Result<(State<S>, StateRecord), SceneError> {
@@ -42,7 +45,7 @@ pub fn solve_state<S: Scene>(
         Some(p) => from_neighbour(spec, settings, p)?,
         None => cold(spec, settings)?,
     };
-    let mut rec = StateRecord::of(spec, &st, 0.0);
+    let mut rec = StateRecord::of(spec, &st, fingerprint);
     // (Skipped when the half grid would be below the scene's minimum.)
     let half = spec.with_points(spec.points / 2);
     if cfg.output.error_estimate && st.converged() && half.points >= S::min_points(&spec.options) {
@@ -65,7 +68,8 @@ pub fn solve_state<S: Scene>(
 pub fn solve_one(cfg: &Config, rho: f64, u: f64) -> Result<StateRecord, SceneError> {
     crate::with_scene!(cfg.scene.kind, S => {
         let spec = Spec::with_options(rho, u, cfg.grid.points, S::options(cfg));
-        solve_state::<S>(cfg, &spec, None).map(|(_, rec)| rec)
+        let fingerprint = Identity::of(cfg).fingerprint();
+        solve_state::<S>(cfg, &fingerprint, &spec, None).map(|(_, rec)| rec)
     })
 }
 
@@ -75,9 +79,53 @@ pub struct RunOptions {
     pub progress: bool,
 }
 
-/// Run the sweep a config describes; returns the records in (ρ, u) order of the config.
-pub fn run(cfg: &Config, opts: &RunOptions) -> Result<Vec<StateRecord>, Error> {
+/// What a run did: its records in (ρ, u) order of the config, how many states it took from
+/// the checkpoint, and what differed in the checkpoint's states that it could not reuse.
+pub struct RunReport {
+    pub records: Vec<StateRecord>,
+    pub reused: usize,
+    /// How the settings of a stale checkpoint differ from this run's (empty if none).
+    pub changes: Vec<String>,
+}
+
+impl RunReport {
+    /// One line: how many states were reused and computed, and why the rest was not reused.
+    pub fn reuse_line(&self) -> String {
+        let computed = self.records.len() - self.reused;
+        let why = match self.changes.is_empty() {
+            true => String::new(),
+            false => format!(
+                " (the checkpoint's other states: {})",
+                self.changes.join(", ")
+            ),
+        };
+        format!("{} reused, {computed} computed{why}", self.reused)
+    }
+}
+
+/// Run the sweep a config describes.
+pub fn run(cfg: &Config, opts: &RunOptions) -> Result<RunReport, Error> {
     run_shard(cfg, opts, None)
+}
+
+/// The checkpoint's states computed under `identity`, and how the others' settings differ.
+fn reusable(
+    all: std::collections::HashMap<checkpoint::Key, (Identity, StateRecord)>,
+    identity: &Identity,
+) -> (
+    std::collections::HashMap<checkpoint::Key, StateRecord>,
+    Vec<String>,
+) {
+    let mut changes = Vec::new();
+    let mut done = std::collections::HashMap::new();
+    for (k, (id, rec)) in all {
+        if id == *identity {
+            done.insert(k, rec);
+        } else if changes.is_empty() {
+            changes = identity.changes_from(&id);
+        }
+    }
+    (done, changes)
 }
 
 /// Run the branches of a sweep that belong to `shard` (all without one).
@@ -85,14 +133,15 @@ pub fn run_shard(
     cfg: &Config,
     opts: &RunOptions,
     shard: Option<Shard>,
-) -> Result<Vec<StateRecord>, Error> {
+) -> Result<RunReport, Error> {
     let io = |what: &str, p: &Path| {
         let what = format!("{what} {}", p.display());
         move |e| Error::io(what, e)
     };
     std::fs::create_dir_all(&opts.out).map_err(io("cannot create", &opts.out))?;
     let ckpt_path = opts.out.join("checkpoint.jsonl");
-    let done = checkpoint::read(&ckpt_path);
+    let identity = Identity::of(cfg);
+    let (done, changes) = reusable(checkpoint::read(&ckpt_path), &identity);
     let file = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -111,16 +160,21 @@ pub fn run_shard(
     let us = cfg.model.u.values();
     let bar = progress_bar((rhos.len() * us.len()) as u64, opts.progress);
     let start = Instant::now();
+    let fingerprint = identity.fingerprint();
+    let reused = std::sync::atomic::AtomicUsize::new(0);
     let branches: Vec<Vec<StateRecord>> = rhos
         .par_iter()
         .map(|&rho| {
             let branch = sweep::Branch {
                 cfg,
+                identity: &identity,
+                fingerprint: &fingerprint,
                 rho,
                 us: &us,
                 done: &done,
                 ckpt: &ckpt,
                 bar: &bar,
+                reused: &reused,
             };
             crate::with_scene!(cfg.scene.kind, S => branch.run::<S>())
         })
@@ -128,8 +182,18 @@ pub fn run_shard(
     bar.finish_and_clear();
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
     let wall = start.elapsed().as_secs_f64();
-    write_results(cfg, &opts.out, &records, wall, shard)?;
-    Ok(records)
+    write_results(cfg, &identity, &opts.out, &records, wall, shard)?;
+    let reused = reused.into_inner();
+    let changes = if reused < records.len() {
+        changes
+    } else {
+        Vec::new()
+    };
+    Ok(RunReport {
+        records,
+        reused,
+        changes,
+    })
 }
 
 fn progress_bar(total: u64, show: bool) -> indicatif::ProgressBar {

@@ -1,18 +1,23 @@
 //! One state of a study as it is reported and checkpointed: the solver's outcome, the
-//! scene's observables, the error estimate, how it was reached, and what a continuation
-//! needs to resume from it.
+//! scene's observables (for a physical solution only), the error estimate, how it was
+//! reached, and what a continuation needs to resume from it.
 
 use super::estimate::ErrorEstimate;
 use crate::observe::Observed;
-use crate::scene::{Checkpoint, Scene, Spec, State};
-use crate::sqp::{ActiveKind, Solution, Status};
+use crate::scene::{Checkpoint, Role, Scene, Spec, State, Verdict};
+use crate::sqp::{ActiveKind, ConstraintRef, Status};
 use serde::{Deserialize, Serialize};
 
-/// How a state ended: the solver's status, or `failed` when no start could be solved.
+/// How a state ended: a physical solution, one held by the wrapping limits, a solver
+/// failure, or `failed` when no start could be solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RecordStatus {
+    /// Converged, on no wrapping limit: a physical state.
     Converged,
+    /// The solver converged, but onto a limit the model draws around its physical branch
+    /// (a closed neck, fold-back, a slope limit): not a physical answer.
+    OnWrappingLimit,
     MaxIterations,
     Infeasible,
     NumericalFailure,
@@ -35,6 +40,7 @@ impl std::fmt::Display for RecordStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             RecordStatus::Converged => "converged",
+            RecordStatus::OnWrappingLimit => "on_wrapping_limit",
             RecordStatus::MaxIterations => "max_iterations",
             RecordStatus::Infeasible => "infeasible",
             RecordStatus::NumericalFailure => "numerical_failure",
@@ -43,15 +49,69 @@ impl std::fmt::Display for RecordStatus {
     }
 }
 
-/// An active constraint as reported.
+/// An active constraint as reported. A spacing's bound is reported for the spacing L
+/// itself (its multiplier is dE/dL), whatever variable holds it.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Active {
     pub name: String,
+    /// The constraint group (for a bound: its role, or the variable) the entry belongs to.
+    pub group: String,
     pub kind: ActiveKind,
+    /// What the constraint is for, where the scene says.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub role: Option<Role>,
     pub multiplier: f64,
 }
 
-/// One solved state of a sweep.
+impl Active {
+    /// The active set of a state, multipliers of spacing bounds per unit L.
+    pub fn of<S: Scene>(st: &State<S>) -> Vec<Active> {
+        let m = &st.model;
+        let groups = m.nlp.constraint_groups();
+        st.solution
+            .active
+            .iter()
+            .map(|a| {
+                let role = m.roles.of(a);
+                let (group, per_unit) = match a.at {
+                    ConstraintRef::Row { group, .. } => (groups[group.0].0.clone(), 1.0),
+                    ConstraintRef::Bound { var } => {
+                        let factor = m.spacings.iter().find(|s| s.var == var).map(|s| s.factor);
+                        let group = role.map_or_else(|| a.name.clone(), |r| r.name().into());
+                        (group, factor.unwrap_or(1.0))
+                    }
+                };
+                Active {
+                    name: a.name.clone(),
+                    group,
+                    kind: a.kind,
+                    role,
+                    multiplier: a.multiplier / per_unit,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The numbers of a physical solution: its energy and what the scene observes.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Values {
+    pub energy: f64,
+    #[serde(flatten)]
+    pub observed: Observed,
+}
+
+/// Where the solver stopped on a state that is not a solution: for diagnosis, not a result.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct LastIterate {
+    /// Always false: these numbers are not a solution.
+    pub is_solution: bool,
+    pub energy: Option<f64>,
+    pub bending: Option<f64>,
+    pub adhesion: Option<f64>,
+}
+
+/// One state of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StateRecord {
     pub rho: f64,
@@ -59,9 +119,9 @@ pub struct StateRecord {
     pub points: usize,
     pub status: RecordStatus,
     pub message: String,
-    pub energy: f64,
+    /// The energy and observables, only for a physical solution.
     #[serde(flatten)]
-    pub observed: Observed,
+    pub values: Option<Values>,
     pub iterations: usize,
     pub time_s: f64,
     pub kkt: Option<f64>,
@@ -71,58 +131,75 @@ pub struct StateRecord {
     pub error: Option<ErrorEstimate>,
     pub path: Vec<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub last_iterate: Option<LastIterate>,
+    /// The fingerprint of the settings the state was computed under.
+    pub fingerprint: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint: Option<Checkpoint>,
 }
 
-fn active_list(sol: &Solution) -> Vec<Active> {
-    sol.active
-        .iter()
-        .map(|a| Active {
-            name: a.name.clone(),
-            kind: a.kind,
-            multiplier: a.multiplier,
-        })
-        .collect()
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 impl StateRecord {
+    /// Whether the state is a physical solution.
     pub fn converged(&self) -> bool {
         self.status == RecordStatus::Converged
     }
 
     /// The record of a state of `spec` (which the state answers; its own spec may differ
-    /// by round-off after sub-steps).
-    pub fn of<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, time_s: f64) -> Self {
+    /// by round-off after sub-steps), computed under the settings `fingerprint`.
+    pub fn of<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, fingerprint: &str) -> Self {
         let sol = &st.solution;
+        let verdict = st.verdict();
+        let status = match verdict {
+            Verdict::OnLimits(_) => RecordStatus::OnWrappingLimit,
+            _ => sol.status.into(),
+        };
+        let physical = verdict == Verdict::Physical;
+        let values = physical.then(|| Values {
+            energy: sol.objective,
+            observed: S::observe(st),
+        });
+        let last_iterate = (!physical).then(|| {
+            let o = S::observe(st);
+            LastIterate {
+                is_solution: false,
+                energy: finite(sol.objective),
+                bending: finite(o.bending),
+                adhesion: finite(o.adhesion),
+            }
+        });
         Self {
             rho: spec.rho,
             u: spec.u,
             points: spec.points,
-            status: sol.status.into(),
+            status,
             message: sol.message.clone(),
-            energy: sol.objective,
-            observed: S::observe(st),
+            values,
             iterations: sol.iterations,
-            time_s,
+            time_s: 0.0,
             kkt: sol.kkt.map(|k| k.max()),
-            active: active_list(sol),
+            active: Active::of(st),
             wrapping_limits: st.wrapping_limits(),
             error: None,
             path: st.path.clone(),
-            checkpoint: Some(st.checkpoint()),
+            last_iterate,
+            fingerprint: fingerprint.into(),
+            checkpoint: physical.then(|| st.checkpoint()),
         }
     }
 
     /// The record of a state no start could produce.
-    pub fn failed(rho: f64, u: f64, points: usize, message: String) -> Self {
+    pub fn failed(rho: f64, u: f64, points: usize, message: String, fingerprint: &str) -> Self {
         Self {
             rho,
             u,
             points,
             status: RecordStatus::Failed,
             message,
-            energy: f64::NAN,
-            observed: Observed::none(),
+            values: None,
             iterations: 0,
             time_s: 0.0,
             kkt: None,
@@ -130,8 +207,15 @@ impl StateRecord {
             wrapping_limits: Vec::new(),
             error: None,
             path: Vec::new(),
+            last_iterate: None,
+            fingerprint: fingerprint.into(),
             checkpoint: None,
         }
+    }
+
+    /// The energy of a physical solution (None otherwise).
+    pub fn energy(&self) -> Option<f64> {
+        self.values.as_ref().map(|v| v.energy)
     }
 
     /// Say in the message of a state on a wrapping limit what that means and what to try.
@@ -144,8 +228,9 @@ impl StateRecord {
         self.message = format!(
             "{}; on {n} wrapping limit(s) ({first}{}): no physical state (open necks, no \
              fold-back) was found at this (ρ, u) — at large u and ρ the necks close and the \
-             free membrane collapses onto the wrapped particle (model.md, Pitfalls); lower u, \
-             or sweep u upwards from a physical state to find where the physical branch ends",
+             free membrane collapses onto the wrapped particle (README, \"Stability at the \
+             extremes\"); lower u, or sweep u upwards from a physical state to find where the \
+             physical branch ends",
             self.message,
             if n > 3 { ", …" } else { "" }
         );

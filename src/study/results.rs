@@ -2,7 +2,8 @@
 //! and summary.json (how the study was run, next to its numbers).
 
 use super::estimate::ErrorEstimate;
-use super::record::{Active, RecordStatus, StateRecord};
+use super::identity::Identity;
+use super::record::{Active, LastIterate, RecordStatus, StateRecord};
 use super::shard::Shard;
 use crate::config::{Config, GridKind};
 use crate::error::Error;
@@ -18,6 +19,9 @@ struct Summary<'a> {
     tubewrap_version: &'static str,
     scene: String,
     config: &'a Config,
+    /// Everything besides (ρ, u) that determined the states, and its fingerprint.
+    identity: &'a Identity,
+    fingerprint: String,
     points: usize,
     grid: GridKind,
     tolerance: f64,
@@ -36,9 +40,10 @@ struct StateSummary<'a> {
     u: f64,
     status: RecordStatus,
     message: &'a str,
-    energy: f64,
+    energy: Option<f64>,
     error: Option<&'a ErrorEstimate>,
-    charts: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    charts: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     spacing: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -53,29 +58,33 @@ struct StateSummary<'a> {
     active: &'a [Active],
     wrapping_limits: &'a [String],
     path: &'a [String],
+    /// Where the solver stopped, for a state that is not a solution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    last_iterate: Option<&'a LastIterate>,
 }
 
 impl<'a> StateSummary<'a> {
     fn of(r: &'a StateRecord) -> Self {
-        let o = &r.observed;
+        let o = r.values.as_ref().map(|v| &v.observed);
         Self {
             rho: r.rho,
             u: r.u,
             status: r.status,
             message: &r.message,
-            energy: r.energy,
+            energy: r.energy(),
             error: r.error.as_ref(),
-            charts: &o.charts,
-            spacing: o.spacing,
-            contact_force: o.contact_force,
-            branch: o.branch,
-            chain: o.chain.as_ref(),
+            charts: o.map(|o| o.charts.as_str()),
+            spacing: o.and_then(|o| o.spacing),
+            contact_force: o.and_then(|o| o.contact_force),
+            branch: o.and_then(|o| o.branch),
+            chain: o.and_then(|o| o.chain.as_ref()),
             iterations: r.iterations,
             time_s: r.time_s,
             kkt: r.kkt,
             active: &r.active,
             wrapping_limits: &r.wrapping_limits,
             path: &r.path,
+            last_iterate: r.last_iterate.as_ref(),
         }
     }
 }
@@ -129,30 +138,45 @@ fn chain_cells(c: Option<&ChainRecord>) -> [String; 5] {
     ]
 }
 
-fn result_row(r: &StateRecord) -> Vec<String> {
-    let o = &r.observed;
-    let mut row = vec![
-        r.rho.to_string(),
-        r.u.to_string(),
-        r.points.to_string(),
-        r.status.to_string(),
-        num(Some(r.energy)),
+/// The columns that hold a solution's numbers (empty for a state that is not one).
+fn value_cells(r: &StateRecord) -> [String; 7] {
+    let Some(v) = &r.values else {
+        return Default::default();
+    };
+    let o = &v.observed;
+    [
+        num(Some(v.energy)),
         num(Some(o.bending)),
         num(Some(o.adhesion)),
         num(Some(o.wrapped_fraction)),
         num(o.contact_angle),
         num(o.neck_radius),
         o.charts.clone(),
+    ]
+}
+
+fn result_row(r: &StateRecord) -> Vec<String> {
+    let o = r.values.as_ref().map(|v| &v.observed);
+    let mut row = vec![
+        r.rho.to_string(),
+        r.u.to_string(),
+        r.points.to_string(),
+        r.status.to_string(),
+    ];
+    row.extend(value_cells(r));
+    row.extend([
         num(r.error.as_ref().map(|e| e.extrapolated)),
         num(r.error.as_ref().map(|e| e.error_bar)),
         r.iterations.to_string(),
         format!("{:.4}", r.time_s),
         r.wrapping_limits.join(" "),
-        num(o.spacing),
-        num(o.contact_force),
-        o.branch.map_or("", Branch::name).to_string(),
-    ];
-    row.extend(chain_cells(o.chain.as_ref()));
+        num(o.and_then(|o| o.spacing)),
+        num(o.and_then(|o| o.contact_force)),
+        o.and_then(|o| o.branch)
+            .map_or("", Branch::name)
+            .to_string(),
+    ]);
+    row.extend(chain_cells(o.and_then(|o| o.chain.as_ref())));
     row
 }
 
@@ -164,10 +188,13 @@ fn tables(records: &[StateRecord]) -> [(Csv, &'static str); 3] {
     for r in records {
         t.row(&result_row(r));
         let (rho, u) = (r.rho.to_string(), r.u.to_string());
-        for &(x, z) in &r.observed.profile {
+        let Some(v) = &r.values else {
+            continue;
+        };
+        for &(x, z) in &v.observed.profile {
             prof.row(&[rho.clone(), u.clone(), num(Some(x)), num(Some(z))]);
         }
-        for d in &r.observed.densities {
+        for d in &v.observed.densities {
             let v = [d.z, d.e_be, d.e_ad, d.e].map(|v| num(Some(v)));
             dens.row(&[[rho.clone(), u.clone()].as_slice(), &v].concat());
         }
@@ -182,6 +209,7 @@ fn tables(records: &[StateRecord]) -> [(Csv, &'static str); 3] {
 /// results.csv, profiles.csv, densities.csv and summary.json.
 pub fn write_results(
     cfg: &Config,
+    identity: &Identity,
     out: &Path,
     records: &[StateRecord],
     wall: f64,
@@ -196,6 +224,8 @@ pub fn write_results(
         tubewrap_version: env!("CARGO_PKG_VERSION"),
         scene: cfg.scene.kind.to_string(),
         config: cfg,
+        identity,
+        fingerprint: identity.fingerprint(),
         points: cfg.grid.points,
         grid: cfg.grid.kind,
         tolerance: cfg.solver.tol,

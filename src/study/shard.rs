@@ -2,6 +2,7 @@
 //! and [`merge`] joins the shards' output directories into the files one run would write.
 
 use super::checkpoint::{self, Key};
+use super::identity::Identity;
 use super::record::StateRecord;
 use super::results::write_results;
 use crate::config::Config;
@@ -54,6 +55,7 @@ impl std::fmt::Display for Shard {
 #[derive(Deserialize)]
 struct ShardSummary {
     config: Config,
+    identity: Identity,
     shard: Option<Shard>,
     wall_time_s: f64,
 }
@@ -62,9 +64,10 @@ fn bad(msg: String) -> Error {
     Error::Unavailable(format!("merge: {msg}"))
 }
 
-/// The shards' config, the shards seen, their summed wall time and their records.
+/// The shards' config and identity, the shards seen, their summed wall time and their
+/// records.
 struct Shards {
-    cfg: Option<Config>,
+    cfg: Option<(Config, Identity)>,
     seen: Vec<Shard>,
     wall: f64,
     done: HashMap<Key, StateRecord>,
@@ -83,10 +86,17 @@ impl Shards {
             return Err(bad(format!("{} {why}", dir.display())));
         };
         match &self.cfg {
-            None => self.cfg = Some(sum.config),
-            Some(c) if *c != sum.config => {
+            None => self.cfg = Some((sum.config, sum.identity)),
+            Some((c, _)) if *c != sum.config => {
                 let (d, f) = (dir.display(), first.display());
                 return Err(bad(format!("{d} ran another config than {f}")));
+            }
+            Some((_, id)) if *id != sum.identity => {
+                let (d, f) = (dir.display(), first.display());
+                let what = sum.identity.changes_from(id).join(", ");
+                return Err(bad(format!(
+                    "{d} ran under other settings than {f}: {what}"
+                )));
             }
             _ => {}
         }
@@ -100,8 +110,10 @@ impl Shards {
         }
         self.seen.push(sh);
         self.wall += sum.wall_time_s;
-        self.done
-            .extend(checkpoint::read(&dir.join("checkpoint.jsonl")));
+        let identity = &self.cfg.as_ref().expect("set above").1;
+        let states = checkpoint::read(&dir.join("checkpoint.jsonl"));
+        let matching = states.into_iter().filter(|(_, (id, _))| id == identity);
+        self.done.extend(matching.map(|(k, (_, r))| (k, r)));
         Ok(())
     }
 }
@@ -119,7 +131,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> 
     for dir in shards {
         s.read(dir, &shards[0])?;
     }
-    let cfg = s
+    let (cfg, identity) = s
         .cfg
         .ok_or_else(|| bad("no shard directories given".into()))?;
     let count = s.seen[0].count;
@@ -142,8 +154,8 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> 
     std::fs::create_dir_all(out)
         .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
     let ck = out.join("checkpoint.jsonl");
-    write_atomic(&ck, checkpoint::lines(&records).as_bytes())
+    write_atomic(&ck, checkpoint::lines(&identity, &records).as_bytes())
         .map_err(|e| Error::io(format!("cannot write {}", ck.display()), e))?;
-    write_results(&cfg, out, &records, s.wall, None)?;
+    write_results(&cfg, &identity, out, &records, s.wall, None)?;
     Ok(records)
 }

@@ -2,6 +2,7 @@
 //! state solved with [`solve_state`] and appended to the checkpoint.
 
 use super::checkpoint::{self, Key};
+use super::identity::Identity;
 use super::record::StateRecord;
 use super::solve_state;
 use crate::config::Config;
@@ -9,15 +10,21 @@ use crate::scene::drive::prefers;
 use crate::scene::{Scene, Spec, State, Sweep};
 use std::collections::HashMap;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One ρ of a sweep and what it writes to.
 pub(crate) struct Branch<'a> {
     pub cfg: &'a Config,
+    pub identity: &'a Identity,
+    pub fingerprint: &'a str,
     pub rho: f64,
     pub us: &'a [f64],
+    /// The checkpoint's states computed under this run's identity.
     pub done: &'a HashMap<Key, StateRecord>,
     pub ckpt: &'a Mutex<std::fs::File>,
     pub bar: &'a indicatif::ProgressBar,
+    /// States taken from the checkpoint, over all branches.
+    pub reused: &'a AtomicUsize,
 }
 
 impl Branch<'_> {
@@ -35,10 +42,11 @@ impl Branch<'_> {
     /// A state solved (cold, or from `prev`), its record marked failed if no start could
     /// be solved.
     fn solve<S: Scene>(&self, u: f64, prev: Option<&State<S>>) -> (Option<State<S>>, StateRecord) {
-        match solve_state::<S>(self.cfg, &self.spec::<S>(u), prev) {
+        match solve_state::<S>(self.cfg, self.fingerprint, &self.spec::<S>(u), prev) {
             Ok((st, rec)) => (Some(st), rec),
             Err(e) => {
-                let rec = StateRecord::failed(self.rho, u, self.cfg.grid.points, e.to_string());
+                let (points, msg) = (self.cfg.grid.points, e.to_string());
+                let rec = StateRecord::failed(self.rho, u, points, msg, self.fingerprint);
                 (None, rec)
             }
         }
@@ -47,8 +55,13 @@ impl Branch<'_> {
     fn report(&self, rec: &StateRecord) {
         self.bar.inc(1);
         self.bar.set_message(format!(
-            "ρ = {}, u = {}: {} E = {:.6}",
-            rec.rho, rec.u, rec.status, rec.energy
+            "ρ = {}, u = {}: {}{}",
+            rec.rho,
+            rec.u,
+            rec.status,
+            rec.energy()
+                .map(|e| format!(" E = {e:.6}"))
+                .unwrap_or_default()
         ));
     }
 
@@ -59,10 +72,13 @@ impl Branch<'_> {
         let mut prev: Option<State<S>> = None;
         for &u in self.us {
             let rec = match self.done.get(&checkpoint::key(self.rho, u)) {
-                Some(r) => r.clone(),
+                Some(r) => {
+                    self.reused.fetch_add(1, Ordering::Relaxed);
+                    r.clone()
+                }
                 None => {
                     let (_, rec) = self.solve(u, prev.as_ref());
-                    checkpoint::append(self.ckpt, &rec);
+                    checkpoint::append(self.ckpt, self.identity, &rec);
                     rec
                 }
             };
@@ -115,6 +131,7 @@ impl Branch<'_> {
             .collect();
         if keys.iter().all(|k| self.done.contains_key(k)) {
             self.bar.inc(self.us.len() as u64);
+            self.reused.fetch_add(keys.len(), Ordering::Relaxed);
             return keys.iter().map(|k| self.done[k].clone()).collect();
         }
         let up = self.pass::<S>(0..self.us.len());
@@ -132,7 +149,7 @@ impl Branch<'_> {
                 rb.path.insert(0, "downward sweep".into());
                 rb
             };
-            checkpoint::append(self.ckpt, &rec);
+            checkpoint::append(self.ckpt, self.identity, &rec);
             self.report(&rec);
             recs.push(rec);
         }

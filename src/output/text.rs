@@ -1,0 +1,170 @@
+//! The text view of one state (`tubewrap solve` without `--json`): the numbers of a
+//! physical solution, or the status and last iterate of one that is not; the active set
+//! condensed to one line per constraint group (the JSON keeps every row).
+
+use crate::config::SceneKind;
+use crate::scene::Role;
+use crate::study::{Active, StateRecord, Values};
+use std::fmt::Write;
+
+/// Every line of the view of a state of `scene`.
+pub fn state(r: &StateRecord, scene: SceneKind) -> String {
+    let mut out = String::new();
+    let w = &mut out;
+    let per = match scene {
+        SceneKind::Single => "",
+        SceneKind::Tube => " (energies per particle)",
+        SceneKind::Chain => " (energies of the whole chain)",
+    };
+    let _ = writeln!(
+        w,
+        "scene {scene}{per}, rho = {}, u = {}, {} points",
+        r.rho, r.u, r.points
+    );
+    let (status, msg, it, t) = (r.status, &r.message, r.iterations, r.time_s);
+    let _ = writeln!(w, "status     {status} ({msg}), {it} iterations, {t:.3} s");
+    match &r.values {
+        Some(v) => solution(w, r, v),
+        None => last_iterate(w, r),
+    }
+    active(w, &r.active);
+    out
+}
+
+fn solution(w: &mut String, r: &StateRecord, v: &Values) {
+    let o = &v.observed;
+    let _ = match &r.error {
+        Some(e) => writeln!(
+            w,
+            "E          {:.6}  (extrapolated {:.6} ± {:.1e}, from {} points: {:.6})",
+            v.energy, e.extrapolated, e.error_bar, e.half_points, e.half_energy
+        ),
+        None => writeln!(w, "E          {:.6}", v.energy),
+    };
+    let _ = writeln!(w, "E_be       {:.6}", o.bending);
+    let _ = writeln!(w, "E_ad       {:.6}", o.adhesion);
+    let x = o.wrapped_fraction;
+    let _ = writeln!(w, "wrapped    {x:.4} (first order in the grid spacing)");
+    if let Some(a) = o.contact_angle {
+        let _ = writeln!(w, "contact    polar angle {a:.2}°");
+    }
+    if let Some(n) = o.neck_radius {
+        let _ = writeln!(w, "neck       r = {n:.4}");
+    }
+    if let Some(l) = o.spacing {
+        let b = o
+            .branch
+            .map(|b| format!(" ({} branch)", b.name()))
+            .unwrap_or_default();
+        let _ = writeln!(w, "spacing    L = {l:.6}{b}");
+        if let Some(f) = o.contact_force {
+            let why = held_because(&r.active, l);
+            let _ = writeln!(w, "held L     dE/dL = {f:.6} ({why})");
+        }
+    }
+    if let Some(c) = &o.chain {
+        let _ = writeln!(w, "E/n        {:.6}", c.energy_per_particle);
+        for (k, l) in c.spacings.iter().enumerate() {
+            let held = c.contact_forces[k]
+                .map(|f| format!(", held: dE/dL = {f:.6} ({})", held_because(&r.active, *l)))
+                .unwrap_or_default();
+            let _ = writeln!(w, "spacing    L_{} = {l:.6}{held}", k + 1);
+        }
+        let list = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(
+            w,
+            "wrapped    {} (each particle)",
+            list(&c.wrapped_fractions)
+        );
+        let _ = writeln!(
+            w,
+            "necks      {} (between neighbours, then the exit)",
+            list(&c.necks)
+        );
+    }
+    let _ = writeln!(w, "charts     {}", o.charts);
+}
+
+fn is_spacing(role: Option<Role>) -> bool {
+    matches!(
+        role,
+        Some(Role::HardSphere | Role::SpacingFloor | Role::PinnedSpacing)
+    )
+}
+
+/// Why a held spacing (value `l`) is held: the role of the spacings' active bounds (every
+/// spacing of a scene is held the same way).
+fn held_because(active: &[Active], l: f64) -> String {
+    match active
+        .iter()
+        .find(|a| is_spacing(a.role))
+        .and_then(|a| a.role)
+    {
+        Some(Role::HardSphere) => "on the hard-sphere bound L = 2R: the contact force".into(),
+        Some(Role::SpacingFloor) => "on the spacing floor L = R".into(),
+        Some(Role::PinnedSpacing) => format!("pinned at L = {l}"),
+        _ => "held".into(),
+    }
+}
+
+fn last_iterate(w: &mut String, r: &StateRecord) {
+    let Some(l) = &r.last_iterate else {
+        return;
+    };
+    let show = |v: Option<f64>| v.map_or("not finite".into(), |x| format!("{x:.6}"));
+    let _ = writeln!(
+        w,
+        "last       E = {}, E_be = {}, E_ad = {} (where the solver stopped: not a solution)",
+        show(l.energy),
+        show(l.bending),
+        show(l.adhesion)
+    );
+}
+
+/// One line per constraint group and kind (in the order they first appear).
+fn active(w: &mut String, active: &[Active]) {
+    if active.is_empty() {
+        let _ = writeln!(w, "active     none");
+    }
+    let mut groups: Vec<Vec<&Active>> = Vec::new();
+    for a in active {
+        match groups
+            .iter_mut()
+            .find(|g| g[0].group == a.group && g[0].kind == a.kind)
+        {
+            Some(g) => g.push(a),
+            None => groups.push(vec![a]),
+        }
+    }
+    for g in groups {
+        let _ = writeln!(w, "active     {}", group_line(&g));
+    }
+}
+
+fn group_line(g: &[&Active]) -> String {
+    let a = g[0];
+    let what = if is_spacing(a.role) {
+        "dE/dL"
+    } else {
+        "multiplier"
+    };
+    if g.len() == 1 {
+        return format!("{} ({}), {what} {:.4e}", a.name, a.kind, a.multiplier);
+    }
+    let largest = g
+        .iter()
+        .map(|a| a.multiplier)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (first, last) = (&a.name, &g[g.len() - 1].name);
+    format!(
+        "{} ({}): {} entries, {first} … {last}, largest {what} {largest:.4e}",
+        a.group,
+        a.kind,
+        g.len()
+    )
+}
