@@ -13,21 +13,23 @@ build:
 test:
 	$(CARGO) test --release --locked
 
-# Every figure of the paper; each figure target writes results/<fig>/ (CSV, summary.json,
-# SVG, PNG). The scene issues add their targets here.
+# Every figure of the paper, each from its config configs/<fig>.toml into results/<fig>/
+# (panels as SVG and PNG beside their data, sweep tables, README with captions and the data
+# dictionary); then results/README.md gathers the folders' READMEs.
 FIGURES := fig1 fig2 fig3 fig4 fig5 fig6 fig7 chains constraints
 figures: $(FIGURES)
+	$(BIN) index results
 	@echo "figures: $(FIGURES) written under results/"
 
-# Each figure resumes from results/<fig>/checkpoint.jsonl if present; `make clean-results`
-# starts over.
+# Each figure resumes from the checkpoints under results/<fig>/ if present; `make
+# clean-results` starts over.
 $(FIGURES): build
-	$(BIN) figure $@ --out results/$@
+	$(BIN) figure configs/$@.toml --out results/$@
 
 # The speed/accuracy study (E against points and tolerance, time per solve, E∞ with error
 # bars) for every scene: results/convergence/ (a few minutes; not part of `figures`).
 convergence: build
-	$(BIN) figure convergence --out results/convergence
+	$(BIN) figure configs/convergence.toml --out results/convergence
 
 bench:
 	$(CARGO) bench --locked

@@ -4,7 +4,8 @@ use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tubewrap::config::{
-    Config, GridConfig, GridKind, ModelConfig, OutputConfig, SceneConfig, SceneKind, Values,
+    Config, GridConfig, GridKind, ModelInput, OutputConfig, SceneConfig, SceneKind, Study, Units,
+    Values,
 };
 use tubewrap::error::{Error, InputError};
 use tubewrap::sqp::Settings;
@@ -23,16 +24,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run the study a config file describes.
+    /// Run the study a config file describes: its sweeps, derived quantities and panels.
     Run {
         /// The study's TOML file.
         config: PathBuf,
         /// Output directory (overrides output.dir).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Run only shard I of N of the sweep's independent branches (one per ρ), for a
-        /// job array: e.g. `--shard $SLURM_ARRAY_TASK_ID/8` with `--out` one directory per
-        /// shard; `tubewrap merge` joins them.
+        /// Run only shard I of N of a one-sweep config's independent branches (one per ρ),
+        /// for a job array: e.g. `--shard $SLURM_ARRAY_TASK_ID/8` with `--out` one directory
+        /// per shard; `tubewrap merge` joins them.
         #[arg(long, value_name = "I/N")]
         shard: Option<study::Shard>,
     },
@@ -52,14 +53,23 @@ enum Command {
     },
     /// Compute one state from a cold start.
     Solve(SolveArgs),
-    /// Compute and draw a figure: fig1 … fig7, chains, constraints.
+    /// Compute and draw the figure a config describes (configs/fig1.toml … fig7.toml,
+    /// chains.toml, constraints.toml, convergence.toml).
     Figure {
-        /// Which figure.
-        name: String,
-        /// Output directory (default results/<name>).
+        /// The figure's TOML file.
+        config: PathBuf,
+        /// Output directory (default results/<config name>).
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write results/README.md: an introduction and every figure folder's README.
+    Index {
+        /// The results folder.
+        #[arg(default_value = "results")]
+        results: PathBuf,
+    },
+    /// Print the config reference (every key, its default, range and scenes) as markdown.
+    Reference,
 }
 
 #[derive(Args)]
@@ -70,12 +80,24 @@ struct SolveArgs {
     /// Number of particles (chain only).
     #[arg(long)]
     particles: Option<usize>,
-    /// Range of the adhesion potential, ρ/R.
+    /// Range of the adhesion potential, ρ/R (or --range-nm with units).
     #[arg(long, allow_negative_numbers = true)]
-    rho: f64,
-    /// Rescaled adhesion energy u = UR²/κ.
+    rho: Option<f64>,
+    /// Rescaled adhesion energy u = UR²/κ (or --adhesion-kt-per-nm2 with units).
     #[arg(long, allow_negative_numbers = true)]
-    u: f64,
+    u: Option<f64>,
+    /// Range of the adhesion potential in nm (needs --radius-nm and --kappa-kt).
+    #[arg(long, allow_negative_numbers = true)]
+    range_nm: Option<f64>,
+    /// Adhesion energy per area U in k_BT/nm² (needs --radius-nm and --kappa-kt).
+    #[arg(long, allow_negative_numbers = true)]
+    adhesion_kt_per_nm2: Option<f64>,
+    /// Particle radius R in nm: physical inputs and outputs.
+    #[arg(long, allow_negative_numbers = true)]
+    radius_nm: Option<f64>,
+    /// Bending rigidity κ in k_BT.
+    #[arg(long, allow_negative_numbers = true)]
+    kappa_kt: Option<f64>,
     /// Number of profile points.
     #[arg(long, default_value_t = GridConfig::default().points)]
     points: usize,
@@ -105,15 +127,58 @@ struct SolveArgs {
     json: bool,
 }
 
+/// The flag a config key is given by on the command line.
+fn flag_of(key: &str) -> &str {
+    match key {
+        "model.rho" => "--rho",
+        "model.u" => "--u",
+        "model.range_nm" => "--range-nm",
+        "model.U_kT_per_nm2" => "--adhesion-kt-per-nm2",
+        "units.radius_nm" => "--radius-nm",
+        "units.kappa_kT" => "--kappa-kt",
+        "grid.points" => "--points",
+        "solver.tol" => "--tol",
+        "scene.particles" => "--particles",
+        "scene.pin_spacing" => "--pin-spacing",
+        "scene.outer_radius" => "--outer-radius",
+        other => other,
+    }
+}
+
 impl SolveArgs {
+    fn units(&self) -> Option<Units> {
+        let given = self.radius_nm.is_some() || self.kappa_kt.is_some();
+        given.then(|| Units {
+            radius_nm: self.radius_nm.unwrap_or(f64::NAN),
+            kappa_kT: self.kappa_kt,
+            kappa_J: None,
+            temperature_K: None,
+        })
+    }
+
     /// The one-state study these flags describe, validated like a config file; errors name
     /// the flag.
     fn config(&self) -> Result<Config, InputError> {
+        let name = "command line";
+        let flag = |mut e: InputError| {
+            e.key = flag_of(&e.key).to_string();
+            e
+        };
         let mut solver = Settings::default();
         if let Some(t) = self.tol {
             solver.tol = t;
         }
         solver.verbose = self.verbose;
+        let units = self.units();
+        let model = ModelInput {
+            rho: self.rho.map(Values::One),
+            u: self.u.map(Values::One),
+            range_nm: self.range_nm.map(Values::One),
+            U_kT_per_nm2: self.adhesion_kt_per_nm2.map(Values::One),
+        };
+        let model = model
+            .resolve(name, "model.", units.as_ref())
+            .map_err(flag)?;
         let cfg = Config {
             scene: SceneConfig {
                 kind: self.scene,
@@ -123,35 +188,19 @@ impl SolveArgs {
                 outer_radius: self.outer_radius,
                 neck_min: None,
             },
-            model: ModelConfig {
-                rho: Values::One(self.rho),
-                u: Values::One(self.u),
-            },
+            model,
             grid: GridConfig {
                 points: self.points,
                 kind: self.grid,
             },
             solver,
             output: OutputConfig {
-                dir: None,
                 error_estimate: self.error_estimate,
+                ..OutputConfig::default()
             },
-            units: None,
+            units,
         };
-        cfg.validate("command line").map_err(|mut e| {
-            e.key = match e.key.as_str() {
-                "model.rho" => "--rho",
-                "model.u" => "--u",
-                "grid.points" => "--points",
-                "solver.tol" => "--tol",
-                "scene.particles" => "--particles",
-                "scene.pin_spacing" => "--pin-spacing",
-                "scene.outer_radius" => "--outer-radius",
-                other => other,
-            }
-            .to_string();
-            e
-        })?;
+        cfg.validate(name).map_err(flag)?;
         Ok(cfg)
     }
 }
@@ -202,35 +251,60 @@ fn report(what: &str, rep: &study::RunReport, out: &std::path::Path) -> Result<(
     err.map_or(Ok(()), Err)
 }
 
-fn run_config(
-    config: PathBuf,
+/// The output directory: the flag's, the config's, or results/<config name>[/shard-I-of-N].
+fn out_dir(
+    config: &std::path::Path,
     out: Option<PathBuf>,
+    dir: Option<PathBuf>,
     shard: Option<study::Shard>,
-) -> Result<(), Error> {
-    let cfg = Config::load(&config)?;
-    let out = out.or(cfg.output.dir.clone()).unwrap_or_else(|| {
+) -> PathBuf {
+    out.or(dir).unwrap_or_else(|| {
         let base = PathBuf::from("results").join(config.file_stem().unwrap_or_default());
         match shard {
             Some(s) => base.join(format!("shard-{}-of-{}", s.index, s.count)),
             None => base,
         }
-    });
-    let opts = study::RunOptions {
-        out: out.clone(),
-        progress: true,
-    };
-    let rep = study::run_shard(&cfg, &opts, shard)?;
-    report(&config.display().to_string(), &rep, &out)
+    })
+}
+
+fn run_config(
+    config: PathBuf,
+    out: Option<PathBuf>,
+    shard: Option<study::Shard>,
+) -> Result<(), Error> {
+    let s = Study::load(&config)?;
+    let out = out_dir(&config, out, s.output.dir.clone(), shard);
+    let what = config.display().to_string();
+    if s.one_sweep {
+        let opts = study::RunOptions {
+            out: out.clone(),
+            progress: true,
+        };
+        let rep = study::run_shard(&s.sweeps[0].config, &opts, shard)?;
+        return report(&what, &rep, &out);
+    }
+    if shard.is_some() {
+        let why = "--shard splits one sweep's branches: shard a one-sweep config";
+        return Err(Error::Unavailable(why.into()));
+    }
+    let rep = tubewrap::figures::figure(&s, &out, true)?;
+    let mut first_err = None;
+    for (name, r) in &rep.sweeps {
+        if let Err(e) = report(&format!("{what}: sweep {name}"), r, &out.join(name)) {
+            first_err.get_or_insert(e);
+        }
+    }
+    first_err.map_or(Ok(()), Err)
 }
 
 fn solve(args: SolveArgs) -> Result<(), Error> {
     let cfg = args.config()?;
-    let mut rec =
-        study::solve_one(&cfg, args.rho, args.u).map_err(|e| Error::Unavailable(e.to_string()))?;
+    let mut rec = study::solve_one(&cfg, cfg.model.rho.values()[0], cfg.model.u.values()[0])
+        .map_err(|e| Error::Unavailable(e.to_string()))?;
     rec.checkpoint = None;
     let text = match args.json {
         true => serde_json::to_string_pretty(&rec).expect("records serialise") + "\n",
-        false => tubewrap::output::text::state(&rec, cfg.scene.kind),
+        false => tubewrap::output::text::state(&rec, cfg.scene.kind, cfg.units.as_ref()),
     };
     emit(&text)?;
     match rec.converged() {
@@ -245,14 +319,22 @@ fn solve(args: SolveArgs) -> Result<(), Error> {
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Check { config } => {
-            let cfg = Config::load(&config)?;
-            let states = cfg.model.rho.values().len() * cfg.model.u.values().len();
-            emit(&format!(
-                "{}: ok: scene {}, {states} state(s), {} points\n",
-                config.display(),
-                cfg.scene.kind,
-                cfg.grid.points
-            ))
+            let s = Study::load(&config)?;
+            let mut text = String::new();
+            let file = config.display();
+            for sw in &s.sweeps {
+                let c = &sw.config;
+                let states = c.model.rho.values().len() * c.model.u.values().len();
+                let (kind, points, name) = (c.scene.kind, c.grid.points, &sw.name);
+                let line =
+                    format!("sweep {name}: scene {kind}, {states} state(s), {points} points");
+                text += &format!("{file}: ok: {line}\n");
+            }
+            let (d, p) = (s.derived.len(), s.panels.len());
+            if d + p > 0 {
+                text += &format!("{file}: ok: {d} derived quantities, {p} panels\n");
+            }
+            emit(&text)
         }
         Command::Merge { out, shards } => {
             let recs = study::merge(&out, &shards)?;
@@ -268,13 +350,42 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Run { config, out, shard } => run_config(config, out, shard),
         Command::Solve(args) => solve(args),
-        Command::Figure { name, out } => {
-            let out = out.unwrap_or_else(|| PathBuf::from("results").join(&name));
-            tubewrap::figures::figure(&name, &out, true)?;
-            emit(&format!("{name}: written to {}\n", out.display()))
+        Command::Figure { config, out } => {
+            let s = Study::load(&config)?;
+            let out = out_dir(&config, out, s.output.dir.clone(), None);
+            let rep = tubewrap::figures::figure(&s, &out, true)?;
+            let all: Vec<study::StateRecord> = rep
+                .sweeps
+                .iter()
+                .flat_map(|(_, r)| r.records.clone())
+                .collect();
+            let (lines, _) = failures(&all);
+            emit(&format!(
+                "{}: written to {}\n{lines}",
+                config.display(),
+                out.display()
+            ))
         }
+        Command::Index { results } => {
+            tubewrap::figures::index(&results, INDEX_INTRO)?;
+            emit(&format!(
+                "{}: written\n",
+                results.join("README.md").display()
+            ))
+        }
+        Command::Reference => emit(&tubewrap::config::reference::markdown()),
     }
 }
+
+/// The introduction of results/README.md.
+const INDEX_INTRO: &str = "# results/\n\nFigures and tables written by `make figures`, one folder per \
+figure config (`configs/<name>.toml`): each panel's plot (SVG and PNG, 300 dpi at a single \
+column's width) beside the data it plots (`<panel>.csv`); each sweep's tables in a subfolder \
+(`results.csv` and `summary.json` with the config, the identity and fingerprint of the settings, per-state status and timing, \
+and the data dictionary; the profiles and densities a panel plots are in that panel's CSV); \
+derived quantities as `<name>.csv`. Regenerated whenever the \
+numbers change; `checkpoint.jsonl` files (what an interrupted run resumes from) are not \
+committed. Below, each folder's captions and the meaning and unit of every column.\n";
 
 fn main() -> ExitCode {
     // A bug must still end in one readable line, not a backtrace.

@@ -3,7 +3,7 @@
 //! 0.01" in the converged column), chains of up to six particles between the single particle
 //! and the tube, and the 3D mesh export read back by a standard OBJ reader.
 
-use tubewrap::figures::chains::{
+use tubewrap::figures::views::{
     MESH_PROFILE_POINTS, MESH_SEGMENTS, MESH_SPHERE_RINGS, state_meshes,
 };
 use tubewrap::scene::chain::{Chain, ChainRecord, ChainSpec, ChainState};

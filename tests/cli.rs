@@ -546,15 +546,17 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     let failed = &rows[1];
     assert_eq!(failed[col("status")], "on_wrapping_limit");
     for name in [
-        "energy",
-        "bending",
-        "adhesion",
+        "E",
+        "E_be",
+        "E_ad",
         "wrapped_fraction",
-        "spacing",
+        "L",
+        "dE_dL",
+        "neck_radius",
     ] {
         assert_eq!(failed[col(name)], "", "{name} of a failed state");
     }
-    assert_ne!(rows[0][col("energy")], "");
+    assert_ne!(rows[0][col("E")], "");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();

@@ -1,136 +1,240 @@
-//! `convergence`: what a user trades for speed. For each reference case (single particle and
-//! tube at ρ = 0.1 and 0.01, the two-particle chain at ρ = 0.1, all at u = 3): E against the
-//! number of points (125 … 8000) on uniform and, for the single particle, graded grids; E
-//! against the solver tolerance; the time of each cold solve; the Richardson-extrapolated E∞
-//! with its error estimate and observed order; plots of error against N and against time.
+//! Speed against accuracy (`make convergence`): for each reference case of the config, cold
+//! solves against the number of points and the solver tolerance, each timed; E∞ by
+//! Richardson extrapolation from the two finest grids with Roache's GCI as its error bar and
+//! the observed order from the three finest; plots of error against N and against time.
 
-use super::{draw, plot_err};
+use super::Ctx;
+use super::panel::{Case, PanelConfig};
+use crate::config::SceneKind;
 use crate::error::Error;
 use crate::output::plot::{Plot, Series};
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::chain::{Chain, ChainSpec};
 use crate::scene::single::{Single, SingleSpec};
 use crate::scene::tube::{Tube, TubeSpec};
-use crate::scene::{Scene, SceneError, Spec, State, cold};
-use crate::sqp::Settings;
+use crate::scene::{Scene, SceneError, Spec, cold};
+use crate::sqp::{Settings, Solution};
 use crate::study::richardson;
-use std::path::Path;
 use std::time::Instant;
 
-/// A reference case.
-#[derive(Clone, Copy, Debug)]
-pub enum Case {
-    Single { rho: f64, graded: bool },
-    Tube { rho: f64 },
-    Chain { rho: f64 },
+/// One cold solve: its status, E (physical states only), wall time and iterations.
+pub struct Solve {
+    pub status: String,
+    pub energy: Option<f64>,
+    pub time: f64,
+    pub iterations: usize,
+}
+
+fn run<S: Scene>(spec: &Spec<S::Options>, s: &Settings) -> Result<(bool, Solution), SceneError> {
+    cold::<S>(spec, s).map(|st| (st.is_physical(), st.solution))
 }
 
 impl Case {
     pub fn name(&self) -> String {
-        match *self {
-            Case::Single { rho, graded } => {
-                format!(
-                    "single ρ={rho} {}",
-                    if graded { "graded" } else { "uniform" }
-                )
+        match self.scene {
+            SceneKind::Single => {
+                let grid = if self.graded { "graded" } else { "uniform" };
+                format!("single ρ={} {grid}", self.rho)
             }
-            Case::Tube { rho } => format!("tube ρ={rho}"),
-            Case::Chain { rho } => format!("chain n=2 ρ={rho}"),
+            SceneKind::Tube => format!("tube ρ={}", self.rho),
+            SceneKind::Chain => format!("chain n={} ρ={}", self.particles.unwrap_or(2), self.rho),
         }
     }
 
-    /// Fewest points the scene accepts.
-    fn min_points(&self) -> usize {
-        match self {
-            Case::Chain { .. } => 250,
-            _ => 125,
-        }
-    }
-
-    /// One cold solve at u = 3: (status, E, wall time, SQP iterations of the last solve).
-    pub fn solve(&self, points: usize, settings: &Settings) -> (String, f64, f64, usize) {
+    /// One cold solve at u.
+    pub fn solve(&self, u: f64, points: usize, settings: &Settings) -> Solve {
         let t = Instant::now();
-        // (physical, solution), or why there is no state.
-        fn run<S: Scene>(
-            spec: &Spec<S::Options>,
-            settings: &Settings,
-        ) -> Result<(bool, crate::sqp::Solution), SceneError> {
-            cold::<S>(spec, settings).map(|s: State<S>| (s.is_physical(), s.solution))
-        }
-        let res = match *self {
-            Case::Single { rho, graded } => {
-                let mut spec = SingleSpec::new(rho, 3.0, points);
-                spec.options.graded = graded;
+        let res = match self.scene {
+            SceneKind::Single => {
+                let mut spec = SingleSpec::new(self.rho, u, points);
+                spec.options.graded = self.graded;
                 run::<Single>(&spec, settings)
             }
-            Case::Tube { rho } => run::<Tube>(&TubeSpec::new(rho, 3.0, points), settings),
-            Case::Chain { rho } => run::<Chain>(&ChainSpec::new(rho, 3.0, 2, points), settings),
+            SceneKind::Tube => run::<Tube>(&TubeSpec::new(self.rho, u, points), settings),
+            SceneKind::Chain => {
+                let spec = ChainSpec::new(self.rho, u, self.particles.unwrap_or(2), points);
+                run::<Chain>(&spec, settings)
+            }
         };
         let time = t.elapsed().as_secs_f64();
-        match res {
-            Ok((true, s)) => ("converged".into(), s.objective, time, s.iterations),
-            Ok((false, s)) => (
-                format!("{} (not physical)", s.status),
-                f64::NAN,
-                time,
-                s.iterations,
-            ),
-            Err(_) => ("failed".into(), f64::NAN, time, 0),
+        let (status, energy, iterations) = match res {
+            Ok((true, s)) => ("converged".to_string(), Some(s.objective), s.iterations),
+            Ok((false, s)) => (format!("{} (not physical)", s.status), None, s.iterations),
+            Err(_) => ("failed".into(), None, 0),
+        };
+        Solve {
+            status,
+            energy,
+            time,
+            iterations,
         }
     }
 }
 
-/// The cases of the study.
-pub fn cases() -> Vec<Case> {
-    vec![
-        Case::Single {
-            rho: 0.1,
-            graded: false,
-        },
-        Case::Single {
-            rho: 0.1,
-            graded: true,
-        },
-        Case::Single {
-            rho: 0.01,
-            graded: false,
-        },
-        Case::Single {
-            rho: 0.01,
-            graded: true,
-        },
-        Case::Tube { rho: 0.1 },
-        Case::Tube { rho: 0.01 },
-        Case::Chain { rho: 0.1 },
-    ]
-}
-
-/// Grid sizes (doubling, so successive differences give the observed order).
-pub const POINTS: [usize; 7] = [125, 250, 500, 1000, 2000, 4000, 8000];
-/// Solver tolerances, at 1000 points.
-pub const TOLERANCES: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-8, 1e-10];
-
-/// E∞ by Richardson extrapolation at order 2 from the two finest grids, Roache's GCI
-/// (safety 1.25) as its error bar, and the observed order from the three finest.
+/// E∞ from the two finest of the physical energies `e` (by points), its GCI bar, and the
+/// observed order from the three finest.
 pub fn extrapolate(e: &[(usize, f64)]) -> Option<(f64, f64, f64)> {
-    let fin: Vec<&(usize, f64)> = e.iter().filter(|p| p.1.is_finite()).collect();
-    let n = fin.len();
+    let n = e.len();
     if n < 3 {
         return None;
     }
-    let (e1, e2, e3) = (fin[n - 3].1, fin[n - 2].1, fin[n - 1].1);
+    let (e1, e2, e3) = (e[n - 3].1, e[n - 2].1, e[n - 1].1);
     let order = ((e1 - e2) / (e2 - e3)).abs().log2();
-    let (e_inf, bar) = richardson(fin[n - 1].0, e3, fin[n - 2].0, e2);
+    let (e_inf, bar) = richardson(e[n - 1].0, e3, e[n - 2].0, e2);
     Some((e_inf, bar, order))
 }
 
-pub fn convergence(out: &Path, progress: bool) -> Result<(), Error> {
+/// A case's solves, by number of points.
+type Solves = Vec<(usize, Solve)>;
+/// E∞, its error bar and the observed order (as `extrapolate` gives them).
+type Extrapolated = (f64, f64, f64);
+/// Points of a plot.
+type Points = Vec<(f64, f64)>;
+
+/// The solves of a case at every number of points, and E∞ from them.
+fn points_study(
+    case: &Case,
+    u: f64,
+    points: &[usize],
+    progress: bool,
+) -> (Solves, Option<Extrapolated>) {
+    let min = case.min_points.unwrap_or(0);
     let settings = Settings::default();
+    let rows: Solves = points
+        .iter()
+        .filter(|&&n| n >= min)
+        .map(|&n| {
+            let r = case.solve(u, n, &settings);
+            if progress {
+                eprintln!(
+                    "{}: N = {n}: {} E = {:?} in {:.3} s",
+                    case.name(),
+                    r.status,
+                    r.energy,
+                    r.time
+                );
+            }
+            (n, r)
+        })
+        .collect();
+    let es: Vec<(usize, f64)> = rows
+        .iter()
+        .filter_map(|(n, r)| Some((*n, r.energy?)))
+        .collect();
+    let ext = extrapolate(&es);
+    (rows, ext)
+}
+
+/// Error against N and against time of a case (log10), the finest grid left out (its error
+/// against E∞ is a fraction of its own bar).
+fn error_series(rows: &[(usize, Solve)], e_inf: f64) -> (Points, Points) {
+    let finest = rows.last().map_or(0, |r| r.0);
+    let (mut pn, mut pt) = (Vec::new(), Vec::new());
+    for (n, r) in rows.iter().filter(|(n, _)| *n < finest) {
+        let Some(err) = r.energy.map(|e| (e - e_inf).abs()).filter(|e| *e > 0.0) else {
+            continue;
+        };
+        pn.push(((*n as f64).log10(), err.log10()));
+        pt.push((r.time.log10(), err.log10()));
+    }
+    (pn, pt)
+}
+
+/// The tolerance study of a case at `points`: |E(tol) − E(finest tol)|.
+fn tolerance_study(
+    case: &Case,
+    u: f64,
+    tolerances: &[f64],
+    points: usize,
+    csv: &mut Csv,
+) -> Vec<(f64, f64)> {
+    let rows: Vec<(f64, Solve)> = tolerances
+        .iter()
+        .map(|&tol| {
+            (
+                tol,
+                case.solve(
+                    u,
+                    points,
+                    &Settings {
+                        tol,
+                        ..Settings::default()
+                    },
+                ),
+            )
+        })
+        .collect();
+    let reference = rows.last().and_then(|r| r.1.energy);
+    let mut pts = Vec::new();
+    for (tol, r) in &rows {
+        let d = r.energy.zip(reference).map(|(e, f)| (e - f).abs());
+        csv.row(&[
+            case.name(),
+            points.to_string(),
+            format!("{tol:e}"),
+            r.status.clone(),
+            num(r.energy),
+            num(d),
+            format!("{:.4}", r.time),
+            r.iterations.to_string(),
+        ]);
+        if let Some(d) = d.filter(|d| *d > 0.0) {
+            pts.push((tol.log10(), d.log10()));
+        }
+    }
+    pts
+}
+
+/// One case of the study: its rows in the tables, its three curves (error against N, against
+/// time, change with the tolerance) and its entry in the summary.
+fn study_case(
+    case: &Case,
+    k: usize,
+    u: f64,
+    points: &[usize],
+    (tolerances, tol_points): (&[f64], usize),
+    (csv, tol_csv): (&mut Csv, &mut Csv),
+) -> ([Series; 3], serde_json::Value) {
+    let (rows, ext) = points_study(case, u, points, true);
+    let e_inf = ext.map_or(f64::NAN, |x| x.0);
+    for (n, r) in &rows {
+        let err = r.energy.map(|e| (e - e_inf).abs());
+        csv.row(&[
+            case.name(),
+            n.to_string(),
+            r.status.clone(),
+            num(r.energy),
+            num(err),
+            format!("{:.4}", r.time),
+            r.iterations.to_string(),
+        ]);
+    }
+    let (pn, pt) = error_series(&rows, e_inf);
+    let tol = tolerance_study(case, u, tolerances, tol_points, tol_csv);
+    let curves = [pn, pt, tol].map(|pts| Series::computed(case.name(), pts).with_color(k));
+    let at = rows.iter().find(|r| r.0 == tol_points).map(|(_, r)| {
+        serde_json::json!({
+        "energy": r.energy, "error": r.energy.map(|e| (e - e_inf).abs()), "time_s": r.time})
+    });
+    let entry = serde_json::json!({"case": case.name(), "extrapolated_energy": ext.map(|x| x.0),
+        "error_bar": ext.map(|x| x.1), "observed_order": ext.map(|x| x.2), "at_tolerance_points": at});
+    (curves, entry)
+}
+
+/// The convergence study: tables, summary and three plots.
+pub(crate) fn convergence(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    u: f64,
+    points: &[usize],
+    (tolerances, tol_points): (&[f64], usize),
+    cases: &[Case],
+) -> Result<(), Error> {
     let mut csv = Csv::new(&[
         "case",
         "points",
         "status",
-        "energy",
+        "E",
         "error_vs_extrapolated",
         "time_s",
         "iterations",
@@ -140,166 +244,56 @@ pub fn convergence(out: &Path, progress: bool) -> Result<(), Error> {
         "points",
         "tolerance",
         "status",
-        "energy",
-        "difference_to_tol_1e-10",
+        "E",
+        "difference_to_finest_tol",
         "time_s",
         "iterations",
     ]);
-    let mut err_n = Vec::new();
-    let mut err_t = Vec::new();
-    let mut tol_series = Vec::new();
-    let mut limits = Vec::new();
-    for (k, case) in cases().into_iter().enumerate() {
-        let mut rows = Vec::new();
-        for &n in POINTS.iter().filter(|&&n| n >= case.min_points()) {
-            let r = case.solve(n, &settings);
-            if progress {
-                eprintln!(
-                    "{}: N = {n}: {} E = {:.7} in {:.3} s",
-                    case.name(),
-                    r.0,
-                    r.1,
-                    r.2
-                );
-            }
-            rows.push((n, r));
+    let (mut curves, mut limits): ([Vec<Series>; 3], _) = (Default::default(), Vec::new());
+    for (k, case) in cases.iter().enumerate() {
+        let tables = (&mut csv, &mut tol_csv);
+        let (c, entry) = study_case(case, k, u, points, (tolerances, tol_points), tables);
+        for (all, one) in curves.iter_mut().zip(c) {
+            all.push(one);
         }
-        let es: Vec<(usize, f64)> = rows.iter().map(|(n, r)| (*n, r.1)).collect();
-        let ext = extrapolate(&es);
-        let e_inf = ext.map_or(f64::NAN, |x| x.0);
-        let mut pn = Vec::new();
-        let mut pt = Vec::new();
-        for (n, (status, e, t, it)) in &rows {
-            let err = (e - e_inf).abs();
-            csv.row(&[
-                case.name(),
-                n.to_string(),
-                status.clone(),
-                num(Some(*e)),
-                num(Some(err)),
-                format!("{t:.4}"),
-                it.to_string(),
-            ]);
-            // The finest grid's error against E∞ is a fraction of its own error bar: left
-            // out of the log plots.
-            if err.is_finite() && err > 0.0 && *n < *POINTS.last().unwrap() {
-                pn.push(((*n as f64).log10(), err.log10()));
-                pt.push((t.log10(), err.log10()));
-            }
-        }
-        err_n.push(Series {
-            color: Some(k),
-            ..Series::line(case.name(), pn.clone())
-        });
-        err_n.push(Series {
-            color: Some(k),
-            ..Series::markers("", pn)
-        });
-        err_t.push(Series {
-            color: Some(k),
-            ..Series::line(case.name(), pt.clone())
-        });
-        err_t.push(Series {
-            color: Some(k),
-            ..Series::markers("", pt)
-        });
-        // Tolerance, at 1000 points.
-        let mut tol_rows = Vec::new();
-        for &tol in &TOLERANCES {
-            let s = Settings {
-                tol,
-                ..Settings::default()
-            };
-            tol_rows.push((tol, case.solve(1000, &s)));
-        }
-        let reference = tol_rows.last().map_or(f64::NAN, |r| r.1.1);
-        let mut pts = Vec::new();
-        for (tol, (status, e, t, it)) in &tol_rows {
-            let d = (e - reference).abs();
-            tol_csv.row(&[
-                case.name(),
-                "1000".into(),
-                format!("{tol:e}"),
-                status.clone(),
-                num(Some(*e)),
-                num(Some(d)),
-                format!("{t:.4}"),
-                it.to_string(),
-            ]);
-            if d > 0.0 && d.is_finite() {
-                pts.push((tol.log10(), d.log10()));
-            }
-        }
-        tol_series.push(Series {
-            color: Some(k),
-            ..Series::line(case.name(), pts)
-        });
-        let row = |n: usize| rows.iter().find(|r| r.0 == n).map(|r| r.1.clone());
-        limits.push(serde_json::json!({
-            "case": case.name(),
-            "extrapolated_energy": ext.map(|x| x.0),
-            "error_bar": ext.map(|x| x.1),
-            "observed_order": ext.map(|x| x.2),
-            "from_points": POINTS[POINTS.len() - 3..].to_vec(),
-            "at_1000_points": row(1000).map(|r| serde_json::json!({
-                "energy": r.1, "error": (r.1 - e_inf).abs(), "time_s": r.2,
-            })),
-        }));
+        limits.push(entry);
     }
-    let w = |csv: &Csv, name: &str| {
-        let p = out.join(name);
-        csv.write(&p)
-            .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))
-    };
-    w(&csv, "convergence.csv")?;
-    w(&tol_csv, "tolerance.csv")?;
+    ctx.csv("convergence", &csv)?;
+    ctx.csv("tolerance", &tol_csv)?;
     let summary = serde_json::json!({
-        "tubewrap_version": env!("CARGO_PKG_VERSION"),
-        "figure": "convergence",
-        "what": "cold solves at u = 3 against the number of points and the solver tolerance; \
-                 E∞ by Richardson extrapolation (order 2) from the two finest grids, error bar \
-                 from Roache's GCI (safety 1.25), observed order from the three finest",
-        "points": POINTS,
-        "tolerances": TOLERANCES,
-        "solver": settings,
-        "threads": 1,
-        "cases": limits,
+        "tubewrap_version": env!("CARGO_PKG_VERSION"), "u": u, "points": points, "tolerances": tolerances,
+        "tolerance_points": tol_points, "solver": Settings::default(), "cases": limits,
+        "what": "cold solves against the number of points and the solver tolerance; E∞ by Richardson \
+                 extrapolation (order 2) from the two finest grids, error bar Roache's GCI, observed \
+                 order from the three finest",
     });
-    write_atomic(
-        &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)
-            .unwrap_or_default()
-            .as_bytes(),
-    )
-    .map_err(|e| Error::io("cannot write convergence", e))?;
-    Plot {
-        title: "Discretisation error against points (u = 3)".into(),
-        x_label: "log10 N".into(),
-        y_label: "log10 |E(N) − E∞|".into(),
-        series: {
-            let mut s = err_n;
-            // Slope −2: second order.
-            s.push(Series::dashed("", vec![(2.0, -1.0), (3.5, -4.0)]));
-            s
-        },
+    let path = ctx.out.join(format!("{}.json", p.name));
+    let text = serde_json::to_string_pretty(&summary).unwrap_or_default();
+    write_atomic(&path, text.as_bytes())
+        .map_err(|e| Error::io(format!("cannot write {}", path.display()), e))?;
+    let [mut err_n, err_t, tol_series] = curves;
+    // Slope −2: second order.
+    err_n.push(Series::reference("h²", vec![(2.0, -1.0), (3.5, -4.0)]));
+    let plot = |x: &str, y: &str, series| Plot {
+        x_label: x.into(),
+        y_label: y.into(),
+        series,
         ..Plot::default()
-    }
-    .write(&out.join("error_vs_points"))
-    .map_err(plot_err)?;
-    draw(
-        out,
-        "error_vs_time",
-        "Error against time of a cold solve (u = 3)",
-        "log10 time (s)",
-        "log10 |E(N) − E∞|",
-        err_t,
+    };
+    ctx.plot(
+        "error_vs_points",
+        &plot("log_{10} N", "log_{10} |E(N) − E_∞|", err_n),
     )?;
-    draw(
-        out,
+    ctx.plot(
+        "error_vs_time",
+        &plot("log_{10} time (s)", "log_{10} |E(N) − E_∞|", err_t),
+    )?;
+    ctx.plot(
         "tolerance",
-        "Solver tolerance at 1000 points",
-        "log10 tol",
-        "log10 |E(tol) − E(1e-10)|",
-        tol_series,
+        &plot(
+            "log_{10} tol",
+            "log_{10} |E(tol) − E(tol_{min})|",
+            tol_series,
+        ),
     )
 }

@@ -1,7 +1,9 @@
 //! Writing results: files appear whole (written to a temporary file, then renamed), CSV
 //! tables, and plots (SVG and PNG).
 
+mod legend;
 pub mod plot;
+mod rich;
 pub mod text;
 pub mod view3d;
 
@@ -86,10 +88,11 @@ impl Csv {
     }
 }
 
-/// A number for a CSV field: full precision, empty when absent or not finite.
+/// A number for a CSV field: the shortest form that reads back as the same number (with an
+/// exponent for very small and very large magnitudes), empty when absent or not finite.
 pub fn num(v: Option<f64>) -> String {
     match v {
-        Some(x) if x.is_finite() => format!("{x}"),
+        Some(x) if x.is_finite() => format!("{x:?}"),
         _ => String::new(),
     }
 }

@@ -1,7 +1,12 @@
-//! Line plots in the style of the paper's panels, written as SVG and PNG. Text on PNGs uses
-//! the bundled DejaVu Sans (no system fonts needed).
+//! Line plots for papers, written as SVG and PNG from one drawing: a single-column figure
+//! (3.5 in) at 300 dpi, markers at computed points, error bars, a legend placed where it
+//! covers no data, axis labels in rich text (`E_{tube} − E_{1p}`: sub- and superscripts),
+//! true minus signs on the ticks, and no title (captions belong in the text). Text uses the
+//! bundled DejaVu Sans (no system fonts needed).
 
 use super::PlotError;
+use super::rich::{Rich, draw_rich, rich_width};
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use std::path::Path;
@@ -16,53 +21,87 @@ pub(crate) fn register() {
     });
 }
 
-/// One curve.
+/// Pixels per inch of the PNG (and of the SVG's pixel grid).
+pub const DPI: f64 = 300.0;
+/// A single journal column, in inches.
+pub const COLUMN_WIDTH_IN: f64 = 3.5;
+/// Height over width of an ordinary panel.
+pub const ASPECT: f64 = 0.75;
+/// Font sizes in points: tick labels, axis labels, legend.
+const TICK_PT: f64 = 7.5;
+const LABEL_PT: f64 = 8.5;
+const LEGEND_PT: f64 = 7.0;
+
+/// Pixels of a length in points at [`DPI`].
+fn px(pt: f64) -> f64 {
+    pt * DPI / 72.0
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Style {
+    /// A line through markers at the computed points.
+    LineMarkers,
+    /// A line only (a dense curve such as a profile).
+    Line,
+    /// Markers only.
+    Markers,
+    /// A dashed black reference line (a limit, a guide).
+    Reference,
+}
+
+/// One series of points.
 #[derive(Clone, Debug)]
 pub struct Series {
+    /// Its legend entry in rich text (empty: no entry).
     pub label: String,
     pub points: Vec<(f64, f64)>,
-    /// Dashed reference lines (limits, guides).
-    pub dashed: bool,
-    /// Draw markers instead of a line.
-    pub markers: bool,
+    /// Half-heights of vertical error bars at the points (empty: none).
+    pub errors: Vec<f64>,
+    pub style: Style,
     /// Palette index (default: the series' position).
     pub color: Option<usize>,
 }
 
 impl Series {
+    pub fn new(style: Style, label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            errors: Vec::new(),
+            style,
+            color: None,
+        }
+    }
+
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            dashed: false,
-            markers: false,
-            color: None,
-        }
+        Self::new(Style::Line, label, points)
     }
-    pub fn dashed(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            dashed: true,
-            markers: false,
-            color: None,
-        }
+
+    /// A curve of computed states: a line with markers.
+    pub fn computed(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self::new(Style::LineMarkers, label, points)
     }
-    pub fn markers(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Self {
-            label: label.into(),
-            points,
-            dashed: false,
-            markers: true,
-            color: None,
-        }
+
+    pub fn reference(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self::new(Style::Reference, label, points)
+    }
+
+    pub fn with_errors(mut self, errors: Vec<f64>) -> Self {
+        self.errors = errors;
+        self
+    }
+
+    pub fn with_color(mut self, color: usize) -> Self {
+        self.color = Some(color);
+        self
     }
 }
 
-/// A plot: axes, curves, and optional particles (circles) for profile panels.
+/// A plot: axes, series, and optional particles (circles) for profile panels.
 #[derive(Clone, Debug, Default)]
 pub struct Plot {
-    pub title: String,
+    /// Axis labels in rich text.
     pub x_label: String,
     pub y_label: String,
     pub series: Vec<Series>,
@@ -74,149 +113,73 @@ pub struct Plot {
     pub y_range: Option<(f64, f64)>,
 }
 
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(23, 190, 207),
+/// Colour-blind-safe palette (Okabe–Ito).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+    RGBColor(240, 228, 66),
 ];
 
+/// Fraction of the data range added on each side.
+const PAD: f64 = 0.04;
+
+/// The smallest and largest finite coordinates of points (None if there are none).
+fn bounds<'a>(pts: impl Iterator<Item = &'a (f64, f64)>) -> Option<((f64, f64), (f64, f64))> {
+    let mut b: Option<((f64, f64), (f64, f64))> = None;
+    for &(x, y) in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        let ((x0, x1), (y0, y1)) = b.unwrap_or(((x, x), (y, y)));
+        b = Some(((x0.min(x), x1.max(x)), (y0.min(y), y1.max(y))));
+    }
+    b
+}
+
+fn padded((a, b): (f64, f64)) -> (f64, f64) {
+    let d = if b > a { PAD * (b - a) } else { 0.5 };
+    (a - d, b + d)
+}
+
+/// A number on a tick: shortest form, with a true minus sign.
+fn tick(v: f64) -> String {
+    let v = if v.abs() < 1e-12 { 0.0 } else { v };
+    let s = format!("{}", (v * 1e9).round() / 1e9);
+    s.replace('-', "−")
+}
+
 impl Plot {
-    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
-        let pts = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
+    /// The data's ranges, padded, including error bars and particles.
+    fn data_ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for s in &self.series {
+            for (k, &(x, y)) in s.points.iter().enumerate() {
+                let e = s.errors.get(k).copied().unwrap_or(0.0);
+                pts.extend([(x, y - e), (x, y + e)]);
+            }
         }
         for &(cx, cy, r) in &self.circles {
-            x0 = x0.min(cx - r);
-            x1 = x1.max(cx + r);
-            y0 = y0.min(cy - r);
-            y1 = y1.max(cy + r);
+            pts.extend([(cx - r, cy - r), (cx + r, cy + r)]);
         }
-        if !x0.is_finite() {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-        }
-        let pad = |a: f64, b: f64| {
-            let d = if b > a { 0.04 * (b - a) } else { 0.5 };
-            (a - d, b + d)
-        };
+        let ((x0, x1), (y0, y1)) = bounds(pts.iter()).unwrap_or(((0.0, 1.0), (0.0, 1.0)));
         (
-            self.x_range.unwrap_or(pad(x0, x1)),
-            self.y_range.unwrap_or(pad(y0, y1)),
+            self.x_range.unwrap_or(padded((x0, x1))),
+            self.y_range.unwrap_or(padded((y0, y1))),
         )
     }
 
-    fn draw<DB: DrawingBackend>(
-        &self,
-        root: DrawingArea<DB, plotters::coord::Shift>,
-    ) -> Result<(), PlotError>
-    where
-        DB::ErrorType: 'static,
-    {
-        let e = |err: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{err:?}"));
-        root.fill(&WHITE).map_err(e)?;
-        let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(&root)
-            .caption(&self.title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(e)?;
-        for &(cx, cy, r) in &self.circles {
-            let n = 200;
-            let pts: Vec<(f64, f64)> = (0..=n)
-                .map(|i| {
-                    let t = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-                    (cx + r * t.cos(), cy + r * t.sin())
-                })
-                .collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    pts,
-                    RGBColor(200, 200, 200).filled(),
-                )))
-                .map_err(e)?;
-        }
-        for (k, s) in self.series.iter().enumerate() {
-            let color = if s.dashed {
-                BLACK
-            } else {
-                PALETTE[s.color.unwrap_or(k) % PALETTE.len()]
-            };
-            let style = color.stroke_width(2);
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
-            let anno = if s.markers {
-                chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                    .map_err(e)?
-            } else if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 6, 4, style))
-                    .map_err(e)?
-            } else {
-                chart.draw_series(LineSeries::new(pts, style)).map_err(e)?
-            };
-            if !s.label.is_empty() {
-                anno.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-            }
-        }
-        if self.series.iter().any(|s| !s.label.is_empty()) {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(e)?;
-        }
-        root.present().map_err(e)?;
-        Ok(())
-    }
-
-    /// Pixel size: 800 × 600, or with the data's aspect ratio for equal-aspect plots.
-    fn size(&self) -> (u32, u32) {
+    /// Pixel size: a column wide, 3:4 high, or the data's aspect for equal-aspect plots.
+    pub fn size(&self) -> (u32, u32) {
+        let w = COLUMN_WIDTH_IN * DPI;
         if !self.equal_aspect {
-            return (800, 600);
+            return (w as u32, (w * ASPECT) as u32);
         }
-        let ((x0, x1), (y0, y1)) = self.ranges();
+        let ((x0, x1), (y0, y1)) = self.data_ranges();
         let ratio = ((y1 - y0) / (x1 - x0)).clamp(0.3, 3.0);
-        let w = 800.0;
-        let h = (w - 72.0) * ratio + 57.0 + 30.0;
+        let (left, bottom) = axis_space((y0, y1));
+        let h = (w - left - px(6.0)) * ratio + bottom + px(6.0);
         (w as u32, h.round() as u32)
     }
 
@@ -225,10 +188,221 @@ impl Plot {
         register();
         PlotError::create_parent(base)?;
         let size = self.size();
-        let svg = base.with_extension("svg");
-        let png = base.with_extension("png");
-        self.draw(SVGBackend::new(&svg, size).into_drawing_area())?;
-        self.draw(BitMapBackend::new(&png, size).into_drawing_area())?;
+        self.draw(SVGBackend::new(&base.with_extension("svg"), size).into_drawing_area())?;
+        self.draw(BitMapBackend::new(&base.with_extension("png"), size).into_drawing_area())?;
         Ok(())
     }
+}
+
+/// Width of a tick label's character relative to the font size (DejaVu Sans digits are
+/// 0.64 em wide; the minus sign 0.84 em, counted as one character plus slack).
+const TICK_CHAR_EM: f64 = 0.66;
+/// Tick labels on the y axis are at least this many characters wide (keeps the plots of a
+/// figure aligned when their ticks are short).
+const MIN_TICK_CHARS: usize = 4;
+
+/// Space for the tick labels and axis label: left of and below the plotting area, wide
+/// enough for the longest label of the y ticks plotters places in `y`.
+fn axis_space(y: (f64, f64)) -> (f64, f64) {
+    let range: plotters::coord::types::RangedCoordf64 = (y.0..y.1).into();
+    let chars = range
+        .key_points(Y_TICKS)
+        .iter()
+        .map(|v| tick(*v).chars().count())
+        .max();
+    let chars = chars.unwrap_or(0).max(MIN_TICK_CHARS) as f64;
+    let left = px(TICK_PT) * (TICK_CHAR_EM * chars + 0.6) + px(LABEL_PT) * 1.6;
+    (left, px(TICK_PT) * 1.6 + px(LABEL_PT) * 1.8)
+}
+
+/// How many ticks plotters is asked for on each axis.
+const X_TICKS: usize = 6;
+const Y_TICKS: usize = 6;
+
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw(format!("{e:?}"))
+}
+
+impl Plot {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(draw_err)?;
+        let legend = super::legend::Legend::of(&self.series, px(LEGEND_PT));
+        let ((x0, x1), (mut y0, mut y1)) = self.data_ranges();
+        let (left, bottom) = axis_space((y0, y1));
+        let mut chart = ChartBuilder::on(&root)
+            .margin_top(px(6.0) as u32)
+            .margin_right(px(6.0) as u32)
+            .x_label_area_size(bottom as u32)
+            .y_label_area_size(left as u32)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(draw_err)?;
+        // Room for the legend where it would cover data: more headroom, drawn again.
+        if let Some(l) = &legend
+            && let Some(grow) = l.headroom(&chart, &self.series)
+        {
+            (y0, y1) = (y0, y1 + grow * (y1 - y0));
+            chart = ChartBuilder::on(&root)
+                .margin_top(px(6.0) as u32)
+                .margin_right(px(6.0) as u32)
+                .x_label_area_size(bottom as u32)
+                .y_label_area_size(left as u32)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(draw_err)?;
+        }
+        let font = ("sans-serif", px(TICK_PT)).into_font();
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(X_TICKS)
+            .y_labels(Y_TICKS)
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .label_style(font)
+            .axis_style(BLACK.stroke_width(2))
+            .draw()
+            .map_err(draw_err)?;
+        self.draw_circles(&mut chart)?;
+        for (k, s) in self.series.iter().enumerate() {
+            draw_series(&mut chart, s, k)?;
+        }
+        if let Some(l) = legend {
+            l.draw(&chart, &self.series)?;
+        }
+        self.draw_axis_labels(&root, left, bottom)?;
+        root.present().map_err(draw_err)
+    }
+
+    fn draw_circles<DB: DrawingBackend>(
+        &self,
+        chart: &mut ChartContext<
+            DB,
+            Cartesian2d<
+                plotters::coord::types::RangedCoordf64,
+                plotters::coord::types::RangedCoordf64,
+            >,
+        >,
+    ) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        const SEGMENTS: usize = 200;
+        for &(cx, cy, r) in &self.circles {
+            let pts: Vec<(f64, f64)> = (0..=SEGMENTS)
+                .map(|i| {
+                    let t = std::f64::consts::TAU * i as f64 / SEGMENTS as f64;
+                    (cx + r * t.cos(), cy + r * t.sin())
+                })
+                .collect();
+            let fill = RGBColor(205, 205, 205).filled();
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts, fill)))
+                .map_err(draw_err)?;
+        }
+        Ok(())
+    }
+
+    /// The axis labels in rich text: centred below the x axis, rotated left of the y axis.
+    fn draw_axis_labels<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        left: f64,
+        bottom: f64,
+    ) -> Result<(), PlotError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (w, h) = root.dim_in_pixel();
+        let size = px(LABEL_PT);
+        let x = Rich::parse(&self.x_label);
+        let xw = rich_width(root, &x, size);
+        let plot_mid = left + (w as f64 - left - px(6.0)) / 2.0;
+        let pos = (
+            (plot_mid - xw / 2.0) as i32,
+            (h as f64 - size * 1.25) as i32,
+        );
+        draw_rich(root, &x, pos, size, false)?;
+        let y = Rich::parse(&self.y_label);
+        let yw = rich_width(root, &y, size);
+        let plot_mid = px(6.0) + (h as f64 - bottom - px(6.0)) / 2.0;
+        let pos = ((size * 0.2) as i32, (plot_mid + yw / 2.0) as i32);
+        draw_rich(root, &y, pos, size, true)
+    }
+}
+
+pub(crate) type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The colour of series k.
+pub(crate) fn color_of(s: &Series, k: usize) -> RGBColor {
+    match s.style {
+        Style::Reference => BLACK,
+        _ => PALETTE[s.color.unwrap_or(k) % PALETTE.len()],
+    }
+}
+
+fn draw_series<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    s: &Series,
+    k: usize,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let color = color_of(s, k);
+    let line = color.stroke_width(px(1.0) as u32);
+    let pts: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .copied()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    match s.style {
+        Style::Reference => {
+            let dash = DashedLineSeries::new(pts.clone(), px(3.0) as u32, px(2.0) as u32, line);
+            chart.draw_series(dash).map_err(draw_err)?;
+        }
+        Style::Line | Style::LineMarkers => {
+            chart
+                .draw_series(LineSeries::new(pts.clone(), line))
+                .map_err(draw_err)?;
+        }
+        Style::Markers => {}
+    }
+    if matches!(s.style, Style::LineMarkers | Style::Markers) {
+        let r = px(1.6) as i32;
+        let marks = pts.iter().map(|&p| Circle::new(p, r, color.filled()));
+        chart.draw_series(marks).map_err(draw_err)?;
+    }
+    draw_errors(chart, s, color)
+}
+
+/// Vertical error bars with caps.
+fn draw_errors<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    s: &Series,
+    color: RGBColor,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let style = color.stroke_width(px(0.6) as u32);
+    let cap = px(1.8) as i32;
+    for (&(x, y), &e) in s.points.iter().zip(&s.errors) {
+        if !(e.is_finite() && e > 0.0 && x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        let bar = PathElement::new(vec![(x, y - e), (x, y + e)], style);
+        chart.draw_series(std::iter::once(bar)).map_err(draw_err)?;
+        for end in [y - e, y + e] {
+            let c = EmptyElement::at((x, end)) + PathElement::new(vec![(-cap, 0), (cap, 0)], style);
+            chart.draw_series(std::iter::once(c)).map_err(draw_err)?;
+        }
+    }
+    Ok(())
 }

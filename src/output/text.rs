@@ -2,13 +2,13 @@
 //! physical solution, or the status and last iterate of one that is not; the active set
 //! condensed to one line per constraint group (the JSON keeps every row).
 
-use crate::config::SceneKind;
+use crate::config::{SceneKind, Units};
 use crate::scene::Role;
 use crate::study::{Active, StateRecord, Values};
 use std::fmt::Write;
 
-/// Every line of the view of a state of `scene`.
-pub fn state(r: &StateRecord, scene: SceneKind) -> String {
+/// Every line of the view of a state of `scene` (with `units`, also in k_BT and nm).
+pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String {
     let mut out = String::new();
     let w = &mut out;
     let per = match scene {
@@ -26,6 +26,9 @@ pub fn state(r: &StateRecord, scene: SceneKind) -> String {
     match &r.values {
         Some(v) => solution(w, r, v),
         None => last_iterate(w, r),
+    }
+    if let (Some(u), Some(v)) = (units, &r.values) {
+        physical(w, r, v, u);
     }
     active(w, &r.active);
     out
@@ -109,6 +112,36 @@ fn held_because(active: &[Active], l: f64) -> String {
         Some(Role::SpacingFloor) => "on the spacing floor L = R".into(),
         Some(Role::PinnedSpacing) => format!("pinned at L = {l}"),
         _ => "held".into(),
+    }
+}
+
+/// The state in physical units.
+fn physical(w: &mut String, r: &StateRecord, v: &Values, u: &Units) {
+    let (kt, nm) = (u.kappa_kt(), u.radius_nm);
+    let _ = writeln!(
+        w,
+        "units      R = {nm} nm, κ = {kt} k_BT: U = {:.6} k_BT/nm², range {:.6} nm",
+        u.adhesion_kt_nm2(r.u),
+        u.length_nm(r.rho)
+    );
+    let e = u.energy_kt(v.energy);
+    let bar = r
+        .error
+        .as_ref()
+        .map(|e| {
+            format!(
+                " (extrapolated {:.4} ± {:.1e} k_BT)",
+                u.energy_kt(e.extrapolated),
+                u.energy_kt(e.error_bar)
+            )
+        })
+        .unwrap_or_default();
+    let _ = writeln!(w, "E          {e:.4} k_BT{bar}");
+    if let Some(l) = v.observed.spacing {
+        let _ = writeln!(w, "L          {:.4} nm", u.length_nm(l));
+    }
+    if let Some(f) = v.observed.contact_force {
+        let _ = writeln!(w, "dE/dL      {:.6} k_BT/nm", u.force_kt_nm(f));
     }
 }
 

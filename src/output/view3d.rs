@@ -102,7 +102,7 @@ impl Scene3d {
     {
         let e = |err: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{err:?}"));
         let (w, h) = area.dim_in_pixel();
-        let (top, bottom, margin) = (40.0, 40.0, 12.0);
+        let (top, bottom, margin) = (TITLE_PX * 1.6, CAPTION_PX * 1.6, 12.0);
         let faces = self.project();
         let (mut u0, mut u1, mut v0, mut v1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for f in &faces {
@@ -128,18 +128,23 @@ impl Scene3d {
             let c = RGBColor(f.rgb.0, f.rgb.1, f.rgb.2);
             area.draw(&Polygon::new(pts, c.filled())).map_err(e)?;
         }
-        let style = ("sans-serif", 20).into_font().color(&BLACK);
-        area.draw(&Text::new(self.title.clone(), (12, 10), style.clone()))
+        let style = ("sans-serif", TITLE_PX).into_font().color(&BLACK);
+        area.draw(&Text::new(self.title.clone(), (12, 10), style))
             .map_err(e)?;
         area.draw(&Text::new(
             self.caption.clone(),
-            (12, h as i32 - 30),
-            ("sans-serif", 17).into_font().color(&BLACK),
+            (12, h as i32 - (CAPTION_PX * 1.3) as i32),
+            ("sans-serif", CAPTION_PX).into_font().color(&BLACK),
         ))
         .map_err(e)?;
         Ok(())
     }
 }
+
+/// Text sizes of a view's title and caption in pixels: 9 pt and 8 pt at the 300 dpi the
+/// figures are written at (a view is 700 pixels, 2.3 inches, wide).
+const TITLE_PX: f64 = 37.5;
+const CAPTION_PX: f64 = 33.0;
 
 fn draw_all<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,

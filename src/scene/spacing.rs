@@ -15,6 +15,24 @@ pub enum Spacing {
     Pinned(f64),
 }
 
+impl Spacing {
+    /// The condition in words, for tables: `L ≥ 2R`, `L ≥ R`, `L = 2.2R`.
+    pub fn condition(self) -> String {
+        let times_r = |v: f64| {
+            if v == 1.0 {
+                "R".to_string()
+            } else {
+                format!("{v}R")
+            }
+        };
+        match self {
+            Spacing::Free { hard_sphere: true } => format!("L ≥ {}", times_r(CONTACT)),
+            Spacing::Free { hard_sphere: false } => format!("L ≥ {}", times_r(FLOOR)),
+            Spacing::Pinned(l) => format!("L = {}", times_r(l)),
+        }
+    }
+}
+
 /// The spacing of touching hard spheres, L = 2R.
 pub const CONTACT: f64 = 2.0;
 /// The smallest spacing without the hard-sphere bound, L = R: centres stay apart.

@@ -342,13 +342,9 @@ impl Scene for Tube {
                 e: (a + b) / p.zs,
             });
         }
-        // One period by mirroring; three by translation.
+        // One period, z ∈ [−L/2, L/2], by mirroring.
         let mut period: Vec<(f64, f64)> = half.iter().rev().map(|&(r, z)| (r, -z)).collect();
         period.extend(half.iter().skip(1).copied());
-        let profile = [-1.0, 0.0, 1.0]
-            .iter()
-            .flat_map(|k| period.iter().map(move |&(r, z)| (r, z + k * l)))
-            .collect();
         let mut densities: Vec<DensitySample> = dens
             .iter()
             .rev()
@@ -359,6 +355,7 @@ impl Scene for Tube {
             bending: be,
             adhesion: ad,
             wrapped_fraction: wrapped_fraction(&period, 0.0, m.spec.rho),
+            profile: period,
             contact_angle: None,
             neck_radius: half.last().map(|p| p.0),
             charts: "r(z)".into(),
@@ -366,7 +363,6 @@ impl Scene for Tube {
             contact_force: state.spacing_forces()[0],
             branch: Some(Branch::of(l)),
             chain: None,
-            profile,
             densities,
         }
     }

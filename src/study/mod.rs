@@ -10,6 +10,8 @@
 //! are those of a run straight through.
 
 mod checkpoint;
+pub mod columns;
+pub mod derived;
 pub mod estimate;
 pub mod identity;
 mod record;
@@ -17,13 +19,14 @@ mod results;
 mod shard;
 mod sweep;
 
+pub use derived::DerivedRow;
 pub use estimate::{ErrorEstimate, richardson};
 pub use identity::Identity;
 pub use record::{Active, LastIterate, RecordStatus, StateRecord, Values};
-pub use results::write_results;
+pub use results::{Detail, dictionary, write_results};
 pub use shard::{Shard, ShardError, merge};
 
-use crate::config::Config;
+use crate::config::{Config, Study};
 use crate::error::Error;
 use crate::scene::{Scene, SceneError, Spec, State, cold, from_neighbour};
 use rayon::prelude::*;
@@ -128,18 +131,46 @@ fn reusable(
     (done, changes)
 }
 
-/// Run the branches of a sweep that belong to `shard` (all without one).
+/// Run the branches of a sweep that belong to `shard` (all without one), profiles written
+/// as its `[output]` says.
 pub fn run_shard(
     cfg: &Config,
     opts: &RunOptions,
     shard: Option<Shard>,
 ) -> Result<RunReport, Error> {
+    let bar = progress_bar(states(cfg) as u64, opts.progress);
+    let rep = run_sweep(cfg, &opts.out, shard, &bar, &Detail::of(&cfg.output, false));
+    bar.finish_and_clear();
+    rep
+}
+
+/// The number of states of a sweep.
+fn states(cfg: &Config) -> usize {
+    cfg.model.rho.values().len() * cfg.model.u.values().len()
+}
+
+/// The ρ branches of a sweep that belong to `shard`.
+fn branch_rhos(cfg: &Config, shard: Option<Shard>) -> Vec<f64> {
+    let rhos = cfg.model.rho.values().into_iter().enumerate();
+    rhos.filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
+        .map(|(_, r)| r)
+        .collect()
+}
+
+/// Run a sweep into `out`, reporting progress on `bar`, tables written as `detail` says.
+fn run_sweep(
+    cfg: &Config,
+    out: &Path,
+    shard: Option<Shard>,
+    bar: &indicatif::ProgressBar,
+    detail: &Detail,
+) -> Result<RunReport, Error> {
     let io = |what: &str, p: &Path| {
         let what = format!("{what} {}", p.display());
         move |e| Error::io(what, e)
     };
-    std::fs::create_dir_all(&opts.out).map_err(io("cannot create", &opts.out))?;
-    let ckpt_path = opts.out.join("checkpoint.jsonl");
+    std::fs::create_dir_all(out).map_err(io("cannot create", out))?;
+    let ckpt_path = out.join("checkpoint.jsonl");
     let identity = Identity::of(cfg);
     let (done, changes) = reusable(checkpoint::read(&ckpt_path), &identity);
     let file = std::fs::OpenOptions::new()
@@ -148,21 +179,11 @@ pub fn run_shard(
         .open(&ckpt_path)
         .map_err(io("cannot open", &ckpt_path))?;
     let ckpt = Mutex::new(file);
-    let rhos: Vec<f64> = cfg
-        .model
-        .rho
-        .values()
-        .into_iter()
-        .enumerate()
-        .filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
-        .map(|(_, r)| r)
-        .collect();
     let us = cfg.model.u.values();
-    let bar = progress_bar((rhos.len() * us.len()) as u64, opts.progress);
     let start = Instant::now();
     let fingerprint = identity.fingerprint();
     let reused = std::sync::atomic::AtomicUsize::new(0);
-    let branches: Vec<Vec<StateRecord>> = rhos
+    let branches: Vec<Vec<StateRecord>> = branch_rhos(cfg, shard)
         .par_iter()
         .map(|&rho| {
             let branch = sweep::Branch {
@@ -173,16 +194,15 @@ pub fn run_shard(
                 us: &us,
                 done: &done,
                 ckpt: &ckpt,
-                bar: &bar,
+                bar,
                 reused: &reused,
             };
             crate::with_scene!(cfg.scene.kind, S => branch.run::<S>())
         })
         .collect();
-    bar.finish_and_clear();
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
     let wall = start.elapsed().as_secs_f64();
-    write_results(cfg, &identity, &opts.out, &records, wall, shard)?;
+    write_results(cfg, &identity, out, &records, wall, shard, detail)?;
     let reused = reused.into_inner();
     let changes = if reused < records.len() {
         changes
@@ -194,6 +214,75 @@ pub fn run_shard(
         reused,
         changes,
     })
+}
+
+/// What a study run did: each sweep's report, and each derived quantity's rows.
+pub struct StudyReport {
+    pub sweeps: Vec<(String, RunReport)>,
+    pub derived: Vec<(String, Vec<DerivedRow>)>,
+}
+
+impl StudyReport {
+    /// The records of the sweep called `name`.
+    pub fn records(&self, name: &str) -> &[StateRecord] {
+        let found = self.sweeps.iter().find(|(n, _)| n == name);
+        found.map_or(&[], |(_, r)| r.records.as_slice())
+    }
+
+    /// The rows of the derived quantity called `name`.
+    pub fn derived(&self, name: &str) -> &[DerivedRow] {
+        let found = self.derived.iter().find(|(n, _)| n == name);
+        found.map_or(&[], |(_, r)| r.as_slice())
+    }
+}
+
+/// Run every sweep of a study (their branches in parallel), then its derived quantities:
+/// a one-sweep study into `out` itself, several sweeps into `out/<name>/`, derived tables as
+/// `out/<name>.csv`. Profiles and densities are written as the study's output says.
+pub fn run_study(
+    study: &Study,
+    out: &Path,
+    progress: bool,
+    shard: Option<Shard>,
+) -> Result<StudyReport, Error> {
+    if shard.is_some() && !study.one_sweep {
+        let why = "--shard splits one sweep's branches: shard a one-sweep config";
+        return Err(Error::Unavailable(why.into()));
+    }
+    let total: usize = study.sweeps.iter().map(|s| states(&s.config)).sum();
+    let bar = progress_bar(total as u64, progress);
+    let reports: Result<Vec<(String, RunReport)>, Error> = study
+        .sweeps
+        .par_iter()
+        .map(|s| {
+            let dir = if study.one_sweep {
+                out.to_path_buf()
+            } else {
+                out.join(&s.name)
+            };
+            let detail = Detail::of_study(study);
+            Ok((
+                s.name.clone(),
+                run_sweep(&s.config, &dir, shard, &bar, &detail)?,
+            ))
+        })
+        .collect();
+    bar.finish_and_clear();
+    let sweeps = reports?;
+    let by_name = sweeps
+        .iter()
+        .map(|(n, r)| (n.clone(), r.records.clone()))
+        .collect();
+    let mut derived = Vec::new();
+    for d in &study.derived {
+        let rows = derived::evaluate(d, &by_name);
+        let p = out.join(format!("{}.csv", d.name));
+        derived::table(d, &rows, study.units.as_ref())
+            .write(&p)
+            .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))?;
+        derived.push((d.name.clone(), rows));
+    }
+    Ok(StudyReport { sweeps, derived })
 }
 
 fn progress_bar(total: u64, show: bool) -> indicatif::ProgressBar {

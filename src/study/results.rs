@@ -1,11 +1,12 @@
 //! The files a study writes: results.csv (one row per state), profiles.csv, densities.csv,
 //! and summary.json (how the study was run, next to its numbers).
 
+use super::columns::{Column, Entry, columns};
 use super::estimate::ErrorEstimate;
 use super::identity::Identity;
 use super::record::{Active, LastIterate, RecordStatus, StateRecord};
 use super::shard::Shard;
-use crate::config::{Config, GridKind};
+use crate::config::{Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::chain::ChainRecord;
@@ -32,6 +33,8 @@ struct Summary<'a> {
     converged: usize,
     wall_time_s: f64,
     per_state: Vec<StateSummary<'a>>,
+    /// The data dictionary: every column of every table, with its meaning and unit.
+    columns: Vec<(&'static str, Vec<Entry>)>,
 }
 
 #[derive(Serialize)]
@@ -89,109 +92,64 @@ impl<'a> StateSummary<'a> {
     }
 }
 
-/// The columns of results.csv.
-const RESULT_COLUMNS: [&str; 24] = [
-    "rho",
-    "u",
-    "points",
-    "status",
-    "energy",
-    "bending",
-    "adhesion",
-    "wrapped_fraction",
-    "contact_angle_deg",
-    "neck_radius",
-    "charts",
-    "energy_extrapolated",
-    "energy_error_bar",
-    "iterations",
-    "time_s",
-    "wrapping_limits",
-    "spacing",
-    "dE_dL_at_held_L",
-    "branch",
-    "particles",
-    "energy_per_particle",
-    "spacings",
-    "dE_dL_k",
-    "wrapped_fractions",
-];
-
-/// Values separated by spaces (one CSV cell); a missing value is written as `-`.
-fn join(v: impl Iterator<Item = Option<f64>>) -> String {
-    v.map(|x| x.map_or("-".to_string(), |x| num(Some(x))))
-        .collect::<Vec<_>>()
-        .join(" ")
+/// Whether a sweep writes profiles.csv and densities.csv, and how many periods of a tube.
+#[derive(Clone, Copy, Debug)]
+pub struct Detail {
+    pub profiles: bool,
+    pub tube_periods: usize,
 }
 
-/// The chain columns of a row (empty for other scenes).
-fn chain_cells(c: Option<&ChainRecord>) -> [String; 5] {
-    let Some(c) = c else {
-        return Default::default();
-    };
-    [
-        c.particles.to_string(),
-        num(Some(c.energy_per_particle)),
-        join(c.spacings.iter().map(|&l| Some(l))),
-        join(c.contact_forces.iter().copied()),
-        join(c.wrapped_fractions.iter().map(|&w| Some(w))),
-    ]
+impl Detail {
+    /// Every state's profile, one period.
+    pub fn all() -> Self {
+        Detail {
+            profiles: true,
+            tube_periods: 1,
+        }
+    }
+
+    /// As `output` asks (`has_panels`: the study draws panels, whose files hold what they plot).
+    pub fn of(output: &OutputConfig, has_panels: bool) -> Self {
+        Detail {
+            profiles: output.profiles_mode(has_panels).per_sweep(),
+            tube_periods: output.tube_periods.unwrap_or(1),
+        }
+    }
+
+    /// As a study's output asks.
+    pub fn of_study(study: &Study) -> Self {
+        Self::of(&study.output, !study.panels.is_empty())
+    }
 }
 
-/// The columns that hold a solution's numbers (empty for a state that is not one).
-fn value_cells(r: &StateRecord) -> [String; 7] {
-    let Some(v) = &r.values else {
-        return Default::default();
-    };
+/// The profile of a state as written: a tube's period repeated `periods` times.
+fn profile_rows(v: &super::record::Values, periods: usize) -> Vec<(f64, f64)> {
     let o = &v.observed;
-    [
-        num(Some(v.energy)),
-        num(Some(o.bending)),
-        num(Some(o.adhesion)),
-        num(Some(o.wrapped_fraction)),
-        num(o.contact_angle),
-        num(o.neck_radius),
-        o.charts.clone(),
-    ]
+    match o.spacing {
+        Some(l) if o.chain.is_none() && periods > 1 => (0..periods)
+            .flat_map(|k| {
+                let shift = (k as f64 - (periods - 1) as f64 / 2.0) * l;
+                o.profile.iter().map(move |&(r, z)| (r, z + shift))
+            })
+            .collect(),
+        _ => o.profile.clone(),
+    }
 }
 
-fn result_row(r: &StateRecord) -> Vec<String> {
-    let o = r.values.as_ref().map(|v| &v.observed);
-    let mut row = vec![
-        r.rho.to_string(),
-        r.u.to_string(),
-        r.points.to_string(),
-        r.status.to_string(),
-    ];
-    row.extend(value_cells(r));
-    row.extend([
-        num(r.error.as_ref().map(|e| e.extrapolated)),
-        num(r.error.as_ref().map(|e| e.error_bar)),
-        r.iterations.to_string(),
-        format!("{:.4}", r.time_s),
-        r.wrapping_limits.join(" "),
-        num(o.and_then(|o| o.spacing)),
-        num(o.and_then(|o| o.contact_force)),
-        o.and_then(|o| o.branch)
-            .map_or("", Branch::name)
-            .to_string(),
-    ]);
-    row.extend(chain_cells(o.and_then(|o| o.chain.as_ref())));
-    row
-}
-
-/// results.csv, profiles.csv and densities.csv of `records`.
-fn tables(records: &[StateRecord]) -> [(Csv, &'static str); 3] {
-    let mut t = Csv::new(&RESULT_COLUMNS);
+/// results.csv, and profiles.csv and densities.csv if `detail` asks for them.
+fn tables(cfg: &Config, records: &[StateRecord], detail: &Detail) -> Vec<(Csv, &'static str)> {
+    let cols = columns(cfg);
+    let names: Vec<&str> = cols.iter().map(|c| c.name.as_str()).collect();
+    let mut t = Csv::new(&names);
     let mut prof = Csv::new(&["rho", "u", "r", "z"]);
     let mut dens = Csv::new(&["rho", "u", "z", "e_be", "e_ad", "e"]);
     for r in records {
-        t.row(&result_row(r));
+        t.row(&cols.iter().map(|c| c.cell(r)).collect::<Vec<_>>());
         let (rho, u) = (r.rho.to_string(), r.u.to_string());
-        let Some(v) = &r.values else {
+        let Some(v) = r.values.as_ref().filter(|_| detail.profiles) else {
             continue;
         };
-        for &(x, z) in &v.observed.profile {
+        for (x, z) in profile_rows(v, detail.tube_periods) {
             prof.row(&[rho.clone(), u.clone(), num(Some(x)), num(Some(z))]);
         }
         for d in &v.observed.densities {
@@ -199,11 +157,45 @@ fn tables(records: &[StateRecord]) -> [(Csv, &'static str); 3] {
             dens.row(&[[rho.clone(), u.clone()].as_slice(), &v].concat());
         }
     }
-    [
-        (t, "results.csv"),
-        (prof, "profiles.csv"),
-        (dens, "densities.csv"),
-    ]
+    match detail.profiles {
+        true => vec![(t, "results.csv"), (prof, PROFILES), (dens, DENSITIES)],
+        false => vec![(t, "results.csv")],
+    }
+}
+
+const PROFILES: &str = "profiles.csv";
+const DENSITIES: &str = "densities.csv";
+
+/// The data dictionary of the tables a sweep writes.
+pub fn dictionary(cfg: &Config, detail: &Detail) -> Vec<(&'static str, Vec<Entry>)> {
+    let e = |name: &str, meaning: &str, unit: &str| Entry {
+        name: name.into(),
+        meaning: meaning.into(),
+        unit: unit.into(),
+    };
+    let key = [
+        e("rho", "ρ/R of the state", ""),
+        e("u", "u of the state", ""),
+    ];
+    let profile = [
+        e("r", "distance from the axis", "R"),
+        e("z", "height along the axis", "R"),
+    ];
+    let density = [
+        e("z", "height along the axis", "R"),
+        e("e_be", "bending energy per length dE_be/dz", "κ/R"),
+        e("e_ad", "adhesion energy per length dE_ad/dz", "κ/R"),
+        e("e", "e_be + e_ad", "κ/R"),
+    ];
+    let mut tables = vec![(
+        "results.csv",
+        columns(cfg).iter().map(Column::entry).collect(),
+    )];
+    if detail.profiles {
+        tables.push((PROFILES, [key.clone().to_vec(), profile.to_vec()].concat()));
+        tables.push((DENSITIES, [key.to_vec(), density.to_vec()].concat()));
+    }
+    tables
 }
 
 /// results.csv, profiles.csv, densities.csv and summary.json.
@@ -214,11 +206,15 @@ pub fn write_results(
     records: &[StateRecord],
     wall: f64,
     shard: Option<Shard>,
+    detail: &Detail,
 ) -> Result<(), Error> {
-    for (csv, name) in tables(records) {
+    for (csv, name) in tables(cfg, records, detail) {
         let p = out.join(name);
         csv.write(&p)
             .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))?;
+    }
+    if !detail.profiles {
+        remove_stale(out)?;
     }
     let summary = Summary {
         tubewrap_version: env!("CARGO_PKG_VERSION"),
@@ -234,10 +230,26 @@ pub fn write_results(
         converged: records.iter().filter(|r| r.converged()).count(),
         wall_time_s: wall,
         per_state: records.iter().map(StateSummary::of).collect(),
+        columns: dictionary(cfg, detail),
     };
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::io("cannot serialise the summary", std::io::Error::other(e)))?;
     let p = out.join("summary.json");
     write_atomic(&p, json.as_bytes())
         .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))
+}
+
+/// Remove profiles.csv and densities.csv left by an earlier run that wrote them, so the
+/// folder never holds profiles of states computed under other settings.
+fn remove_stale(out: &Path) -> Result<(), Error> {
+    for name in [PROFILES, DENSITIES] {
+        let p = out.join(name);
+        match std::fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(Error::io(format!("cannot remove {}", p.display()), e));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,190 @@
+//! What a config file describes. The one-sweep form (`[scene]`, `[model]`, `[grid]`,
+//! `[solver]`, `[output]`, `[units]`) is one [`Config`]; the study form holds several
+//! `[[sweep]]`s, quantities `[[derived]]` from them and `[[panel]]`s drawn from both
+//! ([`Study`]). Parsing and validation stop at the first problem with an [`InputError`] that
+//! names the file, the key, the value and why. [`reference`] documents every key.
+
+mod parse;
+pub mod reference;
+mod study;
+mod units;
+mod validate;
+mod values;
+
+pub use parse::ModelFile as ModelInput;
+pub use study::{Derived, NamedSweep, ProfilesMode, Study, StudyOutput, Term};
+pub use units::{BOLTZMANN, Units};
+pub use values::Values;
+pub(crate) use values::check_values;
+
+use crate::error::InputError;
+use crate::sqp::Settings;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Fewest grid points any scene accepts.
+pub const MIN_POINTS: usize = 20;
+/// Fewest grid points the single-particle scene accepts.
+pub const MIN_POINTS_SINGLE: usize = 100;
+/// Most grid points any scene accepts.
+pub const MAX_POINTS: usize = 200_000;
+/// Most values one swept parameter may take.
+pub const MAX_SWEEP: usize = 10_000;
+/// Where the free membrane is truncated unless a config says otherwise, in units of R
+/// (moving it to 4.5R changes the extrapolated E by < 1e-4).
+pub const DEFAULT_OUTER_RADIUS: f64 = 3.0;
+/// The neck floor unless a config says otherwise, in units of R.
+pub const DEFAULT_NECK_MIN: f64 = 0.005;
+
+/// One sweep: a scene over (ρ, u) on one grid with one solver.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub scene: SceneConfig,
+    pub model: ModelConfig,
+    #[serde(default)]
+    pub grid: GridConfig,
+    #[serde(default)]
+    pub solver: Settings,
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Physical units: inputs in nm and k_BT, and physical columns (the solver works in
+    /// R = κ = 1).
+    #[serde(default)]
+    pub units: Option<Units>,
+}
+
+impl Config {
+    /// Read, parse and validate a one-sweep config file.
+    pub fn load(path: &Path) -> Result<Self, InputError> {
+        let (text, name) = parse::read(path)?;
+        Self::parse(&text, &name)
+    }
+
+    /// Parse and validate one-sweep config text; `name` is used in messages.
+    pub fn parse(text: &str, name: &str) -> Result<Self, InputError> {
+        let cfg: Config = parse::one_sweep(text, name)?;
+        cfg.validate(name)?;
+        Ok(cfg)
+    }
+}
+
+/// Which arrangement is minimised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SceneKind {
+    /// One particle wrapped by a membrane that is flat far away.
+    Single,
+    /// The central particle of a long periodic tube.
+    Tube,
+    /// A chain of n particles in a tube protruding from the flat membrane.
+    Chain,
+}
+
+impl std::fmt::Display for SceneKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SceneKind::Single => "single",
+            SceneKind::Tube => "tube",
+            SceneKind::Chain => "chain",
+        })
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    pub kind: SceneKind,
+    /// Number of particles (chain only, ≥ 2).
+    #[serde(default)]
+    pub particles: Option<usize>,
+    /// Pin every spacing L to this value (tube and chain), in units of R.
+    #[serde(default)]
+    pub pin_spacing: Option<f64>,
+    /// Enforce L ≥ 2R (default true).
+    #[serde(default = "yes")]
+    pub hard_sphere: bool,
+    /// Radius where the free membrane is truncated, in units of R (default 3).
+    #[serde(default)]
+    pub outer_radius: Option<f64>,
+    /// Smallest neck radius the wrapping constraints allow, in units of R (default 0.005).
+    #[serde(default)]
+    pub neck_min: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl SceneConfig {
+    /// The truncation radius of the free membrane.
+    pub fn outer_radius(&self) -> f64 {
+        self.outer_radius.unwrap_or(DEFAULT_OUTER_RADIUS)
+    }
+
+    /// The smallest neck radius the wrapping constraints allow.
+    pub fn neck_min(&self) -> f64 {
+        self.neck_min.unwrap_or(DEFAULT_NECK_MIN)
+    }
+}
+
+/// Adhesion range ρ/R and strength u = UR²/κ: each a value, a list, or a range (given in a
+/// file as `rho`/`u`, or with `[units]` as `range_nm`/`U_kT_per_nm2`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelConfig {
+    pub rho: Values,
+    pub u: Values,
+}
+
+/// How the profile is discretised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum GridKind {
+    /// Equal spacing.
+    Uniform,
+    /// Points gathered where the membrane leaves a particle.
+    Graded,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GridConfig {
+    /// Number of profile points.
+    pub points: usize,
+    pub kind: GridKind,
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        Self {
+            points: 1000,
+            kind: GridKind::Uniform,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Where results go (overridden by `--out`).
+    pub dir: Option<PathBuf>,
+    /// Also solve on the half-resolution grid and report an extrapolated value and error bar.
+    pub error_estimate: bool,
+    /// Where profiles and densities are written (default: every state's for a study
+    /// without panels, only the plotted ones, in the panels' files, for one with panels).
+    pub profiles: Option<ProfilesMode>,
+    /// Periods of a tube written to profiles.csv (default 1).
+    pub tube_periods: Option<usize>,
+}
+
+impl OutputConfig {
+    /// Where profiles go: as asked, else every state's without panels and the plotted
+    /// ones (in the panels' files) with them.
+    pub fn profiles_mode(&self, has_panels: bool) -> ProfilesMode {
+        self.profiles.unwrap_or(match has_panels {
+            true => ProfilesMode::Panels,
+            false => ProfilesMode::All,
+        })
+    }
+}

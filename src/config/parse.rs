@@ -1,0 +1,220 @@
+//! Reading config files: the raw forms a file is written in (physical inputs not yet turned
+//! into ρ and u, a study's sweeps not yet complete configs), and TOML errors turned into
+//! messages with the dotted key and the line.
+
+use super::{Config, GridConfig, ModelConfig, OutputConfig, SceneConfig, Units, Values};
+use crate::error::InputError;
+use crate::sqp::Settings;
+use serde::Deserialize;
+use std::path::Path;
+
+/// The text of a config file and its name for messages.
+pub(super) fn read(path: &Path) -> Result<(String, String), InputError> {
+    let name = InputError::file(path);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| InputError::new(&name, "", None, format!("cannot read the file: {e}")))?;
+    Ok((text, name))
+}
+
+/// Deserialise `text` as `T`, errors naming the key and the line.
+pub(super) fn from_toml<T: for<'de> Deserialize<'de>>(
+    text: &str,
+    name: &str,
+) -> Result<T, InputError> {
+    let de = toml::Deserializer::new(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        parse_error(name, text, &path, &inner)
+    })
+}
+
+/// A one-sweep file as written.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OneSweepFile {
+    scene: SceneConfig,
+    model: ModelFile,
+    #[serde(default)]
+    grid: GridConfig,
+    #[serde(default)]
+    solver: Settings,
+    #[serde(default)]
+    output: OutputConfig,
+    #[serde(default)]
+    units: Option<Units>,
+}
+
+/// The model as written: dimensionless, or with `[units]` in nm and k_BT/nm².
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
+pub struct ModelFile {
+    #[serde(default)]
+    pub rho: Option<Values>,
+    #[serde(default)]
+    pub u: Option<Values>,
+    #[serde(default)]
+    pub range_nm: Option<Values>,
+    #[serde(default)]
+    pub U_kT_per_nm2: Option<Values>,
+}
+
+/// One parameter given dimensionless (`key`) or physically (`physical`, converted by
+/// `convert`, each value accepted by `ok`).
+struct Param<'a> {
+    key: &'a str,
+    physical: &'a str,
+    dimensionless: Option<&'a Values>,
+    given: Option<&'a Values>,
+    ok: fn(&Units, f64) -> Result<(), &'static str>,
+    convert: fn(&Units, f64) -> f64,
+}
+
+impl Param<'_> {
+    fn resolve(
+        &self,
+        name: &str,
+        prefix: &str,
+        units: Option<&Units>,
+    ) -> Result<Values, InputError> {
+        let key = |k: &str| format!("{prefix}{k}");
+        match (self.dimensionless, self.given, units) {
+            (Some(v), None, _) => Ok(v.clone()),
+            (Some(_), Some(_), _) => Err(InputError::new(
+                name,
+                key(self.physical),
+                None,
+                format!("give {} or {}, not both", self.key, self.physical),
+            )),
+            (None, Some(_), None) => Err(InputError::new(
+                name,
+                key(self.physical),
+                None,
+                "needs [units] (radius_nm and kappa_kT) to be converted",
+            )),
+            (None, Some(v), Some(units)) => {
+                let ok = |x| (self.ok)(units, x);
+                super::check_values(name, &key(self.physical), v, ok)?;
+                let vals = v.values().into_iter().map(|x| (self.convert)(units, x));
+                Ok(Values::List(vals.collect()))
+            }
+            (None, None, _) => Err(InputError::new(
+                name,
+                key(self.key),
+                None,
+                format!(
+                    "missing (required): give {}, or {} with [units]",
+                    self.key, self.physical
+                ),
+            )),
+        }
+    }
+}
+
+impl ModelFile {
+    /// ρ and u, converted from physical inputs where given; keys prefixed by `prefix`.
+    pub fn resolve(
+        &self,
+        name: &str,
+        prefix: &str,
+        units: Option<&Units>,
+    ) -> Result<ModelConfig, InputError> {
+        if let Some(u) = units {
+            u.validate(name)?;
+        }
+        let rho = Param {
+            key: "rho",
+            physical: "range_nm",
+            dimensionless: self.rho.as_ref(),
+            given: self.range_nm.as_ref(),
+            ok: |units, v| match v > 0.0 && v <= units.radius_nm {
+                true => Ok(()),
+                false => Err("must be > 0 and ≤ radius_nm"),
+            },
+            convert: Units::rho_of,
+        };
+        let u = Param {
+            key: "u",
+            physical: "U_kT_per_nm2",
+            dimensionless: self.u.as_ref(),
+            given: self.U_kT_per_nm2.as_ref(),
+            ok: |_, v| match v >= 0.0 {
+                true => Ok(()),
+                false => Err("must be ≥ 0"),
+            },
+            convert: Units::u_of,
+        };
+        Ok(ModelConfig {
+            rho: rho.resolve(name, prefix, units)?,
+            u: u.resolve(name, prefix, units)?,
+        })
+    }
+}
+
+/// Parse a one-sweep file (not yet validated).
+pub(super) fn one_sweep(text: &str, name: &str) -> Result<Config, InputError> {
+    let f: OneSweepFile = from_toml(text, name)?;
+    let model = f.model.resolve(name, "model.", f.units.as_ref())?;
+    Ok(Config {
+        scene: f.scene,
+        model,
+        grid: f.grid,
+        solver: f.solver,
+        output: f.output,
+        units: f.units,
+    })
+}
+
+/// Turn a TOML/serde error into a message with the dotted key and the line.
+pub(super) fn parse_error(name: &str, text: &str, path: &str, e: &toml::de::Error) -> InputError {
+    let msg = e.message().trim().replace('\n', "; ");
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let at = line.map(|l| format!(" (line {l})")).unwrap_or_default();
+    let join = |field: &str| {
+        if path.is_empty() || path == "." {
+            field.to_string()
+        } else if path == field || path.ends_with(&format!(".{field}")) {
+            path.to_string()
+        } else {
+            format!("{path}.{field}")
+        }
+    };
+    let quoted = |prefix: &str| -> Option<String> {
+        let rest = msg.strip_prefix(prefix)?;
+        let rest = rest.strip_prefix('`')?;
+        Some(rest[..rest.find('`')?].to_string())
+    };
+    let expected = msg
+        .split_once(", expected")
+        .map(|(_, r)| r.trim())
+        .unwrap_or("");
+    if let Some(field) = quoted("unknown field ") {
+        return InputError::new(
+            name,
+            join(&field),
+            None,
+            format!("unknown key{at}; expected {expected}"),
+        );
+    }
+    if let Some(field) = quoted("missing field ") {
+        return InputError::new(name, join(&field), None, format!("missing (required){at}"));
+    }
+    if let Some(variant) = quoted("unknown variant ") {
+        return InputError::new(
+            name,
+            path,
+            Some(format!("\"{variant}\"")),
+            format!("not allowed{at}; expected {expected}"),
+        );
+    }
+    let key = if path == "." { "" } else { path };
+    let reason = if key.is_empty() {
+        format!("not valid TOML{at}: {msg}")
+    } else {
+        format!("{msg}{at}")
+    };
+    InputError::new(name, key, None, reason)
+}

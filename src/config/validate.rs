@@ -1,0 +1,137 @@
+//! The checks of one sweep's values against their allowed ranges; each error names the key
+//! as it is written in a one-sweep file (`model.rho`), which callers map to their own keys.
+
+use super::{Config, MAX_POINTS, MIN_POINTS, MIN_POINTS_SINGLE, SceneKind, check_values};
+use crate::error::InputError;
+use crate::scene::chain::MAX_PARTICLES;
+
+/// The truncation radius must lie beyond the particle and within reason (R).
+const OUTER_RADIUS_RANGE: (f64, f64) = (1.5, 100.0);
+/// The neck floor must be positive and well inside the particle (R).
+const NECK_MIN_BELOW: f64 = 0.5;
+
+fn err(name: &str, key: &str, value: String, reason: impl Into<String>) -> InputError {
+    InputError::new(name, key, Some(value), reason)
+}
+
+impl Config {
+    /// Check every value against its allowed range.
+    pub fn validate(&self, name: &str) -> Result<(), InputError> {
+        self.validate_model(name)?;
+        // The particle count first: the points a chain needs depend on it.
+        self.validate_particles(name)?;
+        self.validate_points(name)?;
+        self.solver.validate().map_err(|e| {
+            InputError::new(name, format!("solver.{}", e.key), Some(e.value), e.reason)
+        })?;
+        self.validate_spacing(name)?;
+        self.validate_lengths(name)?;
+        match &self.units {
+            Some(u) => u.validate(name),
+            None => Ok(()),
+        }
+    }
+
+    fn validate_model(&self, name: &str) -> Result<(), InputError> {
+        check_values(name, "model.rho", &self.model.rho, |v| {
+            (v > 0.0 && v <= 1.0)
+                .then_some(())
+                .ok_or("must be > 0 and ≤ 1 (in units of R)")
+        })?;
+        check_values(name, "model.u", &self.model.u, |v| {
+            (v >= 0.0).then_some(()).ok_or("must be ≥ 0")
+        })
+    }
+
+    fn validate_points(&self, name: &str) -> Result<(), InputError> {
+        let p = self.grid.points;
+        if !(MIN_POINTS..=MAX_POINTS).contains(&p) {
+            let why = format!("must be between {MIN_POINTS} and {MAX_POINTS}");
+            return Err(err(name, "grid.points", p.to_string(), why));
+        }
+        if self.scene.kind == SceneKind::Single && p < MIN_POINTS_SINGLE {
+            let why = format!(
+                "must be at least {MIN_POINTS_SINGLE} for scene single (its wrapped layout joins \
+                 three chart pieces; coarser grids do not resolve the contact line)"
+            );
+            return Err(err(name, "grid.points", p.to_string(), why));
+        }
+        if let (SceneKind::Chain, Some(n)) = (self.scene.kind, self.scene.particles)
+            && p < MIN_POINTS_SINGLE * n
+        {
+            let why = format!(
+                "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
+                 must resolve every contact line)"
+            );
+            return Err(err(name, "grid.points", p.to_string(), why));
+        }
+        Ok(())
+    }
+
+    fn validate_particles(&self, name: &str) -> Result<(), InputError> {
+        let key = "scene.particles";
+        match (self.scene.kind, self.scene.particles) {
+            (SceneKind::Chain, None) => Err(InputError::new(
+                name,
+                key,
+                None,
+                "missing: a chain needs the number of particles (≥ 2)",
+            )),
+            (SceneKind::Chain, Some(n)) if !(2..=MAX_PARTICLES).contains(&n) => {
+                let why = format!(
+                    "must be between 2 and {MAX_PARTICLES} (every spacing is a local variable \
+                     of every node)"
+                );
+                Err(err(name, key, n.to_string(), why))
+            }
+            (SceneKind::Single | SceneKind::Tube, Some(n)) if n != 1 => {
+                let why = "only a chain has several particles (use kind = \"chain\")";
+                Err(err(name, key, n.to_string(), why))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn validate_spacing(&self, name: &str) -> Result<(), InputError> {
+        let Some(l) = self.scene.pin_spacing else {
+            return Ok(());
+        };
+        let key = "scene.pin_spacing";
+        if self.scene.kind == SceneKind::Single {
+            return Err(err(
+                name,
+                key,
+                l.to_string(),
+                "a single particle has no spacing",
+            ));
+        }
+        if !(l.is_finite() && l > 0.0) {
+            return Err(err(name, key, l.to_string(), "must be a finite number > 0"));
+        }
+        if self.scene.hard_sphere && l < crate::scene::spacing::CONTACT {
+            let why = "is below 2R, which the hard-sphere bound forbids (set hard_sphere = false \
+                       to allow overlapping particles)";
+            return Err(err(name, key, l.to_string(), why));
+        }
+        Ok(())
+    }
+
+    fn validate_lengths(&self, name: &str) -> Result<(), InputError> {
+        let (lo, hi) = OUTER_RADIUS_RANGE;
+        if let Some(r) = self.scene.outer_radius
+            && !(r.is_finite() && (lo..=hi).contains(&r))
+        {
+            let why = format!(
+                "must be between {lo} and {hi} (the free membrane must reach beyond the particle)"
+            );
+            return Err(err(name, "scene.outer_radius", r.to_string(), why));
+        }
+        if let Some(r) = self.scene.neck_min
+            && !(r.is_finite() && r > 0.0 && r < NECK_MIN_BELOW)
+        {
+            let why = format!("must be > 0 and < {NECK_MIN_BELOW}");
+            return Err(err(name, "scene.neck_min", r.to_string(), why));
+        }
+        Ok(())
+    }
+}

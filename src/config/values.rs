@@ -1,0 +1,216 @@
+//! Swept parameters: one value, a list, or a range `{ from, to, step }` whose values are the
+//! decimals a person writes.
+
+use super::MAX_SWEEP;
+use crate::error::InputError;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+
+/// One value, a list of values, or `{ from, to, step }`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Values {
+    One(f64),
+    List(Vec<f64>),
+    Range { from: f64, to: f64, step: f64 },
+}
+
+/// A range's end counts as on its step grid when (to − from)/step is within this of a whole
+/// number (relative): round-off in the division, not a step off.
+const ON_GRID: f64 = 1e-9;
+
+/// Digits after the decimal point of the shortest decimal that reads back as `v`.
+fn decimals(v: f64) -> usize {
+    format!("{v}").split_once('.').map_or(0, |(_, f)| f.len())
+}
+
+/// `v` written with `digits` decimals and read back: the number a person writes.
+fn as_written(v: f64, digits: usize) -> f64 {
+    format!("{v:.digits$}").parse().unwrap_or(v)
+}
+
+impl Values {
+    /// The values in order. A range's values are from + k·step with the decimals of `from`
+    /// and `step` (1.5 + 3 × 0.3 is 2.4, not 2.4000000000000004), both ends included.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Values::One(v) => vec![*v],
+            Values::List(v) => v.clone(),
+            Values::Range { from, to, step } => {
+                let n = ((to - from) / step).round().max(0.0) as usize + 1;
+                let d = decimals(*from).max(decimals(*step));
+                (0..n)
+                    .map(|i| as_written(from + step * i as f64, d))
+                    .collect()
+            }
+        }
+    }
+
+    /// For a range whose end is off its step grid, the two nearest ends that are on it.
+    fn off_grid_ends(&self) -> Option<(f64, f64)> {
+        let Values::Range { from, to, step } = *self else {
+            return None;
+        };
+        let k = (to - from) / step;
+        if (k - k.round()).abs() <= ON_GRID * k.abs().max(1.0) {
+            return None;
+        }
+        let d = decimals(from).max(decimals(step));
+        let end = |j: f64| as_written(from + step * j, d);
+        Some((end(k.floor()), end(k.ceil())))
+    }
+}
+
+impl<'de> Deserialize<'de> for Values {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Values;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, a list of numbers, or a table { from, to, step }")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Values, E> {
+                Ok(Values::One(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Values, E> {
+                Ok(Values::One(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Values, E> {
+                Ok(Values::One(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Values, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(Values::List(v))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Values, A::Error> {
+                let (mut from, mut to, mut step) = (None, None, None);
+                while let Some(k) = map.next_key::<String>()? {
+                    let slot = match k.as_str() {
+                        "from" => &mut from,
+                        "to" => &mut to,
+                        "step" => &mut step,
+                        other => {
+                            return Err(de::Error::unknown_field(other, &["from", "to", "step"]));
+                        }
+                    };
+                    *slot = Some(map.next_value::<f64>()?);
+                }
+                Ok(Values::Range {
+                    from: from.ok_or_else(|| de::Error::missing_field("from"))?,
+                    to: to.ok_or_else(|| de::Error::missing_field("to"))?,
+                    step: step.ok_or_else(|| de::Error::missing_field("step"))?,
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Check a swept parameter: a valid range, at least one and at most [`MAX_SWEEP`] finite
+/// values, each accepted by `ok`.
+pub(crate) fn check_values(
+    name: &str,
+    key: &str,
+    values: &Values,
+    ok: impl Fn(f64) -> Result<(), &'static str>,
+) -> Result<(), InputError> {
+    if let Values::Range { from, to, step } = values {
+        let shown = format!("{{ from = {from}, to = {to}, step = {step} }}");
+        if !(step.is_finite() && *step > 0.0) {
+            return Err(InputError::new(
+                name,
+                format!("{key}.step"),
+                Some(step.to_string()),
+                "must be > 0",
+            ));
+        }
+        if !(from.is_finite() && to.is_finite() && to >= from) {
+            return Err(InputError::new(
+                name,
+                key,
+                Some(shown),
+                "needs finite from ≤ to",
+            ));
+        }
+        if let Some((below, above)) = values.off_grid_ends() {
+            return Err(InputError::new(
+                name,
+                format!("{key}.to"),
+                Some(to.to_string()),
+                format!(
+                    "is not on the grid from {from} in steps of {step}: the nearest ends are \
+                     {below} and {above}"
+                ),
+            ));
+        }
+        if (to - from) / step > MAX_SWEEP as f64 {
+            return Err(InputError::new(
+                name,
+                key,
+                Some(shown),
+                format!("gives more than {MAX_SWEEP} values"),
+            ));
+        }
+    }
+    let vals = values.values();
+    if vals.is_empty() {
+        return Err(InputError::new(
+            name,
+            key,
+            Some("[]".into()),
+            "needs at least one value",
+        ));
+    }
+    if vals.len() > MAX_SWEEP {
+        return Err(InputError::new(
+            name,
+            key,
+            Some(format!("{} values", vals.len())),
+            format!("at most {MAX_SWEEP} values"),
+        ));
+    }
+    for v in vals {
+        if !v.is_finite() {
+            return Err(InputError::new(
+                name,
+                key,
+                Some(v.to_string()),
+                "must be finite",
+            ));
+        }
+        ok(v).map_err(|r| InputError::new(name, key, Some(v.to_string()), r))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_range_includes_both_ends_despite_round_off() {
+        let v = Values::Range {
+            from: 1.0,
+            to: 4.0,
+            step: 0.1,
+        }
+        .values();
+        assert_eq!(v.len(), 31);
+        assert!((v[30] - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_range_yields_the_decimals_a_person_writes() {
+        let r = |from, to, step| Values::Range { from, to, step };
+        assert_eq!(
+            r(1.5, 3.9, 0.3).values(),
+            [1.5, 1.8, 2.1, 2.4, 2.7, 3.0, 3.3, 3.6, 3.9]
+        );
+        assert_eq!(r(1.0, 1.6, 0.2).values(), [1.0, 1.2, 1.4, 1.6]);
+        assert_eq!(r(1.5, 4.0, 0.3).off_grid_ends(), Some((3.9, 4.2)));
+        assert_eq!(r(1.0, 4.0, 0.1).off_grid_ends(), None);
+    }
+}

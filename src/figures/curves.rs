@@ -1,0 +1,167 @@
+//! Panels of curves: the Morse potential, a quantity of a sweep against u (one curve per
+//! ρ), and a derived quantity against u with its error bars.
+
+use super::Ctx;
+use super::panel::{Line, PanelConfig, Quantity};
+use crate::error::Error;
+use crate::output::plot::{Plot, Series};
+use crate::output::{Csv, num};
+use crate::physics::morse;
+use std::f64::consts::PI;
+
+/// Points of the analytic potential.
+const POTENTIAL_SAMPLES: usize = 600;
+/// Its range of d/ρ: from where the repulsive wall reaches V = 1.2U (d = −0.91ρ) to where
+/// the attraction has decayed to 1% of U.
+const POTENTIAL_RANGE: (f64, f64) = (-0.91, 5.3);
+/// Its V/U range: the wall's top to just below the minimum −1.
+const POTENTIAL_V_RANGE: (f64, f64) = (-1.1, 1.25);
+
+/// The label of a curve at ρ.
+pub(crate) fn rho_label(rho: f64) -> String {
+    format!("ρ = {rho}R")
+}
+
+/// The reference lines of a panel over x ∈ [x0, x1].
+fn reference_lines(lines: &[Line], (x0, x1): (f64, f64)) -> Vec<Series> {
+    lines
+        .iter()
+        .map(|l| match l {
+            Line::Zero => Series::reference("", vec![(x0, 0.0), (x1, 0.0)]),
+            Line::ContactLimit => {
+                // ρ → 0: E_1p = 0 below u = 2 and 4π(2 − u) above (model.md).
+                let knee = 2.0f64.clamp(x0, x1);
+                let limit = |u: f64| if u < 2.0 { 0.0 } else { 4.0 * PI * (2.0 - u) };
+                Series::reference(
+                    "ρ → 0",
+                    vec![(x0, limit(x0)), (knee, limit(knee)), (x1, limit(x1))],
+                )
+            }
+            Line::BendingBound => {
+                Series::reference("4πκ/R (bound)", vec![(x0, 4.0 * PI), (x1, 4.0 * PI)])
+            }
+        })
+        .collect()
+}
+
+/// The x range of series.
+fn x_span(series: &[Series]) -> (f64, f64) {
+    let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
+}
+
+/// The Morse potential V(d)/U against d/ρ.
+pub fn potential(ctx: &Ctx, p: &PanelConfig) -> Result<(), Error> {
+    let (a, b) = POTENTIAL_RANGE;
+    let pts: Vec<(f64, f64)> = (0..=POTENTIAL_SAMPLES)
+        .map(|i| a + (b - a) * i as f64 / POTENTIAL_SAMPLES as f64)
+        .map(|x| (x, morse(x, 1.0, 1.0)))
+        .collect();
+    let mut csv = Csv::new(&["d_over_rho", "V_over_U"]);
+    for &(x, v) in &pts {
+        csv.row(&[num(Some(x)), num(Some(v))]);
+    }
+    ctx.csv(&p.name, &csv)?;
+    let mut series = vec![Series::line("", pts)];
+    series.extend(reference_lines(&[Line::Zero], (a, b)));
+    let plot = Plot {
+        x_label: p.x_label("d/ρ"),
+        y_label: p.y_label("V(d)/U"),
+        series,
+        y_range: Some(POTENTIAL_V_RANGE),
+        ..Plot::default()
+    };
+    ctx.plot(&p.name, &plot)
+}
+
+/// One ρ's points (u, value, bar) as rows of `csv` and a curve with error bars.
+fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)]) -> Series {
+    for &(u, v, e) in pts {
+        csv.row(&[rho.to_string(), u.to_string(), num(Some(v)), num(e)]);
+    }
+    let errors = pts.iter().map(|p| p.2.unwrap_or(0.0)).collect();
+    let xy = pts.iter().map(|p| (p.0, p.1)).collect();
+    Series::computed(rho_label(rho), xy)
+        .with_errors(errors)
+        .with_color(k)
+}
+
+/// Write a panel of curves against u: its data, then the plot with its reference lines.
+fn against_u(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    csv: &Csv,
+    mut series: Vec<Series>,
+    lines: &[Line],
+    y: &str,
+) -> Result<(), Error> {
+    ctx.csv(&p.name, csv)?;
+    let span = x_span(&series);
+    series.extend(reference_lines(lines, span));
+    let plot = Plot {
+        x_label: p.x_label("u"),
+        y_label: p.y_label(y),
+        series,
+        ..Plot::default()
+    };
+    ctx.plot(&p.name, &plot)
+}
+
+/// A quantity of a sweep against u, one curve per ρ, with error bars where estimated.
+pub fn curves(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    sweep: &str,
+    y: Quantity,
+    rho: &Option<Vec<f64>>,
+    lines: &[Line],
+) -> Result<(), Error> {
+    let bar = format!("{}_error_bar", y.column());
+    let mut csv = Csv::new(&["rho", "u", y.column(), &bar]);
+    let mut series = Vec::new();
+    for (k, rho) in ctx.rhos(sweep, rho).into_iter().enumerate() {
+        let states = ctx.states(sweep, Some(rho));
+        let pts: Vec<(f64, f64, Option<f64>)> = states
+            .iter()
+            .filter_map(|s| Some((s.u, y.of(s)?, y.error(s))))
+            .collect();
+        series.push(rho_curve(&mut csv, k, rho, &pts));
+    }
+    let scene = ctx.study.sweep(sweep).map(|s| s.config.scene.kind);
+    let label = scene.map_or(String::new(), |k| y.label(k));
+    against_u(ctx, p, &csv, series, lines, &label)
+}
+
+/// A derived quantity against u, one curve per ρ, with its error bars.
+pub fn derived(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    name: &str,
+    rho: &Option<Vec<f64>>,
+    lines: &[Line],
+) -> Result<(), Error> {
+    let rows = ctx.report.derived(name);
+    let mut rhos: Vec<f64> = Vec::new();
+    for r in rows
+        .iter()
+        .filter(|r| rho.as_ref().is_none_or(|l| l.contains(&r.rho)))
+    {
+        if !rhos.contains(&r.rho) {
+            rhos.push(r.rho);
+        }
+    }
+    let bar = format!("{name}_error_bar");
+    let mut csv = Csv::new(&["rho", "u", name, &bar]);
+    let mut series = Vec::new();
+    for (k, &rho) in rhos.iter().enumerate() {
+        let pts: Vec<(f64, f64, Option<f64>)> = rows
+            .iter()
+            .filter(|r| r.rho == rho)
+            .filter_map(|r| Some((r.u, r.value?, r.error_bar)))
+            .collect();
+        series.push(rho_curve(&mut csv, k, rho, &pts));
+    }
+    against_u(ctx, p, &csv, series, lines, &format!("{name} (κ)"))
+}

@@ -1,0 +1,451 @@
+//! The panels a study config asks for: what each draws (its kind, in Rust) from which sweeps
+//! and states (numbers, in the config). A panel that refers to a sweep, a derived quantity
+//! or a state the study does not have is refused when the config is read.
+
+use crate::config::{SceneKind, Study, Values};
+use crate::study::StateRecord;
+use serde::{Deserialize, Serialize};
+
+/// A quantity of a state that panels plot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    Energy,
+    Bending,
+    Adhesion,
+    WrappedFraction,
+    ContactAngle,
+    NeckRadius,
+    Spacing,
+    #[serde(rename = "dE_dL")]
+    Force,
+    EnergyPerParticle,
+}
+
+/// A reference line a panel may add.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Line {
+    /// y = 0.
+    Zero,
+    /// The contact limit ρ → 0 of the single particle: E = 0 below u = 2, 4π(2 − u) above.
+    ContactLimit,
+    /// The bending density of bound spherical membrane, e_be = 4πκ/R.
+    BendingBound,
+}
+
+/// An energy density along the axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Density {
+    EBe,
+    EAd,
+    E,
+}
+
+/// One state of a sweep (ρ defaults to the sweep's first).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateRef {
+    pub sweep: String,
+    #[serde(default)]
+    pub rho: Option<f64>,
+    pub u: f64,
+    /// Its title in a view.
+    #[serde(default)]
+    pub title: Option<String>,
+}
+
+/// A reference case of the convergence study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    pub scene: SceneKind,
+    pub rho: f64,
+    #[serde(default)]
+    pub graded: bool,
+    #[serde(default)]
+    pub particles: Option<usize>,
+    /// Fewest points of the case (default: the scene's minimum).
+    #[serde(default)]
+    pub min_points: Option<usize>,
+}
+
+/// What a panel draws.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Panel {
+    /// The Morse potential V(d)/U against d/ρ (analytic).
+    Potential,
+    /// A quantity of a sweep's states against u, one curve per ρ (all of the sweep's, or
+    /// those listed).
+    Curves {
+        sweep: String,
+        y: Quantity,
+        #[serde(default)]
+        rho: Option<Vec<f64>>,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// A derived quantity against u with its error bars, one curve per ρ.
+    Derived {
+        derived: String,
+        #[serde(default)]
+        rho: Option<Vec<f64>>,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// Profiles of states at one ρ: a single particle's overlaid with the particle, a tube's
+    /// periods stacked, chains side by side.
+    Profiles {
+        sweep: String,
+        #[serde(default)]
+        rho: Option<f64>,
+        u: Vec<f64>,
+        /// Largest r drawn for a single particle (R).
+        #[serde(default)]
+        r_max: Option<f64>,
+    },
+    /// An energy density against z for states of a sweep (ρ × u listed, or all).
+    Densities {
+        sweep: String,
+        density: Density,
+        #[serde(default)]
+        rho: Option<Vec<f64>>,
+        #[serde(default)]
+        u: Option<Vec<f64>>,
+        #[serde(default)]
+        z_max: Option<f64>,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// Shaded 3D views of states side by side, with OBJ meshes.
+    Views3d { states: Vec<StateRef> },
+    /// Chains: E_np/n against n next to (E_1p + (n − 1)E_tube)/n and E_tube.
+    ChainEnergy {
+        chains: Vec<String>,
+        single: String,
+        tube: String,
+        u: Vec<f64>,
+        #[serde(default)]
+        rho: Option<f64>,
+    },
+    /// Chains: E_np − E_(n−1)p − E_tube against n.
+    ChainIncrement {
+        chains: Vec<String>,
+        single: String,
+        tube: String,
+        u: Vec<f64>,
+        #[serde(default)]
+        rho: Option<f64>,
+    },
+    /// Chains: the spacings L_k along each chain.
+    ChainSpacings {
+        chains: Vec<String>,
+        u: Vec<f64>,
+        #[serde(default)]
+        rho: Option<f64>,
+    },
+    /// Tube optima of several sweeps (spacing free, pinned, without the bound) side by side,
+    /// with their active constraints and multipliers: a table.
+    ConstraintTable { sweeps: Vec<String> },
+    /// E_tube(L) with L pinned, continued in L, at one u.
+    Interaction {
+        rho: Vec<f64>,
+        u: f64,
+        spacing: Values,
+        #[serde(default = "default_points")]
+        points: usize,
+    },
+    /// Speed against accuracy: cold solves against the number of points and the tolerance.
+    Convergence {
+        u: f64,
+        points: Vec<usize>,
+        tolerances: Vec<f64>,
+        tolerance_points: usize,
+        cases: Vec<Case>,
+    },
+}
+
+fn default_points() -> usize {
+    1000
+}
+
+/// A panel: its file name, its caption (for the figure's README), optional axis labels in
+/// rich text (`E_{tube} − E_{1p} (κ)`) and what it draws.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PanelConfig {
+    pub name: String,
+    pub caption: String,
+    pub x_label: Option<String>,
+    pub y_label: Option<String>,
+    pub kind: Panel,
+}
+
+impl PanelConfig {
+    /// The x-axis label: the config's, or `default`.
+    pub fn x_label(&self, default: &str) -> String {
+        self.x_label.clone().unwrap_or_else(|| default.into())
+    }
+
+    /// The y-axis label: the config's, or `default`.
+    pub fn y_label(&self, default: &str) -> String {
+        self.y_label.clone().unwrap_or_else(|| default.into())
+    }
+}
+
+/// A reason a panel is refused: the key within the panel and why.
+type Refusal = (String, String);
+
+fn refuse(key: &str, why: impl Into<String>) -> Refusal {
+    (format!(".{key}"), why.into())
+}
+
+impl PanelConfig {
+    /// A `[[panel]]` table: `name`, `caption` and the kind's keys, checked against the study.
+    pub fn from_table(mut table: toml::Table, study: &Study) -> Result<Self, Refusal> {
+        let mut text = |key: &str| match table.remove(key) {
+            Some(toml::Value::String(s)) => Ok(Some(s)),
+            Some(other) => Err(refuse(key, format!("must be a string, not {other}"))),
+            None => Ok(None),
+        };
+        let name = text("name")?.ok_or_else(|| refuse("name", "missing (required)"))?;
+        let caption = text("caption")?.unwrap_or_default();
+        let (x_label, y_label) = (text("x_label")?, text("y_label")?);
+        let kind: Panel = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| (String::new(), e.message().replace('\n', "; ")))?;
+        kind.check(study)?;
+        Ok(Self {
+            name,
+            caption,
+            x_label,
+            y_label,
+            kind,
+        })
+    }
+
+    /// Whether the panel draws the profile or densities of sweep `sweep`'s state (ρ, u).
+    pub fn draws(&self, sweep: &str, rho: f64, u: f64, study: &Study) -> bool {
+        let first = |s: &str| {
+            study
+                .sweep(s)
+                .and_then(|s| s.config.model.rho.values().first().copied())
+        };
+        match &self.kind {
+            Panel::Profiles {
+                sweep: s,
+                rho: r,
+                u: us,
+                ..
+            } => s == sweep && r.or(first(s)) == Some(rho) && us.contains(&u),
+            Panel::Densities {
+                sweep: s,
+                rho: r,
+                u: us,
+                ..
+            } => {
+                s == sweep
+                    && r.as_ref().is_none_or(|r| r.contains(&rho))
+                    && us.as_ref().is_none_or(|us| us.contains(&u))
+            }
+            Panel::Views3d { states } => states
+                .iter()
+                .any(|t| t.sweep == sweep && t.u == u && t.rho.or(first(&t.sweep)) == Some(rho)),
+            _ => false,
+        }
+    }
+}
+
+/// The sweep called `name` of the study, or a refusal naming the key and the sweeps there are.
+fn sweep<'a>(
+    study: &'a Study,
+    key: &str,
+    name: &str,
+) -> Result<&'a crate::config::NamedSweep, Refusal> {
+    study.sweep(name).ok_or_else(|| {
+        let known: Vec<&str> = study.sweeps.iter().map(|s| s.name.as_str()).collect();
+        refuse(
+            key,
+            format!(
+                "`{name}` is not a sweep of this study ({})",
+                known.join(", ")
+            ),
+        )
+    })
+}
+
+/// Check that sweep `name` has every state (ρ, u) asked for (ρ None: its first).
+fn has_states(
+    study: &Study,
+    key: &str,
+    name: &str,
+    rho: &[Option<f64>],
+    us: &[f64],
+) -> Result<(), Refusal> {
+    let s = sweep(study, key, name)?;
+    let (rhos, uss) = (s.config.model.rho.values(), s.config.model.u.values());
+    for r in rho.iter().map(|r| r.or(rhos.first().copied())) {
+        let r = r.unwrap_or(f64::NAN);
+        if !rhos.contains(&r) {
+            return Err(refuse(
+                key,
+                format!("asks for ρ = {r}, which sweep `{name}` lacks (its ρ: {rhos:?})"),
+            ));
+        }
+        if let Some(u) = us.iter().find(|u| !uss.contains(u)) {
+            let why = format!(
+                "asks for the state ρ = {r}, u = {u}, which sweep `{name}` lacks (its u: {uss:?})"
+            );
+            return Err(refuse(key, why));
+        }
+    }
+    Ok(())
+}
+
+/// Check that sweep `name` is of scene `kind`.
+fn is_scene(study: &Study, key: &str, name: &str, kind: SceneKind) -> Result<(), Refusal> {
+    let s = sweep(study, key, name)?;
+    match s.config.scene.kind == kind {
+        true => Ok(()),
+        false => Err(refuse(
+            key,
+            format!(
+                "`{name}` is a {} sweep, not a {kind} one",
+                s.config.scene.kind
+            ),
+        )),
+    }
+}
+
+impl Panel {
+    fn check(&self, study: &Study) -> Result<(), Refusal> {
+        let opt = |r: &Option<Vec<f64>>| {
+            r.clone()
+                .map_or(vec![None], |r| r.into_iter().map(Some).collect())
+        };
+        match self {
+            Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
+            Panel::Curves { sweep: s, rho, .. } => has_states(study, "sweep", s, &opt(rho), &[]),
+            Panel::Derived { derived, .. } => {
+                match study.derived.iter().any(|d| &d.name == derived) {
+                    true => Ok(()),
+                    false => Err(refuse(
+                        "derived",
+                        format!("`{derived}` is not a derived quantity of this study"),
+                    )),
+                }
+            }
+            Panel::Profiles {
+                sweep: s, rho, u, ..
+            } => has_states(study, "u", s, &[*rho], u),
+            Panel::Densities {
+                sweep: s, rho, u, ..
+            } => has_states(study, "u", s, &opt(rho), u.as_deref().unwrap_or(&[])),
+            Panel::Views3d { states } => states
+                .iter()
+                .try_for_each(|t| has_states(study, "states", &t.sweep, &[t.rho], &[t.u])),
+            Panel::ChainEnergy {
+                chains,
+                single,
+                tube,
+                u,
+                rho,
+            }
+            | Panel::ChainIncrement {
+                chains,
+                single,
+                tube,
+                u,
+                rho,
+            } => {
+                is_scene(study, "single", single, SceneKind::Single)?;
+                is_scene(study, "tube", tube, SceneKind::Tube)?;
+                has_states(study, "single", single, &[*rho], u)?;
+                has_states(study, "tube", tube, &[*rho], u)?;
+                check_chains(study, chains, *rho, u)
+            }
+            Panel::ChainSpacings { chains, u, rho } => check_chains(study, chains, *rho, u),
+            Panel::ConstraintTable { sweeps } => sweeps
+                .iter()
+                .try_for_each(|s| is_scene(study, "sweeps", s, SceneKind::Tube)),
+        }
+    }
+}
+
+fn check_chains(
+    study: &Study,
+    chains: &[String],
+    rho: Option<f64>,
+    u: &[f64],
+) -> Result<(), Refusal> {
+    for c in chains {
+        is_scene(study, "chains", c, SceneKind::Chain)?;
+        has_states(study, "chains", c, &[rho], u)?;
+    }
+    Ok(())
+}
+
+impl Quantity {
+    /// The quantity of a physical state (None where the state lacks it).
+    pub fn of(&self, r: &StateRecord) -> Option<f64> {
+        let v = r.values.as_ref()?;
+        let o = &v.observed;
+        match self {
+            Quantity::Energy => Some(v.energy),
+            Quantity::Bending => Some(o.bending),
+            Quantity::Adhesion => Some(o.adhesion),
+            Quantity::WrappedFraction => Some(o.wrapped_fraction),
+            Quantity::ContactAngle => o.contact_angle,
+            Quantity::NeckRadius => o.neck_radius,
+            Quantity::Spacing => o
+                .spacing
+                .or_else(|| o.chain.as_ref()?.spacings.first().copied()),
+            Quantity::Force => o.contact_force,
+            Quantity::EnergyPerParticle => Some(o.chain.as_ref()?.energy_per_particle),
+        }
+    }
+
+    /// Its error bar, where the state has an error estimate (energies only).
+    pub fn error(&self, r: &StateRecord) -> Option<f64> {
+        match self {
+            Quantity::Energy => r.error.as_ref().map(|e| e.error_bar),
+            _ => None,
+        }
+    }
+
+    /// Its column name, as in results.csv.
+    pub fn column(&self) -> &'static str {
+        match self {
+            Quantity::Energy => "E",
+            Quantity::Bending => "E_be",
+            Quantity::Adhesion => "E_ad",
+            Quantity::WrappedFraction => "wrapped_fraction",
+            Quantity::ContactAngle => "contact_angle_deg",
+            Quantity::NeckRadius => "neck_radius",
+            Quantity::Spacing => "L",
+            Quantity::Force => "dE_dL",
+            Quantity::EnergyPerParticle => "E_per_particle",
+        }
+    }
+
+    /// Its axis label in rich text, for a sweep of `scene`.
+    pub fn label(&self, scene: SceneKind) -> String {
+        let e = match scene {
+            SceneKind::Single => "E_{1p}",
+            SceneKind::Tube => "E_{tube}",
+            SceneKind::Chain => "E_{np}",
+        };
+        match self {
+            Quantity::Energy => format!("{e}/κ"),
+            Quantity::Bending => "E_{be}/κ".into(),
+            Quantity::Adhesion => "E_{ad}/κ".into(),
+            Quantity::WrappedFraction => "wrapped fraction x".into(),
+            Quantity::ContactAngle => "contact angle (°)".into(),
+            Quantity::NeckRadius => "r_{neck}/R".into(),
+            Quantity::Spacing => "L/R".into(),
+            Quantity::Force => "dE/dL (κ/R)".into(),
+            Quantity::EnergyPerParticle => "E_{np}/(nκ)".into(),
+        }
+    }
+}

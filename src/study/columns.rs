@@ -1,0 +1,409 @@
+//! The columns of a sweep's results.csv, per scene: each with its name, meaning and unit (the
+//! data dictionary) and how to read its cell from a record. A state that is not a physical
+//! solution leaves every value column empty.
+
+use super::record::{Active, StateRecord};
+use crate::config::{Config, SceneKind, Units};
+use crate::observe::Observed;
+use crate::output::num;
+use crate::scene::Role;
+use crate::scene::chain::ChainRecord;
+use serde::Serialize;
+use std::sync::Arc;
+
+type Number = Arc<dyn Fn(&StateRecord) -> Option<f64> + Send + Sync>;
+type Text = Box<dyn Fn(&StateRecord) -> String + Send + Sync>;
+
+enum Content {
+    Number(Number),
+    Text(Text),
+}
+
+/// The unit of a column's values, in the model's units (R = κ = 1) or physical ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unit {
+    /// A number without dimension (ρ and u are in units of R and of κ/R²).
+    Dimensionless,
+    /// An energy: κ.
+    Energy,
+    /// A length: R.
+    Length,
+    /// An energy per length (a force): κ/R.
+    Force,
+    Degrees,
+    /// Physical units: k_BT, nm, k_BT/nm, k_BT/nm².
+    EnergyKt,
+    LengthNm,
+    ForceKtPerNm,
+    AdhesionKtPerNm2,
+}
+
+impl Unit {
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::Dimensionless => "",
+            Unit::Energy => "κ",
+            Unit::Length => "R",
+            Unit::Force => "κ/R",
+            Unit::Degrees => "°",
+            Unit::EnergyKt => "kT",
+            Unit::LengthNm => "nm",
+            Unit::ForceKtPerNm => "kT/nm",
+            Unit::AdhesionKtPerNm2 => "kT/nm²",
+        }
+    }
+
+    /// The physical unit of a model unit, the suffix of its column and the conversion.
+    fn physical(self) -> Option<(Unit, &'static str, Conversion)> {
+        match self {
+            Unit::Energy => Some((Unit::EnergyKt, "kT", Units::energy_kt)),
+            Unit::Length => Some((Unit::LengthNm, "nm", Units::length_nm)),
+            Unit::Force => Some((Unit::ForceKtPerNm, "kT_per_nm", Units::force_kt_nm)),
+            _ => None,
+        }
+    }
+}
+
+/// A conversion of a value in model units to physical ones.
+type Conversion = fn(&Units, f64) -> f64;
+
+/// One column of a table.
+pub struct Column {
+    pub name: String,
+    pub meaning: String,
+    pub unit: Unit,
+    content: Content,
+}
+
+/// A column's entry in the data dictionary.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Entry {
+    pub name: String,
+    pub meaning: String,
+    pub unit: String,
+}
+
+impl Column {
+    fn number(name: impl Into<String>, meaning: impl Into<String>, unit: Unit, f: Number) -> Self {
+        Self {
+            name: name.into(),
+            meaning: meaning.into(),
+            unit,
+            content: Content::Number(f),
+        }
+    }
+
+    fn text(name: &str, meaning: &str, f: Text) -> Self {
+        Self {
+            name: name.into(),
+            meaning: meaning.into(),
+            unit: Unit::Dimensionless,
+            content: Content::Text(f),
+        }
+    }
+
+    pub fn cell(&self, r: &StateRecord) -> String {
+        match &self.content {
+            Content::Number(f) => num(f(r)),
+            Content::Text(f) => f(r),
+        }
+    }
+
+    pub fn entry(&self) -> Entry {
+        Entry {
+            name: self.name.clone(),
+            meaning: self.meaning.clone(),
+            unit: self.unit.symbol().into(),
+        }
+    }
+
+    /// The column in physical units (None for text and dimensionless columns).
+    fn physical(&self, units: &Units) -> Option<Self> {
+        let Content::Number(g) = &self.content else {
+            return None;
+        };
+        let (unit, suffix, f) = self.unit.physical()?;
+        let (g, u) = (g.clone(), units.clone());
+        let name = format!("{}_{suffix}", self.name);
+        let meaning = format!("{} (in {})", self.meaning, unit.symbol());
+        Some(Self::number(
+            name,
+            meaning,
+            unit,
+            Arc::new(move |r| g(r).map(|v| f(&u, v))),
+        ))
+    }
+}
+
+/// A column of a physical state's observables (empty otherwise).
+fn obs(name: &str, meaning: &str, unit: Unit, f: fn(&Observed) -> Option<f64>) -> Column {
+    let get = move |r: &StateRecord| r.values.as_ref().and_then(|v| f(&v.observed));
+    Column::number(name, meaning, unit, Arc::new(get))
+}
+
+/// A column of the k-th entry of a chain's list.
+fn chain_entry(
+    name: String,
+    meaning: String,
+    unit: Unit,
+    k: usize,
+    f: fn(&ChainRecord, usize) -> Option<f64>,
+) -> Column {
+    let get = move |r: &StateRecord| {
+        let c = r.values.as_ref()?.observed.chain.as_ref()?;
+        f(c, k)
+    };
+    Column::number(name, meaning, unit, Arc::new(get))
+}
+
+/// The wrapping limits a state rests on, one entry per group: `slope: 8; no_fold_back: 572`.
+fn limits_by_group(r: &StateRecord) -> String {
+    let mut groups: Vec<(String, usize)> = Vec::new();
+    let limit = |a: &&Active| a.role.is_some_and(Role::is_wrapping_limit);
+    for a in r.active.iter().filter(limit) {
+        match groups.iter_mut().find(|(g, _)| *g == a.group) {
+            Some((_, n)) => *n += 1,
+            None => groups.push((a.group.clone(), 1)),
+        }
+    }
+    let parts: Vec<String> = groups.iter().map(|(g, n)| format!("{g}: {n}")).collect();
+    parts.join("; ")
+}
+
+/// The columns every scene has before its own: the state, its energies and, if the sweep
+/// estimates it, the error.
+fn leading(error_estimate: bool) -> Vec<Column> {
+    let solved = |f: fn(&StateRecord) -> Option<f64>| -> Number {
+        Arc::new(move |r| r.values.as_ref().and(f(r)))
+    };
+    let mut c = vec![
+        Column::text(
+            "rho",
+            "range of the adhesion potential ρ/R",
+            Box::new(|r| r.rho.to_string()),
+        ),
+        Column::text(
+            "u",
+            "rescaled adhesion energy u = UR²/κ",
+            Box::new(|r| r.u.to_string()),
+        ),
+        Column::text(
+            "points",
+            "profile points",
+            Box::new(|r| r.points.to_string()),
+        ),
+        Column::text(
+            "status",
+            "converged (a physical solution), or why not",
+            Box::new(|r| r.status.to_string()),
+        ),
+        Column::number(
+            "E",
+            "energy E_be + E_ad (tube: per particle; chain: the whole chain)",
+            Unit::Energy,
+            solved(|r| r.energy()),
+        ),
+    ];
+    if error_estimate {
+        c.push(Column::number(
+            "E_extrapolated",
+            "E extrapolated in the number of points (Richardson, order 2)",
+            Unit::Energy,
+            solved(|r| r.error.as_ref().map(|e| e.extrapolated)),
+        ));
+        c.push(Column::number(
+            "E_error_bar",
+            "bound on |E − E∞| (Roache's GCI from the half grid)",
+            Unit::Energy,
+            solved(|r| r.error.as_ref().map(|e| e.error_bar)),
+        ));
+    }
+    c.push(obs("E_be", "bending energy", Unit::Energy, |o| {
+        Some(o.bending)
+    }));
+    c.push(obs("E_ad", "adhesion energy", Unit::Energy, |o| {
+        Some(o.adhesion)
+    }));
+    c
+}
+
+fn trailing() -> Vec<Column> {
+    vec![
+        Column::text(
+            "iterations",
+            "SQP iterations of the last solve",
+            Box::new(|r| r.iterations.to_string()),
+        ),
+        Column::text(
+            "time_s",
+            "wall time of the state (s)",
+            Box::new(|r| format!("{:.4}", r.time_s)),
+        ),
+        Column::text(
+            "wrapping_limits",
+            "active wrapping limits per group (a state on one is not physical)",
+            Box::new(limits_by_group),
+        ),
+        Column::text(
+            "fingerprint",
+            "identity of the settings the state was computed under",
+            Box::new(|r| r.fingerprint.clone()),
+        ),
+    ]
+}
+
+fn charts() -> Column {
+    Column::text(
+        "charts",
+        "charts of the profile",
+        Box::new(|r| {
+            r.values
+                .as_ref()
+                .map(|v| v.observed.charts.clone())
+                .unwrap_or_default()
+        }),
+    )
+}
+
+fn single_columns() -> Vec<Column> {
+    vec![
+        obs(
+            "wrapped_fraction",
+            "wrapped fraction x of the particle (first order in h)",
+            Unit::Dimensionless,
+            |o| Some(o.wrapped_fraction),
+        ),
+        obs(
+            "contact_angle_deg",
+            "polar angle where the membrane leaves the particle",
+            Unit::Degrees,
+            |o| o.contact_angle,
+        ),
+        obs(
+            "neck_radius",
+            "narrowest radius of the chart-1 part above the equator",
+            Unit::Length,
+            |o| o.neck_radius,
+        ),
+        charts(),
+    ]
+}
+
+fn tube_columns() -> Vec<Column> {
+    vec![
+        obs(
+            "wrapped_fraction",
+            "wrapped fraction x of the central particle",
+            Unit::Dimensionless,
+            |o| Some(o.wrapped_fraction),
+        ),
+        obs("L", "particle spacing L", Unit::Length, |o| o.spacing),
+        obs(
+            "dE_dL",
+            "dE/dL where L is held (on its bound, or pinned), else empty",
+            Unit::Force,
+            |o| o.contact_force,
+        ),
+        Column::text(
+            "branch",
+            "shallow (L near 2R) or deep",
+            Box::new(|r| {
+                let b = r.values.as_ref().and_then(|v| v.observed.branch);
+                b.map_or(String::new(), |b| b.name().to_string())
+            }),
+        ),
+        obs(
+            "neck_radius",
+            "radius at the period's end",
+            Unit::Length,
+            |o| o.neck_radius,
+        ),
+    ]
+}
+
+fn chain_columns(n: usize) -> Vec<Column> {
+    let mut c = vec![obs("E_per_particle", "E/n", Unit::Energy, |o| {
+        Some(o.chain.as_ref()?.energy_per_particle)
+    })];
+    for k in 0..n - 1 {
+        let (i, j) = (k + 1, k + 2);
+        c.push(chain_entry(
+            format!("L_{i}"),
+            format!("spacing of particles {i} and {j}"),
+            Unit::Length,
+            k,
+            |c, k| c.spacings.get(k).copied(),
+        ));
+        c.push(chain_entry(
+            format!("dE_dL_{i}"),
+            format!("dE/dL_{i} where L_{i} is held, else empty"),
+            Unit::Force,
+            k,
+            |c, k| c.contact_forces.get(k).copied().flatten(),
+        ));
+    }
+    for k in 0..n {
+        let i = k + 1;
+        c.push(chain_entry(
+            format!("wrapped_fraction_{i}"),
+            format!("wrapped fraction of particle {i}"),
+            Unit::Dimensionless,
+            k,
+            |c, k| c.wrapped_fractions.get(k).copied(),
+        ));
+        let neck = match i < n {
+            true => format!("narrowest radius between particles {i} and {}", i + 1),
+            false => "radius of the exit neck".to_string(),
+        };
+        c.push(chain_entry(
+            format!("neck_{i}"),
+            neck,
+            Unit::Length,
+            k,
+            |c, k| c.necks.get(k).copied(),
+        ));
+    }
+    c.push(obs(
+        "contact_angle_deg",
+        "polar angle where the membrane leaves the first particle",
+        Unit::Degrees,
+        |o| o.contact_angle,
+    ));
+    c.push(charts());
+    c
+}
+
+/// Physical twins of the dimensionless columns, and the model in physical units.
+fn physical_columns(cols: &[Column], u: &Units) -> Vec<Column> {
+    let mut out: Vec<Column> = cols.iter().filter_map(|c| c.physical(u)).collect();
+    let (a, b) = (u.clone(), u.clone());
+    out.push(Column::number(
+        "U_kT_per_nm2",
+        "adhesion energy per area U",
+        Unit::AdhesionKtPerNm2,
+        Arc::new(move |r| Some(a.adhesion_kt_nm2(r.u))),
+    ));
+    out.push(Column::number(
+        "range_nm",
+        "range of the adhesion potential",
+        Unit::LengthNm,
+        Arc::new(move |r| Some(b.length_nm(r.rho))),
+    ));
+    out
+}
+
+/// The columns of a sweep's results.csv.
+pub fn columns(cfg: &Config) -> Vec<Column> {
+    let mut c = leading(cfg.output.error_estimate);
+    c.extend(match cfg.scene.kind {
+        SceneKind::Single => single_columns(),
+        SceneKind::Tube => tube_columns(),
+        SceneKind::Chain => chain_columns(cfg.scene.particles.unwrap_or(2)),
+    });
+    if let Some(u) = &cfg.units {
+        let phys = physical_columns(&c, u);
+        c.extend(phys);
+    }
+    c.extend(trailing());
+    c
+}
