@@ -218,8 +218,15 @@ fn emit(text: &str) -> Result<(), Error> {
 
 /// The states of a run that are not physical solutions, one line each, and the error that
 /// makes the run exit 1 (None if every state is physical).
-fn failures(records: &[study::StateRecord]) -> (String, Option<Error>) {
-    let bad: Vec<&study::StateRecord> = records.iter().filter(|r| !r.converged()).collect();
+fn failures<'a>(
+    records: impl IntoIterator<Item = &'a study::StateRecord>,
+) -> (String, Option<Error>) {
+    let mut total = 0;
+    let bad: Vec<&study::StateRecord> = records
+        .into_iter()
+        .inspect(|_| total += 1)
+        .filter(|r| !r.converged())
+        .collect();
     let mut lines = String::new();
     for r in &bad {
         lines += &format!(
@@ -232,7 +239,7 @@ fn failures(records: &[study::StateRecord]) -> (String, Option<Error>) {
             "{} of {} states are not physical solutions (listed above; their energy columns \
              are empty)",
             bad.len(),
-            records.len()
+            total
         ))
     });
     (lines, err)
@@ -324,7 +331,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let file = config.display();
             for sw in &s.sweeps {
                 let c = &sw.config;
-                let states = c.model.rho.values().len() * c.model.u.values().len();
+                let states = study::states(c);
                 let (kind, points, name) = (c.scene.kind, c.grid.points, &sw.name);
                 let line =
                     format!("sweep {name}: scene {kind}, {states} state(s), {points} points");
@@ -354,12 +361,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let s = Study::load(&config)?;
             let out = out_dir(&config, out, s.output.dir.clone(), None);
             let rep = tubewrap::figures::figure(&s, &out, true)?;
-            let all: Vec<study::StateRecord> = rep
-                .sweeps
-                .iter()
-                .flat_map(|(_, r)| r.records.clone())
-                .collect();
-            let (lines, _) = failures(&all);
+            let (lines, _) = failures(rep.sweeps.iter().flat_map(|(_, r)| &r.records));
             emit(&format!(
                 "{}: written to {}\n{lines}",
                 config.display(),

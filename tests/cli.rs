@@ -1,19 +1,10 @@
 //! The command line: bad input stops before any work with exit code 2 and one message
 //! naming the file (or command line), the key, the value and what is wrong.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{config, csv_rows, tubewrap};
 use predicates::prelude::*;
-use std::io::Write;
-
-fn tubewrap() -> Command {
-    Command::cargo_bin("tubewrap").unwrap()
-}
-
-fn config(text: &str) -> tempfile::NamedTempFile {
-    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
-    f.write_all(text.as_bytes()).unwrap();
-    f
-}
 
 const GOOD: &str = "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0, 3.0]\n";
 
@@ -565,24 +556,6 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     assert_eq!(state["last_iterate"]["is_solution"], false);
     assert!(state["last_iterate"]["energy"].is_number());
     assert_eq!(summary["fingerprint"].as_str().unwrap().len(), 16);
-}
-
-/// The rows of a CSV table (cells with commas are quoted).
-fn csv_rows(text: &str) -> Vec<Vec<String>> {
-    text.lines()
-        .map(|l| {
-            let (mut cells, mut cur, mut quoted) = (Vec::new(), String::new(), false);
-            for c in l.chars() {
-                match c {
-                    '"' => quoted = !quoted,
-                    ',' if !quoted => cells.push(std::mem::take(&mut cur)),
-                    c => cur.push(c),
-                }
-            }
-            cells.push(cur);
-            cells
-        })
-        .collect()
 }
 
 #[test]

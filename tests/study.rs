@@ -4,29 +4,10 @@
 //! `solve` takes physical inputs, and a panel asking for a state no sweep has is refused
 //! with both named.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{config, read_csv, tubewrap};
 use std::collections::BTreeSet;
-use std::io::Write;
-
-fn tubewrap() -> Command {
-    Command::cargo_bin("tubewrap").unwrap()
-}
-
-fn config(text: &str) -> tempfile::NamedTempFile {
-    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
-    f.write_all(text.as_bytes()).unwrap();
-    f
-}
-
-/// A CSV file as its header and rows (no cell of these tables holds a comma).
-fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text
-        .lines()
-        .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
-    let head = lines.next().unwrap();
-    (head, lines.collect())
-}
 
 /// The values of column `name` as numbers (None for empty cells).
 fn column(table: &(Vec<String>, Vec<Vec<String>>), name: &str) -> Vec<Option<f64>> {
@@ -128,6 +109,8 @@ fn a_derived_delta_e_has_combined_error_bars_and_physical_columns() {
     assert!((de - (one("E_tube") - one("E_single"))).abs() < 1e-12);
     // model.md: ΔE(0.1, 3) = −2.766, rounded to ±5e-4; the extrapolated value must lie
     // within its own bar of that.
+    // The two 1000-point sweeps' GCI bars (from 500/1000 points) were measured at 9.5e-4 in
+    // sum; 2e-3 allows a factor two for the solver's path, and no more.
     assert!(bar > 0.0 && bar < 2e-3, "bar {bar}");
     assert!((de - (-2.766)).abs() < bar + 5e-4, "ΔE {de} ± {bar}");
     assert!((one("delta_E_kT") - 20.0 * de).abs() < 1e-9);
@@ -178,6 +161,8 @@ fn solve_takes_physical_inputs() {
         physical["energy"].as_f64().unwrap(),
         plain["energy"].as_f64().unwrap(),
     );
+    // u converted from nm and k_BT differs from 3 by rounding (< 1e-12 above), which moves E
+    // by |∂E/∂u| · 1e-12 ≈ 1e-11 at most; the solver's path is the same otherwise.
     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
     // The table view gives the energy in k_BT.
     let out = tubewrap()

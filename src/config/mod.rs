@@ -112,7 +112,7 @@ pub struct SceneConfig {
     pub neck_min: Option<f64>,
 }
 
-fn yes() -> bool {
+pub(crate) fn yes() -> bool {
     true
 }
 

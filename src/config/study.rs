@@ -85,10 +85,6 @@ struct StudyFile {
     panel: Vec<toml::Table>,
 }
 
-fn yes() -> bool {
-    true
-}
-
 fn default_points() -> usize {
     GridConfig::default().points
 }
@@ -105,7 +101,7 @@ struct SweepFile {
     particles: Option<usize>,
     #[serde(default)]
     pin_spacing: Option<f64>,
-    #[serde(default = "yes")]
+    #[serde(default = "crate::config::yes")]
     hard_sphere: bool,
     #[serde(default)]
     outer_radius: Option<f64>,

@@ -132,9 +132,8 @@ pub(crate) fn plot_err(e: PlotError) -> Error {
 }
 
 /// Draw one panel.
-fn draw(p: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
-    let n = p;
-    match &p.kind {
+fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
+    match &n.kind {
         Panel::Potential => curves::potential(ctx, n),
         Panel::Curves {
             sweep,
@@ -196,7 +195,7 @@ fn draw(p: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
 
 /// Run a study and draw its panels into `out`, with its README and summary.
 pub fn figure(study: &Study, out: &Path, progress: bool) -> Result<StudyReport, Error> {
-    let report = run_study(study, out, progress, None)?;
+    let report = run_study(study, out, progress)?;
     let ctx = Ctx {
         study,
         report: &report,

@@ -168,7 +168,7 @@ pub enum Panel {
 }
 
 fn default_points() -> usize {
-    1000
+    crate::config::GridConfig::default().points
 }
 
 /// A panel: its file name, its caption (for the figure's README), optional axis labels in
@@ -223,37 +223,6 @@ impl PanelConfig {
             y_label,
             kind,
         })
-    }
-
-    /// Whether the panel draws the profile or densities of sweep `sweep`'s state (ρ, u).
-    pub fn draws(&self, sweep: &str, rho: f64, u: f64, study: &Study) -> bool {
-        let first = |s: &str| {
-            study
-                .sweep(s)
-                .and_then(|s| s.config.model.rho.values().first().copied())
-        };
-        match &self.kind {
-            Panel::Profiles {
-                sweep: s,
-                rho: r,
-                u: us,
-                ..
-            } => s == sweep && r.or(first(s)) == Some(rho) && us.contains(&u),
-            Panel::Densities {
-                sweep: s,
-                rho: r,
-                u: us,
-                ..
-            } => {
-                s == sweep
-                    && r.as_ref().is_none_or(|r| r.contains(&rho))
-                    && us.as_ref().is_none_or(|us| us.contains(&u))
-            }
-            Panel::Views3d { states } => states
-                .iter()
-                .any(|t| t.sweep == sweep && t.u == u && t.rho.or(first(&t.sweep)) == Some(rho)),
-            _ => false,
-        }
     }
 }
 

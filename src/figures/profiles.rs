@@ -9,6 +9,8 @@ use crate::config::SceneKind;
 use crate::error::Error;
 use crate::output::plot::{Plot, Series};
 use crate::output::{Csv, num};
+use crate::scene::spacing::CONTACT;
+use crate::scene::tube::repeat_periods;
 use std::f64::consts::PI;
 
 /// Largest r of a single particle's profiles unless the panel says (R).
@@ -17,14 +19,10 @@ const R_MAX: f64 = 2.0;
 const TUBE_OFFSET: f64 = 3.0;
 const CHAIN_OFFSET: f64 = 4.0;
 
-/// A tube's period repeated at the neighbouring periods: three central particles.
+/// A tube's period repeated at the neighbouring periods: three central particles, and L.
 pub(crate) fn three_periods(s: &Solved) -> (Vec<(f64, f64)>, f64) {
-    let l = s.observed.spacing.unwrap_or(2.0);
-    let pts = [-1.0, 0.0, 1.0]
-        .iter()
-        .flat_map(|k| s.observed.profile.iter().map(move |&(r, z)| (r, z + k * l)))
-        .collect();
-    (pts, l)
+    let l = s.observed.spacing.unwrap_or(CONTACT);
+    (repeat_periods(&s.observed.profile, l, 3), l)
 }
 
 /// A curve and its mirror image in one colour.

@@ -35,7 +35,7 @@ pub(crate) struct Assembly {
     con_slots: Vec<Vec<usize>>,
     con_jslots: Vec<Vec<usize>>,
     /// First natural row of each constraint group.
-    con_first: Vec<usize>,
+    pub con_first: Vec<usize>,
 }
 
 /// Values at one iterate.

@@ -93,19 +93,12 @@ fn solution(w: &mut String, r: &StateRecord, v: &Values) {
     let _ = writeln!(w, "charts     {}", o.charts);
 }
 
-fn is_spacing(role: Option<Role>) -> bool {
-    matches!(
-        role,
-        Some(Role::HardSphere | Role::SpacingFloor | Role::PinnedSpacing)
-    )
-}
-
 /// Why a held spacing (value `l`) is held: the role of the spacings' active bounds (every
 /// spacing of a scene is held the same way).
 fn held_because(active: &[Active], l: f64) -> String {
     match active
         .iter()
-        .find(|a| is_spacing(a.role))
+        .find(|a| a.role.is_some_and(Role::is_spacing))
         .and_then(|a| a.role)
     {
         Some(Role::HardSphere) => "on the hard-sphere bound L = 2R: the contact force".into(),
@@ -181,7 +174,7 @@ fn active(w: &mut String, active: &[Active]) {
 
 fn group_line(g: &[&Active]) -> String {
     let a = g[0];
-    let what = if is_spacing(a.role) {
+    let what = if a.role.is_some_and(Role::is_spacing) {
         "dE/dL"
     } else {
         "multiplier"

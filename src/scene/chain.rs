@@ -279,7 +279,7 @@ impl Scene for Chain {
 
     fn refit(model: &Model<Chain>, solution: &Solution) -> Option<Start<Chain>> {
         let sh = Shape::of_pieces(&model.pieces, &solution.x);
-        let l: Vec<f64> = model.spacings.iter().map(|s| solution.x[s.var]).collect();
+        let l = model.spacing_values(&solution.x);
         refit_start(model, fit_grid(&model.spec, &sh, &l), |m| {
             initial(m, &sh, &l)
         })

@@ -206,6 +206,11 @@ impl<S: Scene> Model<S> {
             spacings,
         }
     }
+
+    /// The particle spacings L_k at the variables `x`.
+    pub fn spacing_values(&self, x: &[f64]) -> Vec<f64> {
+        self.spacings.iter().map(|s| s.factor * x[s.var]).collect()
+    }
 }
 
 /// A solved (or failed) state and how it was reached.
@@ -273,12 +278,7 @@ impl<S: Scene> State<S> {
 
     /// The particle spacings L_k.
     pub fn spacings(&self) -> Vec<f64> {
-        let x = &self.solution.x;
-        self.model
-            .spacings
-            .iter()
-            .map(|s| s.factor * x[s.var])
-            .collect()
+        self.model.spacing_values(&self.solution.x)
     }
 
     /// dE/dL_k where L_k is held (pinned, or on an active bound), else None.

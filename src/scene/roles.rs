@@ -59,6 +59,14 @@ impl Role {
             Role::NeckFloor | Role::FlareReach | Role::SlopeLimit | Role::FoldBack
         )
     }
+
+    /// Bounds on a particle spacing: their multipliers are forces dE/dL.
+    pub fn is_spacing(self) -> bool {
+        matches!(
+            self,
+            Role::HardSphere | Role::SpacingFloor | Role::PinnedSpacing
+        )
+    }
 }
 
 /// The roles of a problem's constraint groups and of each variable's lower and upper bound.

@@ -270,7 +270,7 @@ impl Scene for Single {
     ) -> Result<SingleState, SceneError> {
         let mut best = warm(spec, settings, prev)?;
         if !best.converged() {
-            let retry = start_in(spec, prev.model.grid.layout, &prev.shape())?;
+            let retry = Self::start_like(spec, prev)?;
             best = better(best, drive::solve(settings, retry)?);
         }
         if !best.is_physical()

@@ -147,6 +147,25 @@ pub fn start_profile(half: f64) -> Box<dyn Fn(f64) -> f64> {
     })
 }
 
+/// The half period `half` (from z = 0 up) extended to the whole period: its mirror image
+/// (`flip`) reversed, then `half` without its first entry (the mirror's last).
+fn mirrored<T: Copy>(half: &[T], flip: impl Fn(&T) -> T) -> Vec<T> {
+    let mut period: Vec<T> = half.iter().rev().map(flip).collect();
+    period.extend(half.iter().skip(1).copied());
+    period
+}
+
+/// A period's profile repeated `periods` times along the axis, centred on the middle one
+/// (L the period).
+pub fn repeat_periods(profile: &[(f64, f64)], l: f64, periods: usize) -> Vec<(f64, f64)> {
+    (0..periods)
+        .flat_map(|k| {
+            let shift = (k as f64 - (periods - 1) as f64 / 2.0) * l;
+            profile.iter().map(move |&(r, z)| (r, z + shift))
+        })
+        .collect()
+}
+
 /// Which family of states a tube state belongs to (model.md, "Two tube branches").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -239,10 +258,7 @@ impl Scene for Tube {
 
     fn options(cfg: &Config) -> TubeOptions {
         TubeOptions {
-            neck_min: cfg
-                .scene
-                .neck_min
-                .unwrap_or(TubeOptions::default().neck_min),
+            neck_min: cfg.scene.neck_min(),
             spacing: Spacing::of(cfg),
         }
     }
@@ -343,14 +359,8 @@ impl Scene for Tube {
             });
         }
         // One period, z ∈ [−L/2, L/2], by mirroring.
-        let mut period: Vec<(f64, f64)> = half.iter().rev().map(|&(r, z)| (r, -z)).collect();
-        period.extend(half.iter().skip(1).copied());
-        let mut densities: Vec<DensitySample> = dens
-            .iter()
-            .rev()
-            .map(|d| DensitySample { z: -d.z, ..*d })
-            .collect();
-        densities.extend(dens.iter().skip(1).copied());
+        let period = mirrored(&half, |&(r, z)| (r, -z));
+        let densities = mirrored(&dens, |d| DensitySample { z: -d.z, ..*d });
         Observed {
             bending: be,
             adhesion: ad,

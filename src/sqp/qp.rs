@@ -60,7 +60,7 @@ pub(crate) struct QpLayout {
 
 impl QpLayout {
     pub fn new(nlp: &Nlp, asm: &Assembly) -> Self {
-        let (rows, n_zero) = Self::row_order(nlp, asm.m);
+        let (rows, n_zero) = Self::row_order(nlp, &asm.con_first);
         let mut qp_row = vec![0; asm.m];
         let mut sign = vec![0.0; asm.m];
         for (q, r) in rows.iter().enumerate() {
@@ -129,20 +129,14 @@ impl QpLayout {
         }
     }
 
-    /// The QP rows in cone order and the number in the zero cone.
-    fn row_order(nlp: &Nlp, m: usize) -> (Vec<Row>, usize) {
+    /// The QP rows in cone order and the number in the zero cone (`first`: each group's
+    /// first natural row).
+    fn row_order(nlp: &Nlp, first: &[usize]) -> (Vec<Row>, usize) {
         let (lower, upper) = (&nlp.lower, &nlp.upper);
         let n = lower.len();
-        let mut first = Vec::with_capacity(nlp.constraints.len());
-        let mut r = 0;
-        for g in &nlp.constraints {
-            first.push(r);
-            r += g.rows;
-        }
-        debug_assert_eq!(r, m);
         let group_rows = |kind: ConstraintKind, wrap: fn(usize) -> Row| {
             let mut out = Vec::new();
-            for (g, &f) in nlp.constraints.iter().zip(&first) {
+            for (g, &f) in nlp.constraints.iter().zip(first) {
                 if g.kind == kind {
                     out.extend((0..g.rows).map(|k| wrap(f + k)));
                 }

@@ -31,23 +31,21 @@ fn best(r: &StateRecord) -> (Option<f64>, Option<f64>) {
     }
 }
 
-/// The rows of `d` at every (ρ, u) of its first term's sweep; `records` by sweep name.
-pub fn evaluate(d: &Derived, records: &HashMap<String, Vec<StateRecord>>) -> Vec<DerivedRow> {
+/// The rows of `d` at every (ρ, u) of its first term's sweep; `records` gives a sweep's
+/// records by name.
+pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) -> Vec<DerivedRow> {
     let by_key: HashMap<&str, HashMap<Key, &StateRecord>> = d
         .terms
         .iter()
         .map(|t| {
-            let recs = records.get(&t.sweep).map(Vec::as_slice).unwrap_or(&[]);
+            let recs = records(&t.sweep);
             (
                 t.sweep.as_str(),
                 recs.iter().map(|r| (key(r.rho, r.u), r)).collect(),
             )
         })
         .collect();
-    let first = records
-        .get(&d.terms[0].sweep)
-        .map(Vec::as_slice)
-        .unwrap_or(&[]);
+    let first = records(&d.terms[0].sweep);
     first
         .iter()
         .map(|r0| {

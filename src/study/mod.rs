@@ -145,7 +145,7 @@ pub fn run_shard(
 }
 
 /// The number of states of a sweep.
-fn states(cfg: &Config) -> usize {
+pub fn states(cfg: &Config) -> usize {
     cfg.model.rho.values().len() * cfg.model.u.values().len()
 }
 
@@ -239,16 +239,7 @@ impl StudyReport {
 /// Run every sweep of a study (their branches in parallel), then its derived quantities:
 /// a one-sweep study into `out` itself, several sweeps into `out/<name>/`, derived tables as
 /// `out/<name>.csv`. Profiles and densities are written as the study's output says.
-pub fn run_study(
-    study: &Study,
-    out: &Path,
-    progress: bool,
-    shard: Option<Shard>,
-) -> Result<StudyReport, Error> {
-    if shard.is_some() && !study.one_sweep {
-        let why = "--shard splits one sweep's branches: shard a one-sweep config";
-        return Err(Error::Unavailable(why.into()));
-    }
+pub fn run_study(study: &Study, out: &Path, progress: bool) -> Result<StudyReport, Error> {
     let total: usize = study.sweeps.iter().map(|s| states(&s.config)).sum();
     let bar = progress_bar(total as u64, progress);
     let reports: Result<Vec<(String, RunReport)>, Error> = study
@@ -263,26 +254,24 @@ pub fn run_study(
             let detail = Detail::of_study(study);
             Ok((
                 s.name.clone(),
-                run_sweep(&s.config, &dir, shard, &bar, &detail)?,
+                run_sweep(&s.config, &dir, None, &bar, &detail)?,
             ))
         })
         .collect();
     bar.finish_and_clear();
-    let sweeps = reports?;
-    let by_name = sweeps
-        .iter()
-        .map(|(n, r)| (n.clone(), r.records.clone()))
-        .collect();
-    let mut derived = Vec::new();
+    let mut report = StudyReport {
+        sweeps: reports?,
+        derived: Vec::new(),
+    };
     for d in &study.derived {
-        let rows = derived::evaluate(d, &by_name);
+        let rows = derived::evaluate(d, |name| report.records(name));
         let p = out.join(format!("{}.csv", d.name));
         derived::table(d, &rows, study.units.as_ref())
             .write(&p)
             .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))?;
-        derived.push((d.name.clone(), rows));
+        report.derived.push((d.name.clone(), rows));
     }
-    Ok(StudyReport { sweeps, derived })
+    Ok(report)
 }
 
 fn progress_bar(total: u64, show: bool) -> indicatif::ProgressBar {

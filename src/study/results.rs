@@ -10,7 +10,7 @@ use crate::config::{Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::chain::ChainRecord;
-use crate::scene::tube::Branch;
+use crate::scene::tube::{Branch, repeat_periods};
 use serde::Serialize;
 use std::path::Path;
 
@@ -100,14 +100,6 @@ pub struct Detail {
 }
 
 impl Detail {
-    /// Every state's profile, one period.
-    pub fn all() -> Self {
-        Detail {
-            profiles: true,
-            tube_periods: 1,
-        }
-    }
-
     /// As `output` asks (`has_panels`: the study draws panels, whose files hold what they plot).
     pub fn of(output: &OutputConfig, has_panels: bool) -> Self {
         Detail {
@@ -126,12 +118,7 @@ impl Detail {
 fn profile_rows(v: &super::record::Values, periods: usize) -> Vec<(f64, f64)> {
     let o = &v.observed;
     match o.spacing {
-        Some(l) if o.chain.is_none() && periods > 1 => (0..periods)
-            .flat_map(|k| {
-                let shift = (k as f64 - (periods - 1) as f64 / 2.0) * l;
-                o.profile.iter().map(move |&(r, z)| (r, z + shift))
-            })
-            .collect(),
+        Some(l) if o.chain.is_none() => repeat_periods(&o.profile, l, periods),
         _ => o.profile.clone(),
     }
 }

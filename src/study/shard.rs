@@ -156,14 +156,8 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> 
     let ck = out.join("checkpoint.jsonl");
     write_atomic(&ck, checkpoint::lines(&identity, &records).as_bytes())
         .map_err(|e| Error::io(format!("cannot write {}", ck.display()), e))?;
-    write_results(
-        &cfg,
-        &identity,
-        out,
-        &records,
-        s.wall,
-        None,
-        &super::Detail::all(),
-    )?;
+    // The tables the whole sweep's run would have written (`run_shard`'s).
+    let detail = super::Detail::of(&cfg.output, false);
+    write_results(&cfg, &identity, out, &records, s.wall, None, &detail)?;
     Ok(records)
 }

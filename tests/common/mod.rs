@@ -1,0 +1,43 @@
+//! Helpers the command-line tests share: the binary, a config in a temporary file, CSV rows.
+#![allow(dead_code)]
+
+use assert_cmd::Command;
+use std::io::Write;
+
+/// The tubewrap binary built for these tests.
+pub fn tubewrap() -> Command {
+    Command::cargo_bin("tubewrap").unwrap()
+}
+
+/// `text` in a temporary `.toml` file (removed when dropped).
+pub fn config(text: &str) -> tempfile::NamedTempFile {
+    let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    f.write_all(text.as_bytes()).unwrap();
+    f
+}
+
+/// The rows of a CSV table (cells with commas are quoted).
+pub fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .map(|l| {
+            let (mut cells, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+            for c in l.chars() {
+                match c {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => cells.push(std::mem::take(&mut cur)),
+                    c => cur.push(c),
+                }
+            }
+            cells.push(cur);
+            cells
+        })
+        .collect()
+}
+
+/// A CSV file as its header and rows.
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut rows = csv_rows(&text).into_iter();
+    let head = rows.next().unwrap();
+    (head, rows.collect())
+}
