@@ -70,6 +70,87 @@ enum Command {
     },
     /// Print the config reference (every key, its default, range and scenes) as markdown.
     Reference,
+    /// Where wrapping changes as u grows, per ρ: u_half (wrapped fraction 1/2) and u_fold
+    /// (the end of the open-neck branch) of the single particle; with --scene tube or chain
+    /// also its own u_fold, where L leaves 2R and where ΔE changes sign. Each bracketed to
+    /// 1e-3 by following the branches in u and bisecting.
+    Transitions(TransitionsArgs),
+}
+
+#[derive(Args)]
+struct TransitionsArgs {
+    /// The scene whose transitions are added to the single particle's.
+    #[arg(long, value_enum, default_value_t = SceneKind::Single)]
+    scene: SceneKind,
+    /// Number of particles (chain only).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Range(s) of the adhesion potential ρ/R, e.g. `--rho 0.03,0.1`.
+    #[arg(
+        long,
+        required = true,
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    rho: Vec<f64>,
+    /// Number of profile points.
+    #[arg(long, default_value_t = GridConfig::default().points)]
+    points: usize,
+    /// Bilayer thickness t, the floor of every neck, in units of R (default 0.005).
+    #[arg(long, allow_negative_numbers = true)]
+    membrane_thickness: Option<f64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+impl TransitionsArgs {
+    /// The config these flags describe (u is not used), validated; errors name the flag.
+    fn config(&self) -> Result<Config, InputError> {
+        let cfg = Config {
+            scene: SceneConfig {
+                kind: self.scene,
+                particles: self.particles,
+                pin_spacing: None,
+                hard_sphere: true,
+                outer_radius: None,
+            },
+            model: tubewrap::config::ModelConfig {
+                rho: Values::List(self.rho.clone()),
+                u: Values::One(1.0),
+                membrane_thickness: self.membrane_thickness,
+            },
+            grid: GridConfig {
+                points: self.points,
+                kind: GridKind::Uniform,
+            },
+            solver: Settings::default(),
+            output: OutputConfig::default(),
+            units: None,
+        };
+        cfg.validate("command line").map_err(|mut e| {
+            e.key = flag_of(&e.key).to_string();
+            e
+        })?;
+        Ok(cfg)
+    }
+}
+
+fn transitions(args: TransitionsArgs) -> Result<(), Error> {
+    let cfg = args.config()?;
+    let (ok, bad): (Vec<_>, Vec<_>) = study::transitions::run(&cfg)
+        .into_iter()
+        .partition(Result::is_ok);
+    let ts: Vec<_> = ok.into_iter().flatten().collect();
+    emit(&match args.json {
+        true => serde_json::to_string_pretty(&ts).expect("transitions serialise") + "\n",
+        false => study::transitions::table(&ts, cfg.scene.kind),
+    })?;
+    let bad: Vec<String> = bad.into_iter().filter_map(Result::err).collect();
+    match bad.is_empty() {
+        true => Ok(()),
+        false => Err(Error::Unavailable(bad.join("; "))),
+    }
 }
 
 #[derive(Args)]
@@ -122,6 +203,9 @@ struct SolveArgs {
     /// Truncation radius of the free membrane (single, chain), in units of R.
     #[arg(long, allow_negative_numbers = true)]
     outer_radius: Option<f64>,
+    /// Bilayer thickness t, the floor of every neck, in units of R (default 0.005).
+    #[arg(long, allow_negative_numbers = true)]
+    membrane_thickness: Option<f64>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -141,6 +225,7 @@ fn flag_of(key: &str) -> &str {
         "scene.particles" => "--particles",
         "scene.pin_spacing" => "--pin-spacing",
         "scene.outer_radius" => "--outer-radius",
+        "model.membrane_thickness" => "--membrane-thickness",
         other => other,
     }
 }
@@ -175,6 +260,7 @@ impl SolveArgs {
             u: self.u.map(Values::One),
             range_nm: self.range_nm.map(Values::One),
             U_kT_per_nm2: self.adhesion_kt_per_nm2.map(Values::One),
+            membrane_thickness: self.membrane_thickness,
         };
         let model = model
             .resolve(name, "model.", units.as_ref())
@@ -186,7 +272,6 @@ impl SolveArgs {
                 pin_spacing: self.pin_spacing,
                 hard_sphere: !self.no_hard_sphere,
                 outer_radius: self.outer_radius,
-                neck_min: None,
             },
             model,
             grid: GridConfig {
@@ -376,6 +461,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             ))
         }
         Command::Reference => emit(&tubewrap::config::reference::markdown()),
+        Command::Transitions(args) => transitions(args),
     }
 }
 

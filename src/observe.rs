@@ -52,6 +52,20 @@ impl Observed {
         }
     }
 
+    /// The enveloped state of `n` particles: every particle wholly wrapped, necks of
+    /// vanishing radius, no profile.
+    pub fn enveloped(env: &crate::physics::Enveloped, n: usize) -> Self {
+        let n = n as f64;
+        Self {
+            bending: n * env.bending,
+            adhesion: n * env.adhesion,
+            wrapped_fraction: 1.0,
+            neck_radius: Some(0.0),
+            charts: "enveloped".into(),
+            ..Self::none()
+        }
+    }
+
     /// An empty observation (no state): NaN energies.
     pub fn none() -> Self {
         Self {

@@ -439,20 +439,22 @@ fn run_into(text: &str, dir: &std::path::Path) -> (i32, String) {
     (code, String::from_utf8(out.stdout).unwrap())
 }
 
-const TUBE: &str = "[scene]\nkind = \"tube\"\nSCENE\n[model]\nrho = 0.1\nu = [2.5, 3.0]\n\
+const TUBE: &str = "[scene]\nkind = \"tube\"\nSCENE\n[model]\nrho = 0.1\nu = [2.5, 3.0]\nMODEL\n\
                     [grid]\nGRID\nMORE";
-const SINGLE: &str = "[scene]\nkind = \"single\"\nSCENE\n[model]\nrho = 0.1\nu = [2.0, 3.0]\n\
+const SINGLE: &str = "[scene]\nkind = \"single\"\nSCENE\n[model]\nrho = 0.1\nu = [2.0, 3.0]\nMODEL\n\
                       [grid]\nGRID\nMORE";
 
 /// A config from `base` with scene keys, grid keys (300 points unless given) and further
-/// tables.
+/// tables; model keys after `;` in `scene`.
 fn variant(base: &str, scene: &str, grid: &str, more: &str) -> String {
+    let (scene, model) = scene.split_once(';').unwrap_or((scene, ""));
     let grid = if grid.contains("points") {
         grid.to_string()
     } else {
         format!("points = 300\n{grid}")
     };
     base.replace("SCENE", scene)
+        .replace("MODEL", model)
         .replace("GRID", &grid)
         .replace("MORE", more)
 }
@@ -469,7 +471,13 @@ fn a_rerun_under_other_settings_recomputes_what_changed() {
             "solver.tol 1e-8 → 1e-6",
         ),
         (TUBE, "pin_spacing = 2.2", "", "", "spacing"),
-        (TUBE, "neck_min = 0.01", "", "", "neck_min 0.005 → 0.01"),
+        (
+            TUBE,
+            ";membrane_thickness = 0.01",
+            "",
+            "",
+            "membrane_thickness 0.005 → 0.01",
+        ),
         (
             TUBE,
             "",
@@ -513,8 +521,10 @@ fn a_rerun_under_other_settings_recomputes_what_changed() {
 #[test]
 fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     let dir = tempfile::tempdir().unwrap();
-    let text = "[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = [3.0, 12.0]\n\
-                [grid]\npoints = 300\n";
+    // Two SQP iterations cannot reach a state (past the fold at u = 12 the answer would be
+    // the enveloped state, a physical one).
+    let text = "[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = [3.0]\n\
+                [grid]\npoints = 300\n[solver]\nmax_iterations = 2\n";
     let f = config(text);
     let out = tubewrap()
         .arg("run")
@@ -524,18 +534,15 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
         .assert()
         .code(1);
     let said = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    assert!(
-        said.contains("ρ = 0.1, u = 12: on_wrapping_limit:"),
-        "{said}"
-    );
+    assert!(said.contains("ρ = 0.1, u = 3: max_iterations:"), "{said}");
     let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
-    assert!(err.contains("1 of 2 states are not physical"), "{err}");
+    assert!(err.contains("1 of 1 states are not physical"), "{err}");
     let table = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
     let mut rows = csv_rows(&table);
     let header = rows.remove(0);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let failed = &rows[1];
-    assert_eq!(failed[col("status")], "on_wrapping_limit");
+    let failed = &rows[0];
+    assert_eq!(failed[col("status")], "max_iterations");
     for name in [
         "E",
         "E_be",
@@ -547,11 +554,11 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     ] {
         assert_eq!(failed[col(name)], "", "{name} of a failed state");
     }
-    assert_ne!(rows[0][col("E")], "");
+    assert_eq!(failed[col("phase")], "");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
-    let state = &summary["per_state"][1];
+    let state = &summary["per_state"][0];
     assert!(state["energy"].is_null());
     assert_eq!(state["last_iterate"]["is_solution"], false);
     assert!(state["last_iterate"]["energy"].is_number());
@@ -600,19 +607,35 @@ fn multipliers_and_labels_are_those_of_the_spacing_itself() {
 
 #[test]
 fn the_text_view_condenses_constraint_groups_and_json_keeps_every_row() {
+    // A thick floor under a tube held long: the line search fails with a stretch of the tube
+    // on the floor (135 radii), a group the text view condenses.
     let args = [
-        "solve", "--scene", "tube", "--rho", "0.1", "--u", "12", "--points", "300",
+        "solve",
+        "--scene",
+        "tube",
+        "--rho",
+        "0.1",
+        "--u",
+        "4",
+        "--points",
+        "300",
+        "--membrane-thickness",
+        "0.4",
+        "--pin-spacing",
+        "3.5",
     ];
     let out = tubewrap().args(args).assert().code(1);
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("active")).collect();
     assert!(
-        lines.iter().any(|l| l.contains("slope (inequality): ")),
+        lines
+            .iter()
+            .any(|l| l.contains("neck_floor (lower_bound): ")),
         "{text}"
     );
     let out = tubewrap().args(args).arg("--json").assert().code(1);
     let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
-    assert_eq!(v["status"], "on_wrapping_limit");
+    assert_eq!(v["status"], "numerical_failure");
     let rows = v["active"].as_array().unwrap().len();
     assert!(rows > lines.len(), "{rows} rows in {} lines", lines.len());
 }

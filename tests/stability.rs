@@ -1,9 +1,9 @@
 //! Stability at the edges of the parameter space, through the command line a user runs:
 //! ρ = 0.005 and 0.3, u = 0.5 and 10, 50 and 8000 points, L pinned at 2R at u = 6, a
-//! truncation of the free membrane at 1.5R, for every scene. Each state either converges to
-//! finite values that obey the orderings of model.md, or ends with a failure status (exit
-//! code 1 or 2) and a message that says what to change. Never a panic, never a NaN or an
-//! infinity in the output.
+//! truncation of the free membrane at 1.5R, for every scene. Each state converges to finite
+//! values that obey the orderings of model.md, or past the end of the open-neck branch is
+//! the enveloped state (E = n E_env exactly), or a refused input ends with exit code 2 and a
+//! message that says what to change. Never a panic, never a NaN or an infinity.
 
 use assert_cmd::Command;
 use std::f64::consts::PI;
@@ -39,9 +39,8 @@ fn solve(args: &[&str]) -> Outcome {
 enum Expect {
     /// A physical state: finite values that obey the orderings of model.md.
     Physical,
-    /// No physical state exists there (the open-neck branch has ended): this status, exit 1,
-    /// the wrapping limits named as the cause and what to change, no energies in the record.
-    OffBranch(&'static str),
+    /// Past the end of the open-neck branch: the enveloped state, E = n E_env exactly.
+    Enveloped,
 }
 
 fn finite(v: &serde_json::Value, what: &str) -> f64 {
@@ -94,31 +93,24 @@ fn physical(label: &str, o: Outcome, args: &[&str], particles: f64) -> f64 {
     e
 }
 
-/// No physical state: the expected status, exit 1, one line on stderr naming the cause and
-/// what to change, and no number in the record that looks like a result.
-fn off_branch(label: &str, o: Outcome, status: &str) {
-    assert_eq!(o.code, 1, "{label}: {}", o.stderr);
-    assert_eq!(o.stderr.trim().lines().count(), 1, "{label}: {}", o.stderr);
-    for cause in ["not a physical solution", "wrapping limit", "lower u"] {
-        assert!(
-            o.stderr.contains(cause),
-            "{label}: `{cause}` missing: {}",
-            o.stderr
-        );
-    }
+/// The enveloped state: exit 0, converged, E = n E_env(ρ, u) to round-off, no limits.
+fn enveloped_state(label: &str, o: Outcome, args: &[&str], particles: f64) -> f64 {
+    assert_eq!(o.code, 0, "{label}: {}", o.stderr);
     let v = o.json.expect("a JSON record");
-    assert_eq!(v["status"], status, "{label}: {}", v["message"]);
+    assert_eq!(v["status"], "converged", "{label}");
+    assert_eq!(v["phase"], "enveloped", "{label}: {}", v["message"]);
     assert!(
-        !v["wrapping_limits"].as_array().unwrap().is_empty(),
+        v["wrapping_limits"].as_array().unwrap().is_empty(),
         "{label}"
     );
-    for key in ["energy", "bending", "adhesion", "profile"] {
-        assert!(
-            v.get(key).is_none(),
-            "{label}: a failed state carries `{key}`"
-        );
-    }
-    assert_eq!(v["last_iterate"]["is_solution"], false, "{label}");
+    let (rho, u): (f64, f64) = (arg(args, "--rho"), arg(args, "--u"));
+    let e = finite(&v["energy"], label);
+    let exact = particles * tubewrap::physics::enveloped(rho, u, 0.0).energy;
+    assert!(
+        (e - exact).abs() < 1e-10 * exact.abs(),
+        "{label}: {e} vs {exact}"
+    );
+    e
 }
 
 /// Run a case and check it ends as expected; the energy of a physical state.
@@ -127,10 +119,7 @@ fn check(args: &[&str], particles: f64, expect: Expect) -> Option<f64> {
     let o = solve(args);
     match expect {
         Expect::Physical => Some(physical(&label, o, args, particles)),
-        Expect::OffBranch(status) => {
-            off_branch(&label, o, status);
-            None
-        }
+        Expect::Enveloped => Some(enveloped_state(&label, o, args, particles)),
     }
 }
 
@@ -139,23 +128,16 @@ fn arg(args: &[&str], name: &str) -> f64 {
     args[i + 1].parse().unwrap()
 }
 
-use Expect::{OffBranch as Fails, Physical};
+use Expect::{Enveloped, Physical};
 
 #[test]
 fn single_particle_at_the_extremes() {
     let mut by_rho = Vec::new();
     // u = 10 at ρ = 0.1 and 0.3 lies past the end of the open-neck branch (a fold near
-    // u = 7.68 at ρ = 0.1): the solve ends on the wrapping limits.
+    // u = 7.7 at ρ = 0.1): the solve is the enveloped state.
     for (u, expect) in [
         ("0.5", [Physical, Physical, Physical]),
-        (
-            "10",
-            [
-                Physical,
-                Fails("numerical_failure"),
-                Fails("numerical_failure"),
-            ],
-        ),
+        ("10", [Physical, Enveloped, Enveloped]),
     ] {
         let mut es = Vec::new();
         for (rho, ex) in ["0.005", "0.1", "0.3"].into_iter().zip(expect) {
@@ -223,13 +205,13 @@ fn single_particle_at_the_extremes() {
 
 #[test]
 fn tube_at_the_extremes() {
-    // At u = 10 and ρ ≥ 0.1 the tube's necks close: on the wrapping limits.
+    // At u = 10 and ρ ≥ 0.1 the tube's open branch has ended: the enveloped string.
     for (u, rho, expect) in [
         ("0.5", "0.005", Physical),
         ("0.5", "0.3", Physical),
         ("10", "0.005", Physical),
-        ("10", "0.3", Fails("on_wrapping_limit")),
-        ("10", "0.1", Fails("on_wrapping_limit")),
+        ("10", "0.3", Enveloped),
+        ("10", "0.1", Enveloped),
     ] {
         check(&["--scene", "tube", "--rho", rho, "--u", u], 1.0, expect);
     }
@@ -283,7 +265,7 @@ fn chain_at_the_extremes() {
     for (extra, expect) in [
         (["--rho", "0.1", "--u", "0.5"], Physical),
         // Past the end of the open-neck branch, as for one particle.
-        (["--rho", "0.1", "--u", "10"], Fails("on_wrapping_limit")),
+        (["--rho", "0.1", "--u", "10"], Enveloped),
         (["--rho", "0.005", "--u", "3"], Physical),
         (["--rho", "0.3", "--u", "3"], Physical),
     ] {

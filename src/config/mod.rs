@@ -33,8 +33,9 @@ pub const MAX_SWEEP: usize = 10_000;
 /// Where the free membrane is truncated unless a config says otherwise, in units of R
 /// (moving it to 4.5R changes the extrapolated E by < 1e-4).
 pub const DEFAULT_OUTER_RADIUS: f64 = 3.0;
-/// The neck floor unless a config says otherwise, in units of R.
-pub const DEFAULT_NECK_MIN: f64 = 0.005;
+/// The membrane thickness t (the neck floor of every scene) unless a config says
+/// otherwise, in units of R: today's numerical floor, far below a real bilayer's 0.1–0.4.
+pub const DEFAULT_MEMBRANE_THICKNESS: f64 = 0.005;
 
 /// One sweep: a scene over (ρ, u) on one grid with one solver.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,9 +108,6 @@ pub struct SceneConfig {
     /// Radius where the free membrane is truncated, in units of R (default 3).
     #[serde(default)]
     pub outer_radius: Option<f64>,
-    /// Smallest neck radius the wrapping constraints allow, in units of R (default 0.005).
-    #[serde(default)]
-    pub neck_min: Option<f64>,
 }
 
 pub(crate) fn yes() -> bool {
@@ -121,11 +119,6 @@ impl SceneConfig {
     pub fn outer_radius(&self) -> f64 {
         self.outer_radius.unwrap_or(DEFAULT_OUTER_RADIUS)
     }
-
-    /// The smallest neck radius the wrapping constraints allow.
-    pub fn neck_min(&self) -> f64 {
-        self.neck_min.unwrap_or(DEFAULT_NECK_MIN)
-    }
 }
 
 /// Adhesion range ρ/R and strength u = UR²/κ: each a value, a list, or a range (given in a
@@ -135,6 +128,17 @@ impl SceneConfig {
 pub struct ModelConfig {
     pub rho: Values,
     pub u: Values,
+    /// The bilayer thickness t in units of R: no neck is narrower (default 0.005).
+    #[serde(default)]
+    pub membrane_thickness: Option<f64>,
+}
+
+impl ModelConfig {
+    /// The neck floor t of every scene.
+    pub fn membrane_thickness(&self) -> f64 {
+        self.membrane_thickness
+            .unwrap_or(DEFAULT_MEMBRANE_THICKNESS)
+    }
 }
 
 /// How the profile is discretised.

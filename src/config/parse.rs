@@ -58,6 +58,8 @@ pub struct ModelFile {
     pub range_nm: Option<Values>,
     #[serde(default)]
     pub U_kT_per_nm2: Option<Values>,
+    #[serde(default)]
+    pub membrane_thickness: Option<f64>,
 }
 
 /// One parameter given dimensionless (`key`) or physically (`physical`, converted by
@@ -148,6 +150,7 @@ impl ModelFile {
         Ok(ModelConfig {
             rho: rho.resolve(name, prefix, units)?,
             u: u.resolve(name, prefix, units)?,
+            membrane_thickness: self.membrane_thickness,
         })
     }
 }

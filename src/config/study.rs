@@ -106,7 +106,7 @@ struct SweepFile {
     #[serde(default)]
     outer_radius: Option<f64>,
     #[serde(default)]
-    neck_min: Option<f64>,
+    membrane_thickness: Option<f64>,
     #[serde(default)]
     rho: Option<Values>,
     #[serde(default)]
@@ -153,6 +153,7 @@ impl SweepFile {
             u: self.u.clone(),
             range_nm: self.range_nm.clone(),
             U_kT_per_nm2: self.U_kT_per_nm2.clone(),
+            membrane_thickness: self.membrane_thickness,
         };
         let model = model.resolve(name, &format!("sweep[{k}]."), file.units.as_ref())?;
         let config = Config {
@@ -162,7 +163,6 @@ impl SweepFile {
                 pin_spacing: self.pin_spacing,
                 hard_sphere: self.hard_sphere,
                 outer_radius: self.outer_radius,
-                neck_min: self.neck_min,
             },
             model,
             grid: GridConfig {

@@ -7,8 +7,8 @@ use crate::scene::chain::MAX_PARTICLES;
 
 /// The truncation radius must lie beyond the particle and within reason (R).
 const OUTER_RADIUS_RANGE: (f64, f64) = (1.5, 100.0);
-/// The neck floor must be positive and well inside the particle (R).
-const NECK_MIN_BELOW: f64 = 0.5;
+/// The membrane thickness (the neck floor) must be positive and well inside the particle (R).
+const THICKNESS_BELOW: f64 = 0.5;
 
 fn err(name: &str, key: &str, value: String, reason: impl Into<String>) -> InputError {
     InputError::new(name, key, Some(value), reason)
@@ -126,11 +126,11 @@ impl Config {
             );
             return Err(err(name, "scene.outer_radius", r.to_string(), why));
         }
-        if let Some(r) = self.scene.neck_min
-            && !(r.is_finite() && r > 0.0 && r < NECK_MIN_BELOW)
+        if let Some(t) = self.model.membrane_thickness
+            && !(t.is_finite() && t > 0.0 && t < THICKNESS_BELOW)
         {
-            let why = format!("must be > 0 and < {NECK_MIN_BELOW}");
-            return Err(err(name, "scene.neck_min", r.to_string(), why));
+            let why = format!("must be > 0 and < {THICKNESS_BELOW}");
+            return Err(err(name, "model.membrane_thickness", t.to_string(), why));
         }
         Ok(())
     }

@@ -23,6 +23,12 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
     );
     let (status, msg, it, t) = (r.status, &r.message, r.iterations, r.time_s);
     let _ = writeln!(w, "status     {status} ({msg}), {it} iterations, {t:.3} s");
+    if let Some(p) = r.phase {
+        let _ = writeln!(w, "phase      {p}");
+    }
+    if let Some(e) = r.energy_enveloped {
+        let _ = writeln!(w, "E_env      {e:.6} (the enveloped state)");
+    }
     match &r.values {
         Some(v) => solution(w, r, v),
         None => last_iterate(w, r),

@@ -3,10 +3,12 @@
 //! energy densities of the two profile charts. Lengths in units of R, energies in units of κ.
 
 mod density;
+mod envelope;
 mod morse;
 
 pub use density::{
     ChartPoint, CurvePoint, area_parametric, area_r_of_z, area_z_of_r, bending_parametric,
     bending_r_of_z, bending_z_of_r, meridional_curvature,
 };
+pub use envelope::{Enveloped, enveloped};
 pub use morse::{morse, surface_distance};

@@ -20,7 +20,7 @@ use super::shape::Shape;
 use super::spacing::Spacing;
 use super::tube::start_profile;
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
-use crate::config::{Config, DEFAULT_NECK_MIN, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
+use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
 use crate::observe::{Observed, observe};
 use crate::sqp::Solution;
@@ -49,8 +49,8 @@ pub struct ChainOptions {
     pub particles: usize,
     /// Truncation radius of the free membrane.
     pub outer_radius: f64,
-    /// Smallest radius of the belt (keeps the necks open).
-    pub neck_min: f64,
+    /// The bilayer thickness: the smallest radius of the belt (the necks' floor).
+    pub membrane_thickness: f64,
     pub spacing: Spacing,
 }
 
@@ -64,7 +64,7 @@ impl ChainOptions {
         Self {
             particles,
             outer_radius: DEFAULT_OUTER_RADIUS,
-            neck_min: DEFAULT_NECK_MIN,
+            membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
         }
     }
@@ -205,10 +205,19 @@ impl Scene for Chain {
         MIN_POINTS_SINGLE * o.particles
     }
 
+    fn particles(o: &ChainOptions) -> usize {
+        o.particles
+    }
+
+    fn fits_shells(o: &ChainOptions, shell: f64) -> bool {
+        o.spacing.fits_shells(shell)
+    }
+
     /// (A config's validation guarantees the number of particles.)
     fn options(cfg: &Config) -> ChainOptions {
         let mut o = ChainOptions::new(cfg.scene.particles.unwrap_or(2));
-        (o.outer_radius, o.neck_min) = (cfg.scene.outer_radius(), cfg.scene.neck_min());
+        (o.outer_radius, o.membrane_thickness) =
+            (cfg.scene.outer_radius(), cfg.model.membrane_thickness());
         o.spacing = Spacing::of(cfg);
         o
     }
@@ -260,7 +269,7 @@ impl Scene for Chain {
         let terms = ProfileTerms {
             layout: Layout::Wrapped,
             energy: &energy,
-            neck_min: spec.options.neck_min,
+            membrane_thickness: spec.options.membrane_thickness,
             r_out,
             clearances: &clearances,
         };

@@ -4,6 +4,7 @@
 //! continuation from an easy state when none is physical), and the continuation a sweep
 //! takes from a neighbouring state.
 
+use super::follow::{FollowSettings, follow};
 use super::{Scene, SceneError, Spec, Start, State, Verdict};
 use crate::sqp::{Settings, Sqp};
 
@@ -35,6 +36,7 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
                 model,
                 solution,
                 path,
+                branch_end: None,
             });
         };
         path.push(next.label);
@@ -139,8 +141,20 @@ pub fn cold<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
 ) -> Result<State<S>, SceneError> {
+    cold_with(spec, settings, FollowSettings::default().bracket)
+}
+
+/// [`cold`], a branch end on this grid bracketed to `bracket`.
+fn cold_with<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    bracket: f64,
+) -> Result<State<S>, SceneError> {
     if let Some(c) = S::coarse(spec) {
-        let coarse = cold::<S>(&c, settings)?;
+        let coarse = cold_with::<S>(&c, settings, COARSE_BRACKET)?;
+        if coarse.branch_end.is_some() {
+            return finish_on(spec, settings, coarse).or_else(|_| best_start(spec, settings));
+        }
         if coarse.converged() {
             let mut fine = S::step(spec, settings, &coarse)?;
             if fine.converged() {
@@ -154,7 +168,7 @@ pub fn cold<S: Scene>(
     if direct.as_ref().is_ok_and(State::is_physical) || spec.u == S::FALLBACK.u {
         return direct;
     }
-    match (direct, fallback(spec, settings)) {
+    match (direct, fallback(spec, settings, bracket)) {
         (Ok(d), Ok(c)) => Ok(better(d, c)),
         (Err(_), Ok(c)) => Ok(c),
         (Ok(mut d), Err(e)) => {
@@ -165,10 +179,111 @@ pub fn cold<S: Scene>(
     }
 }
 
+/// The end of wrapping is where the open-neck branch ends with its particle nearly wholly
+/// wrapped (x = 0.993 at the fold at ρ = 0.1); a branch that ends less wrapped (the weakly
+/// wrapped one near u = 2 at small ρ) jumps to deeper wrapping, not to envelopment.
+pub const ENVELOPING_FRACTION: f64 = 0.9;
+/// A state this far past the branch end on the coarse grid is past it on the fine grid
+/// too: the end moved by 1e-3 in u from 250 to 1000 points at ρ = 0.1 (measured).
+pub const END_MARGIN: f64 = 0.05;
+/// A coarse grid brackets a branch end only as well as [`END_MARGIN`] needs (the fine grid
+/// brackets it to 1e-3 where a state is near it).
+pub const COARSE_BRACKET: f64 = 0.5 * END_MARGIN;
+
+/// Whether a branch that ended after `last` ended in envelopment.
+fn ends_wrapping<S: Scene>(last: &State<S>) -> bool {
+    S::observe(last).wrapped_fraction >= ENVELOPING_FRACTION
+}
+
+/// Follow the branch of `from` to `spec.u`, bracketing its end to `bracket`: the state
+/// there, or the branch's last state with where it ended (if it ended in envelopment); None
+/// if it ended otherwise.
+fn follow_to<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    from: State<S>,
+    bracket: f64,
+) -> Option<State<S>> {
+    let how = FollowSettings {
+        bracket,
+        ..FollowSettings::default()
+    };
+    let f = follow(&from, spec.u, settings, &how);
+    let end = f.end(from.model.spec.points);
+    let mut last = f.last.unwrap_or(from);
+    last.path
+        .push(format!("followed in u in {} steps", f.solves));
+    match end {
+        None => Some(last),
+        Some(e) if ends_wrapping(&last) => {
+            last.path.push(e.describe());
+            last.branch_end = Some(e);
+            Some(last)
+        }
+        Some(_) => None,
+    }
+}
+
+/// Follow the branch from a cold state at the scene's fallback u to `spec.u`, on the
+/// scene's coarse grid where it has one: the state there refined to `spec`'s grid, or the
+/// branch's last state with where it ended. Near a coarse end the fine grid follows again.
+fn fallback<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    bracket: f64,
+) -> Result<State<S>, String> {
+    let f = S::FALLBACK;
+    let grid = S::coarse(spec).unwrap_or_else(|| spec.clone());
+    let start = cold::<S>(&grid.at(spec.rho, f.u), settings).map_err(|e| e.to_string())?;
+    if !start.is_physical() {
+        return Err(format!("no physical state at the fallback u = {}", f.u));
+    }
+    let bracket = match grid.points == spec.points {
+        true => bracket,
+        false => COARSE_BRACKET,
+    };
+    // A branch that ends short of envelopment (a jump to deeper wrapping): step across.
+    let Some(coarse) = follow_to(spec, settings, start, bracket) else {
+        return stepwise(spec, settings);
+    };
+    match grid.points == spec.points {
+        true => Ok(coarse),
+        false => finish_on(spec, settings, coarse),
+    }
+}
+
+/// The state of `spec` from a state of the same branch on a coarser grid: refined, and
+/// followed on to `spec.u` if the coarse branch ended near it; a coarse branch end far below
+/// `spec.u` (by [`END_MARGIN`]) is the answer as it is.
+fn finish_on<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    coarse: State<S>,
+) -> Result<State<S>, String> {
+    if coarse
+        .branch_end
+        .is_some_and(|e| spec.u - e.above > END_MARGIN)
+    {
+        return Ok(coarse);
+    }
+    let here = spec.at(spec.rho, coarse.model.spec.u);
+    let stopped = || format!("the refined branch stopped short of u = {}", spec.u);
+    let fine = S::step(&here, settings, &coarse)
+        .ok()
+        .filter(State::is_physical)
+        .ok_or_else(stopped)?;
+    match fine.model.spec.u == spec.u {
+        true => Ok(fine),
+        false => {
+            follow_to(spec, settings, fine, FollowSettings::default().bracket).ok_or_else(stopped)
+        }
+    }
+}
+
 /// Continue from a cold state at the scene's fallback u towards `spec.u` in steps of at
-/// most its fallback step; the state at `spec.u` if every step converged, else a line
-/// saying where the continuation stopped.
-fn fallback<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Result<State<S>, String> {
+/// most its fallback step (each with the scene's own retries); the state at `spec.u` if
+/// every step converged, else a line saying where the continuation stopped.
+fn stepwise<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Result<State<S>, String> {
     let f = S::FALLBACK;
     let start = spec.at(spec.rho, f.u);
     let mut cur = cold::<S>(&start, settings).map_err(|e| e.to_string())?;
@@ -210,6 +325,23 @@ pub fn from_neighbour<S: Scene>(
     prev: &State<S>,
 ) -> Result<State<S>, SceneError> {
     let st = S::step(spec, settings, prev)?;
+    if st.is_physical() {
+        return Ok(st);
+    }
+    // (Only a step in u alone is followed: an L-scan or a step in ρ is not a branch in u.)
+    let in_u = prev.model.spec.at(spec.rho, spec.u) == *spec && prev.model.spec.rho == spec.rho;
+    if prev.is_physical()
+        && in_u
+        && prev.model.spec.u != spec.u
+        && let Some(f) = follow_to(
+            spec,
+            settings,
+            State::clone_of(prev),
+            FollowSettings::default().bracket,
+        )
+    {
+        return Ok(better(st, f));
+    }
     if st.converged() {
         return Ok(st);
     }

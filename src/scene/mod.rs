@@ -15,14 +15,17 @@
 pub mod chain;
 pub mod curve;
 pub mod drive;
+pub mod follow;
 pub mod profile;
 pub mod roles;
 pub mod shape;
 pub mod single;
 pub mod spacing;
+pub mod transitions;
 pub mod tube;
 
 pub use drive::{better, cold, from_neighbour, warm};
+pub use follow::BranchEnd;
 pub use roles::{Problem, Role, Roles};
 
 use crate::config::Config;
@@ -126,6 +129,15 @@ pub trait Scene: Sized + Send + Sync + 'static {
     fn options(cfg: &Config) -> Self::Options;
     /// Fewest points the scene accepts.
     fn min_points(options: &Self::Options) -> usize;
+    /// The particles whose energy a state's energy is (a tube's period holds one).
+    fn particles(_options: &Self::Options) -> usize {
+        1
+    }
+    /// Whether the particles, each enclosed in a shell of radius `shell`, fit the scene
+    /// (the enveloped state exists).
+    fn fits_shells(_options: &Self::Options, _shell: f64) -> bool {
+        true
+    }
     /// The problem of `spec` on `grid`.
     fn build(spec: &Spec<Self::Options>, grid: &Self::Grid) -> Model<Self>;
     /// The problem on a grid fitted to `solution`, the solution interpolated onto it, and a
@@ -219,6 +231,9 @@ pub struct State<S: Scene> {
     pub solution: Solution,
     /// The steps taken: starts, grid refits, chart switches, continuations.
     pub path: Vec<String>,
+    /// Where the branch of open necks ended below this state's u, if a continuation found
+    /// that it does (the state itself is then not on it).
+    pub branch_end: Option<BranchEnd>,
 }
 
 /// Whether a state answers the question.
@@ -271,6 +286,23 @@ impl<S: Scene> State<S> {
         self.verdict() == Verdict::Physical
     }
 
+    /// A copy of this state, its problem rebuilt from its spec and grid.
+    pub fn clone_of(&self) -> Self {
+        Self {
+            model: S::build(&self.model.spec, &self.model.grid),
+            solution: self.solution.clone(),
+            path: self.path.clone(),
+            branch_end: self.branch_end,
+        }
+    }
+
+    /// Whether a neck rests on the membrane thickness (a tight neck).
+    pub fn tight_neck(&self) -> bool {
+        let floor =
+            |a: &&crate::sqp::ActiveConstraint| self.model.roles.of(a) == Some(Role::NeckFloor);
+        self.solution.active.iter().any(|a| floor(&a))
+    }
+
     /// The profile as a polyline from its start outwards.
     pub fn shape(&self) -> Shape {
         Shape::of_pieces(&self.model.pieces, &self.solution.x)
@@ -315,6 +347,7 @@ impl<S: Scene> State<S> {
             model,
             solution: Solution::restored(c.x.clone(), c.multipliers.clone()),
             path: vec!["restored from a checkpoint".into()],
+            branch_end: None,
         })
     }
 }

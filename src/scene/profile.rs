@@ -293,7 +293,7 @@ pub fn cap_piece(intervals: usize, mapping: Mapping, r_out: f64) -> Piece {
 pub struct ProfileTerms<'a> {
     pub layout: Layout,
     pub energy: &'a NodeEnergy,
-    pub neck_min: f64,
+    pub membrane_thickness: f64,
     pub r_out: f64,
     /// The clearance groups of piece k: a label for the group name and the term.
     pub clearances: &'a dyn Fn(usize) -> Vec<(String, Clearance)>,
@@ -418,7 +418,7 @@ impl ProfileTerms<'_> {
         // Chart-1 radii stay above the neck floor.
         for i in 1..=belt.n() {
             if let Src::Var(v) = belt.free[i] {
-                prob.bound(v, self.neck_min, f64::INFINITY, Role::NeckFloor);
+                prob.bound(v, self.membrane_thickness, f64::INFINITY, Role::NeckFloor);
             }
         }
         let (Src::Var(za), Src::Var(zb), Src::Var(rb)) = (belt.start, belt.end, flare.start) else {
@@ -430,7 +430,7 @@ impl ProfileTerms<'_> {
             .set_name(rb, "junction.flare.r");
         prob.bound(
             rb,
-            self.neck_min,
+            self.membrane_thickness,
             self.r_out - FLARE_MARGIN,
             Role::NeckFloor,
         )

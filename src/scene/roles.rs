@@ -15,7 +15,8 @@ pub enum Role {
     Symmetry,
     /// The membrane stays outside a particle's core.
     Clearance,
-    /// A chart-1 radius stays above the neck floor (keeps necks open).
+    /// A radius stays above the membrane thickness: no neck is narrower than the bilayer.
+    /// A state with a neck on it is a tight neck, a physical constraint-active optimum.
     NeckFloor,
     /// The flare junction stays short of the truncation radius.
     FlareReach,
@@ -51,13 +52,11 @@ impl Role {
         }
     }
 
-    /// Limits drawn around the model's physical branch (open necks, no fold-back, no
-    /// spurious steep modes): a state resting on one is not a physical answer.
+    /// Limits drawn around the model's physical branch (no fold-back, no spurious steep
+    /// modes, the flare inside the truncation): a state resting on one is not a physical
+    /// answer. The neck floor is physics (the bilayer's thickness), not such a limit.
     pub fn is_wrapping_limit(self) -> bool {
-        matches!(
-            self,
-            Role::NeckFloor | Role::FlareReach | Role::SlopeLimit | Role::FoldBack
-        )
+        matches!(self, Role::FlareReach | Role::SlopeLimit | Role::FoldBack)
     }
 
     /// Bounds on a particle spacing: their multipliers are forces dE/dL.

@@ -17,7 +17,9 @@ use super::profile::{
 use super::roles::Problem;
 use super::shape::Shape;
 use super::{Fallback, Model, Scene, SceneError, Spec, Start, State, Sweep};
-use crate::config::{Config, DEFAULT_NECK_MIN, DEFAULT_OUTER_RADIUS, GridKind, MIN_POINTS_SINGLE};
+use crate::config::{
+    Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, GridKind, MIN_POINTS_SINGLE,
+};
 use crate::mesh::Mapping;
 use crate::observe::{Observed, observe};
 use crate::sqp::{Settings, Solution};
@@ -51,8 +53,8 @@ pub struct SingleOptions {
     pub graded: bool,
     /// Truncation radius of the free membrane.
     pub outer_radius: f64,
-    /// Smallest radius of chart 1 (keeps the neck open).
-    pub neck_min: f64,
+    /// The bilayer thickness: the smallest radius of chart 1 (the neck's floor).
+    pub membrane_thickness: f64,
 }
 
 impl Default for SingleOptions {
@@ -60,7 +62,7 @@ impl Default for SingleOptions {
         Self {
             graded: false,
             outer_radius: DEFAULT_OUTER_RADIUS,
-            neck_min: DEFAULT_NECK_MIN,
+            membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
         }
     }
 }
@@ -176,11 +178,12 @@ impl Scene for Single {
 
     fn options(cfg: &Config) -> SingleOptions {
         let graded = cfg.grid.kind == GridKind::Graded;
-        let (outer_radius, neck_min) = (cfg.scene.outer_radius(), cfg.scene.neck_min());
+        let (outer_radius, membrane_thickness) =
+            (cfg.scene.outer_radius(), cfg.model.membrane_thickness());
         SingleOptions {
             graded,
             outer_radius,
-            neck_min,
+            membrane_thickness,
         }
     }
 
@@ -212,7 +215,7 @@ impl Scene for Single {
         let terms = ProfileTerms {
             layout: grid.layout,
             energy: &energy,
-            neck_min: spec.options.neck_min,
+            membrane_thickness: spec.options.membrane_thickness,
             r_out,
             clearances: &clearances,
         };

@@ -16,6 +16,15 @@ pub enum Spacing {
 }
 
 impl Spacing {
+    /// Whether particles enclosed in shells of radius `shell` fit: a pinned spacing below
+    /// the shells' diameter would make them overlap.
+    pub fn fits_shells(self, shell: f64) -> bool {
+        match self {
+            Spacing::Free { .. } => true,
+            Spacing::Pinned(l) => l >= 2.0 * shell,
+        }
+    }
+
     /// The condition in words, for tables: `L ≥ 2R`, `L ≥ R`, `L = 2.2R`.
     pub fn condition(self) -> String {
         let times_r = |v: f64| {

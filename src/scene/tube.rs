@@ -13,7 +13,7 @@ use super::curve::{
 use super::roles::{Problem, Role};
 use super::spacing::{CONTACT, Spacing};
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
-use crate::config::{Config, DEFAULT_NECK_MIN, MIN_POINTS};
+use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
 use crate::nlp::ConstraintKind;
 use crate::observe::{DensitySample, Observed, wrapped_fraction};
@@ -25,15 +25,15 @@ pub struct Tube;
 /// What a tube state has besides (ρ, u, points on the half period).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TubeOptions {
-    /// Smallest radius of the tube (keeps the necks open).
-    pub neck_min: f64,
+    /// The bilayer thickness: the smallest radius of the tube (the necks' floor).
+    pub membrane_thickness: f64,
     pub spacing: Spacing,
 }
 
 impl Default for TubeOptions {
     fn default() -> Self {
         Self {
-            neck_min: DEFAULT_NECK_MIN,
+            membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
         }
     }
@@ -79,7 +79,7 @@ pub fn images(rho: f64, shortest: f64) -> Vec<f64> {
 /// The start vector of `model` from a half-period profile r(z) on [0, L/2].
 fn initial(model: &Model<Tube>, half: f64, r: impl Fn(f64) -> f64) -> Vec<f64> {
     let pc = &model.pieces[0];
-    let floor = model.spec.options.neck_min;
+    let floor = model.spec.options.membrane_thickness;
     let mut x: Vec<f64> = (0..=pc.n())
         .map(|i| r(pc.map_at(i).0 * half).max(floor))
         .collect();
@@ -236,7 +236,12 @@ fn add_terms(prob: &mut Problem, spec: &TubeSpec, piece: &Piece, energy: &NodeEn
     };
     prob.constrain(Role::SlopeLimit, "slope", ineq, lim, piece.slope_rows());
     for i in 0..=n {
-        prob.bound(i, spec.options.neck_min, f64::INFINITY, Role::NeckFloor);
+        prob.bound(
+            i,
+            spec.options.membrane_thickness,
+            f64::INFINITY,
+            Role::NeckFloor,
+        );
         prob.nlp
             .set_name(i, format!("r[{i}]"))
             .set_metric(i, 2.0 * piece.weight(i));
@@ -256,9 +261,13 @@ impl Scene for Tube {
     /// A uniform grid of `points` on the half period: nothing to store.
     type Grid = ();
 
+    fn fits_shells(o: &TubeOptions, shell: f64) -> bool {
+        o.spacing.fits_shells(shell)
+    }
+
     fn options(cfg: &Config) -> TubeOptions {
         TubeOptions {
-            neck_min: cfg.scene.neck_min(),
+            membrane_thickness: cfg.model.membrane_thickness(),
             spacing: Spacing::of(cfg),
         }
     }

@@ -197,6 +197,11 @@ fn leading(error_estimate: bool) -> Vec<Column> {
             "converged (a physical solution), or why not",
             Box::new(|r| r.status.to_string()),
         ),
+        Column::text(
+            "phase",
+            "open (necks open), tight_neck (a neck on the membrane thickness) or enveloped",
+            Box::new(|r| r.phase.map(|p| p.to_string()).unwrap_or_default()),
+        ),
         Column::number(
             "E",
             "energy E_be + E_ad (tube: per particle; chain: the whole chain)",
@@ -218,6 +223,12 @@ fn leading(error_estimate: bool) -> Vec<Column> {
             solved(|r| r.error.as_ref().map(|e| e.error_bar)),
         ));
     }
+    c.push(Column::number(
+        "E_enveloped",
+        "energy of the enveloped state at this (ρ, u), exact (same per-scene basis as E)",
+        Unit::Energy,
+        Arc::new(|r| r.energy_enveloped),
+    ));
     c.push(obs("E_be", "bending energy", Unit::Energy, |o| {
         Some(o.bending)
     }));

@@ -18,11 +18,12 @@ mod record;
 mod results;
 mod shard;
 mod sweep;
+pub mod transitions;
 
 pub use derived::DerivedRow;
 pub use estimate::{ErrorEstimate, richardson};
 pub use identity::Identity;
-pub use record::{Active, LastIterate, RecordStatus, StateRecord, Values};
+pub use record::{Active, LastIterate, Phase, RecordStatus, StateRecord, Values};
 pub use results::{Detail, dictionary, write_results};
 pub use shard::{Shard, ShardError, merge};
 
@@ -51,7 +52,8 @@ pub fn solve_state<S: Scene>(
     let mut rec = StateRecord::of(spec, &st, fingerprint);
     // (Skipped when the half grid would be below the scene's minimum.)
     let half = spec.with_points(spec.points / 2);
-    if cfg.output.error_estimate && st.converged() && half.points >= S::min_points(&spec.options) {
+    let open = rec.phase.is_some_and(|p| p != Phase::Enveloped);
+    if cfg.output.error_estimate && open && half.points >= S::min_points(&spec.options) {
         let hs = from_neighbour(&half, settings, &st)?;
         rec.error = hs.converged().then(|| {
             ErrorEstimate::new(
@@ -62,9 +64,20 @@ pub fn solve_state<S: Scene>(
             )
         });
     }
+    exact_error(cfg, &mut rec);
     rec.explain_limits();
     rec.time_s = t.elapsed().as_secs_f64();
     Ok((st, rec))
+}
+
+/// An enveloped state's energy is exact: where the config asks for an error estimate, its
+/// extrapolation is itself with a zero bar.
+fn exact_error(cfg: &Config, rec: &mut StateRecord) {
+    if let (true, Some(Phase::Enveloped), Some(e)) =
+        (cfg.output.error_estimate, rec.phase, rec.energy())
+    {
+        rec.error = Some(ErrorEstimate::new(rec.points, e, rec.points / 2, e));
+    }
 }
 
 /// Solve the one state a config describes at (ρ, u), cold.

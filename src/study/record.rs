@@ -4,7 +4,8 @@
 
 use super::estimate::ErrorEstimate;
 use crate::observe::Observed;
-use crate::scene::{Checkpoint, Role, Scene, Spec, State, Verdict};
+use crate::physics::{Enveloped, enveloped};
+use crate::scene::{BranchEnd, Checkpoint, Role, Scene, Spec, State, Verdict};
 use crate::sqp::{ActiveKind, ConstraintRef, Status};
 use serde::{Deserialize, Serialize};
 
@@ -45,6 +46,29 @@ impl std::fmt::Display for RecordStatus {
             RecordStatus::Infeasible => "infeasible",
             RecordStatus::NumericalFailure => "numerical_failure",
             RecordStatus::Failed => "failed",
+        })
+    }
+}
+
+/// What a physical answer is (model.md, "The end of wrapping").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// Necks open, above the membrane thickness.
+    Open,
+    /// A neck rests on the membrane thickness: a constraint-active optimum.
+    TightNeck,
+    /// Every particle enclosed by a closed shell (E_env per particle): past the end of the
+    /// open-neck branch, or lower than its state.
+    Enveloped,
+}
+
+impl std::fmt::Display for Phase {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Phase::Open => "open",
+            Phase::TightNeck => "tight_neck",
+            Phase::Enveloped => "enveloped",
         })
     }
 }
@@ -119,6 +143,16 @@ pub struct StateRecord {
     pub points: usize,
     pub status: RecordStatus,
     pub message: String,
+    /// What the physical answer is (None if there is none).
+    #[serde(default)]
+    pub phase: Option<Phase>,
+    /// The enveloped state's energy at this (ρ, u) (per period for a tube, the whole chain
+    /// for a chain), whatever the phase.
+    #[serde(default)]
+    pub energy_enveloped: Option<f64>,
+    /// Where the open-neck branch ended below this u, where a continuation found it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch_end: Option<BranchEnd>,
     /// The energy and observables, only for a physical solution.
     #[serde(flatten)]
     pub values: Option<Values>,
@@ -149,8 +183,87 @@ impl StateRecord {
     }
 
     /// The record of a state of `spec` (which the state answers; its own spec may differ
-    /// by round-off after sub-steps), computed under the settings `fingerprint`.
+    /// by round-off after sub-steps), computed under the settings `fingerprint`: enveloped
+    /// where the open-neck branch ended below `spec.u` or where E_env is lower than its
+    /// physical state.
     pub fn of<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, fingerprint: &str) -> Self {
+        let n = S::particles(&spec.options);
+        let env = enveloped(spec.rho, spec.u, 0.0);
+        let ended = st.branch_end.filter(|e| e.above <= spec.u);
+        if !S::fits_shells(&spec.options, 1.0 + env.distance) {
+            return match ended {
+                Some(e) => Self::no_envelope(spec.rho, spec.u, spec.points, e, fingerprint),
+                None => Self::of_state(spec, st, fingerprint),
+            };
+        }
+        let mut rec = Self::of_state(spec, st, fingerprint);
+        rec.branch_end = st.branch_end;
+        rec.energy_enveloped = Some(n as f64 * env.energy);
+        match (ended, rec.energy()) {
+            (Some(end), _) => rec.envelop(&env, n, &end.describe()),
+            (None, Some(e)) if n as f64 * env.energy < e => {
+                let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
+                rec.envelop(&env, n, &why)
+            }
+            _ => {}
+        }
+        rec
+    }
+
+    /// Past the end of the open-neck branch where the enveloped state does not fit (a
+    /// pinned spacing below the shells' diameter): no physical state.
+    fn no_envelope(rho: f64, u: f64, points: usize, end: BranchEnd, fingerprint: &str) -> Self {
+        let why = format!(
+            "{}, and the enveloped particles do not fit the pinned spacing (L < 2(1 + d*)): \
+             no physical state",
+            end.describe()
+        );
+        let mut rec = Self::failed(rho, u, points, why, fingerprint);
+        rec.branch_end = Some(end);
+        rec
+    }
+
+    /// The enveloped record at (ρ, u) past a branch end a sweep found below it (no solve);
+    /// `fits(shell)` says whether shells of that radius fit the scene.
+    pub fn past_end(
+        (rho, u, points): (f64, f64, usize),
+        particles: usize,
+        end: BranchEnd,
+        fits: impl Fn(f64) -> bool,
+        fingerprint: &str,
+    ) -> Self {
+        let env = enveloped(rho, u, 0.0);
+        if !fits(1.0 + env.distance) {
+            return Self::no_envelope(rho, u, points, end, fingerprint);
+        }
+        let mut rec = Self::failed(rho, u, points, String::new(), fingerprint);
+        rec.energy_enveloped = Some(particles as f64 * env.energy);
+        rec.branch_end = Some(end);
+        rec.path = vec![format!("{} (found by the sweep below)", end.describe())];
+        rec.envelop(&env, particles, &end.describe());
+        rec
+    }
+
+    /// Make this the record of the enveloped state of `n` particles, saying why.
+    fn envelop(&mut self, env: &Enveloped, n: usize, why: &str) {
+        self.status = RecordStatus::Converged;
+        self.phase = Some(Phase::Enveloped);
+        self.message = format!(
+            "{why}: enveloped (a closed shell at d* = {:.3e} R, E_env = {} per particle)",
+            env.distance, env.energy
+        );
+        self.values = Some(Values {
+            energy: n as f64 * env.energy,
+            observed: Observed::enveloped(env, n),
+        });
+        (self.kkt, self.last_iterate) = (None, None);
+        self.active.clear();
+        self.wrapping_limits.clear();
+        self.path.push(self.message.clone());
+    }
+
+    /// The record of the state itself (open or tight neck, or not physical).
+    fn of_state<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, fingerprint: &str) -> Self {
         let sol = &st.solution;
         let verdict = st.verdict();
         let status = match verdict {
@@ -177,6 +290,12 @@ impl StateRecord {
             points: spec.points,
             status,
             message: sol.message.clone(),
+            phase: physical.then_some(match st.tight_neck() {
+                true => Phase::TightNeck,
+                false => Phase::Open,
+            }),
+            energy_enveloped: None,
+            branch_end: None,
             values,
             iterations: sol.iterations,
             time_s: 0.0,
@@ -199,6 +318,9 @@ impl StateRecord {
             points,
             status: RecordStatus::Failed,
             message,
+            phase: None,
+            energy_enveloped: None,
+            branch_end: None,
             values: None,
             iterations: 0,
             time_s: 0.0,

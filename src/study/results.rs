@@ -4,11 +4,12 @@
 use super::columns::{Column, Entry, columns};
 use super::estimate::ErrorEstimate;
 use super::identity::Identity;
-use super::record::{Active, LastIterate, RecordStatus, StateRecord};
+use super::record::{Active, LastIterate, Phase, RecordStatus, StateRecord};
 use super::shard::Shard;
 use crate::config::{Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
 use crate::output::{Csv, num, write_atomic};
+use crate::scene::BranchEnd;
 use crate::scene::chain::ChainRecord;
 use crate::scene::tube::{Branch, repeat_periods};
 use serde::Serialize;
@@ -43,7 +44,11 @@ struct StateSummary<'a> {
     u: f64,
     status: RecordStatus,
     message: &'a str,
+    phase: Option<Phase>,
     energy: Option<f64>,
+    energy_enveloped: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    branch_end: Option<BranchEnd>,
     error: Option<&'a ErrorEstimate>,
     #[serde(skip_serializing_if = "Option::is_none")]
     charts: Option<&'a str>,
@@ -74,7 +79,10 @@ impl<'a> StateSummary<'a> {
             u: r.u,
             status: r.status,
             message: &r.message,
+            phase: r.phase,
             energy: r.energy(),
+            energy_enveloped: r.energy_enveloped,
+            branch_end: r.branch_end,
             error: r.error.as_ref(),
             charts: o.map(|o| o.charts.as_str()),
             spacing: o.and_then(|o| o.spacing),

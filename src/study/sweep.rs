@@ -7,7 +7,7 @@ use super::record::StateRecord;
 use super::solve_state;
 use crate::config::Config;
 use crate::scene::drive::prefers;
-use crate::scene::{Scene, Spec, State, Sweep};
+use crate::scene::{BranchEnd, Scene, Spec, State, Sweep};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -52,6 +52,16 @@ impl Branch<'_> {
         }
     }
 
+    /// The enveloped record at u, past the end of the branch found below it.
+    fn past_end<S: Scene>(&self, u: f64, end: BranchEnd) -> StateRecord {
+        let (points, o) = (self.cfg.grid.points, S::options(self.cfg));
+        let fits = |shell: f64| S::fits_shells(&o, shell);
+        let at = (self.rho, u, points);
+        let mut rec = StateRecord::past_end(at, S::particles(&o), end, fits, self.fingerprint);
+        super::exact_error(self.cfg, &mut rec);
+        rec
+    }
+
     fn report(&self, rec: &StateRecord) {
         self.bar.inc(1);
         self.bar.set_message(format!(
@@ -70,6 +80,7 @@ impl Branch<'_> {
     fn one_way<S: Scene>(&self) -> Vec<StateRecord> {
         let mut out = Vec::new();
         let mut prev: Option<State<S>> = None;
+        let mut end: Option<BranchEnd> = None;
         for &u in self.us {
             let rec = match self.done.get(&checkpoint::key(self.rho, u)) {
                 Some(r) => {
@@ -77,11 +88,15 @@ impl Branch<'_> {
                     r.clone()
                 }
                 None => {
-                    let (_, rec) = self.solve(u, prev.as_ref());
+                    let rec = match end.filter(|e| e.above <= u) {
+                        Some(e) => self.past_end::<S>(u, e),
+                        None => self.solve(u, prev.as_ref()).1,
+                    };
                     checkpoint::append(self.ckpt, self.identity, &rec);
                     rec
                 }
             };
+            end = rec.branch_end.or(end);
             if rec.converged()
                 && let Some(s) = rec
                     .checkpoint
@@ -104,11 +119,17 @@ impl Branch<'_> {
         let mut out: Vec<Option<(Option<State<S>>, StateRecord)>> =
             (0..self.us.len()).map(|_| None).collect();
         let mut prev: Option<usize> = None;
+        let mut end: Option<BranchEnd> = None;
         for k in order {
             let from = prev
                 .and_then(|p| out[p].as_ref())
                 .and_then(|(s, _)| s.as_ref());
-            let (st, rec) = self.solve(self.us[k], from);
+            let u = self.us[k];
+            let (st, rec) = match end.filter(|e| e.above <= u) {
+                Some(e) => (None, self.past_end::<S>(u, e)),
+                None => self.solve(u, from),
+            };
+            end = rec.branch_end.or(end);
             let ok = st.as_ref().is_some_and(State::converged);
             out[k] = Some((st, rec));
             if ok {
@@ -138,9 +159,12 @@ impl Branch<'_> {
         let down = self.pass::<S>((0..self.us.len()).rev());
         let mut recs = Vec::new();
         for ((sa, mut ra), (sb, mut rb)) in up.into_iter().zip(down) {
-            let first = match (&sa, &sb) {
-                (Some(a), Some(b)) => prefers(a, b),
-                (a, _) => a.is_some(),
+            let first = match (ra.energy(), rb.energy(), &sa, &sb) {
+                (Some(a), Some(b), _, _) => a <= b,
+                (Some(_), None, _, _) => true,
+                (None, Some(_), _, _) => false,
+                (None, None, Some(a), Some(b)) => prefers(a, b),
+                (None, None, a, _) => a.is_some(),
             };
             let rec = if first {
                 ra.path.insert(0, "upward sweep".into());

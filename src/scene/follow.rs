@@ -1,0 +1,203 @@
+//! Following a branch of physical states in u to where it ends (a fold) or to a target u:
+//! warm steps that grow while they succeed and halve where they leave the branch, so the
+//! end is bracketed between the last physical state and the nearest u above it that has
+//! none. Any [`Scene`]: the verdict comes from the roles of the active constraints.
+
+use super::drive::{substeps, warm};
+use super::{Scene, Spec, State};
+use crate::sqp::Settings;
+
+/// Where a followed branch of open necks ended: between `last` (its last physical state)
+/// and `above` (the nearest u found without one), on `points` points.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BranchEnd {
+    pub last: f64,
+    pub above: f64,
+    pub points: usize,
+}
+
+impl BranchEnd {
+    /// The bracket's midpoint and half-width.
+    pub fn estimate(&self) -> (f64, f64) {
+        (
+            0.5 * (self.last + self.above),
+            0.5 * (self.above - self.last).abs(),
+        )
+    }
+
+    /// One line: where the branch ends.
+    pub fn describe(&self) -> String {
+        format!(
+            "the open-neck branch ends at u_fold ∈ [{}, {}] ({} points)",
+            self.last, self.above, self.points
+        )
+    }
+}
+
+/// How a branch is followed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FollowSettings {
+    /// The first step in u.
+    pub first_step: f64,
+    /// Largest step in u: steps grow up to it while they succeed.
+    pub max_step: f64,
+    /// The end is bracketed to this width in u.
+    pub bracket: f64,
+    /// Most SQP iterations of one step: a step along the branch converges in a few (4–5
+    /// measured up to 1e-3 below the fold at ρ = 0.1), one that needs many has left it.
+    pub max_iterations: usize,
+}
+
+/// A step that succeeded is followed by one this many times longer (up to the largest).
+pub const GROWTH: f64 = 1.5;
+/// A jump of the neck radius by more than this factor in one step is a switch to another
+/// branch, not a continuation of this one (the open branch's neck narrows smoothly).
+pub const NECK_JUMP: f64 = 4.0;
+
+impl Default for FollowSettings {
+    /// Steps of 0.1 to 0.5 in u; the end to 1e-3.
+    fn default() -> Self {
+        Self {
+            first_step: 0.1,
+            max_step: 0.5,
+            bracket: 1e-3,
+            max_iterations: 15,
+        }
+    }
+}
+
+/// Where a followed branch got to.
+pub struct Followed<S: Scene> {
+    /// The last physical state past the start (None if no step succeeded).
+    pub last: Option<State<S>>,
+    /// The nearest u above `last` found without a physical state on the branch; None if the
+    /// target was reached.
+    pub end_above: Option<f64>,
+    /// Every physical state's (u, wrapped fraction, neck radius) along the way, in order.
+    pub trace: Vec<TracePoint>,
+    /// Solves taken.
+    pub solves: usize,
+}
+
+/// One physical state along a followed branch.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct TracePoint {
+    pub u: f64,
+    pub energy: f64,
+    pub wrapped_fraction: f64,
+    pub neck_radius: Option<f64>,
+    /// Whether a particle spacing is held on a bound (tube, chain).
+    pub spacing_held: bool,
+}
+
+impl TracePoint {
+    fn of<S: Scene>(st: &State<S>) -> Self {
+        let o = S::observe(st);
+        Self {
+            u: st.model.spec.u,
+            energy: st.solution.objective,
+            wrapped_fraction: o.wrapped_fraction,
+            neck_radius: o.neck_radius,
+            spacing_held: st.spacing_forces().iter().any(Option::is_some),
+        }
+    }
+}
+
+/// Whether `next` continues the branch of `prev`: physical, and its neck did not jump.
+fn continues(prev: &TracePoint, next: &TracePoint) -> bool {
+    match (prev.neck_radius, next.neck_radius) {
+        (Some(a), Some(b)) => b < NECK_JUMP * a && a < NECK_JUMP * b,
+        _ => true,
+    }
+}
+
+/// Follow the branch of `from` upwards in u to `target` (or downwards if below): the last
+/// physical state, and where the branch ended if before `target`.
+pub fn follow<S: Scene>(
+    from: &State<S>,
+    target: f64,
+    settings: &Settings,
+    how: &FollowSettings,
+) -> Followed<S> {
+    let dir = (target - from.model.spec.u).signum();
+    let settings = &Settings {
+        max_iterations: settings.max_iterations.min(how.max_iterations),
+        ..settings.clone()
+    };
+    let mut step = how.first_step;
+    let mut here = TracePoint::of(from);
+    let (mut last, mut trace, mut solves) = (None::<State<S>>, vec![here], 0);
+    let mut end_above = None;
+    while (target - here.u) * dir > 0.0 {
+        if end_above.is_some_and(|e: f64| (e - here.u).abs() <= how.bracket) {
+            break;
+        }
+        let u = match (target - here.u).abs() <= step {
+            true => target,
+            false => here.u + dir * step,
+        };
+        let prev = last.as_ref().unwrap_or(from);
+        let spec: Spec<S::Options> = prev.model.spec.at(prev.model.spec.rho, u);
+        solves += 1;
+        // (A step that fails in its charts may succeed in those its shape needs.)
+        let on_branch = |s: &State<S>| s.is_physical() && continues(&here, &TracePoint::of(s));
+        let next = warm(&spec, settings, prev)
+            .ok()
+            .map(|s| S::choose_charts(&spec, settings, s))
+            .filter(on_branch)
+            .or_else(|| near_end(&spec, settings, prev, how).filter(on_branch));
+        match next {
+            Some(s) => {
+                here = TracePoint::of(&s);
+                trace.push(here);
+                last = Some(s);
+                end_above = end_above.filter(|&e: &f64| (e - u) * dir > 0.0);
+                step = (step * GROWTH).min(how.max_step);
+                if let Some(e) = end_above {
+                    step = step.min(0.5 * (e - u).abs());
+                }
+            }
+            None => {
+                end_above = Some(u);
+                step = 0.5 * (u - here.u).abs();
+            }
+        }
+    }
+    Followed {
+        last,
+        end_above,
+        trace,
+        solves,
+    }
+}
+
+/// Close to a fold Newton's basin shrinks: a failed step no longer than
+/// [`SUBSTEP_SPAN`] brackets is retried in sub-steps of a quarter bracket each, so that the
+/// end found does not depend on the step that found it.
+pub const SUBSTEP_SPAN: f64 = 4.0;
+
+/// The state of `spec` reached from `prev` in sub-steps of a quarter bracket, where the
+/// step is short enough ([`SUBSTEP_SPAN`]).
+fn near_end<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+    how: &FollowSettings,
+) -> Option<State<S>> {
+    let span = (spec.u - prev.model.spec.u).abs();
+    let n = (span / (0.25 * how.bracket)).ceil() as usize;
+    (span <= SUBSTEP_SPAN * how.bracket && n > 1).then(|| substeps(spec, settings, prev, n))?
+}
+
+impl<S: Scene> Followed<S> {
+    /// Where the branch ended, if before the target: between the last physical u and the
+    /// nearest u above it without one, on the branch's grid.
+    pub fn end(&self, points: usize) -> Option<BranchEnd> {
+        let last = self.trace.last()?.u;
+        self.end_above.map(|above| BranchEnd {
+            last,
+            above,
+            points,
+        })
+    }
+}

@@ -1,0 +1,214 @@
+//! The end of wrapping (model.md, "Beyond the paper"): past the fold of the open-neck branch
+//! a solve is the enveloped state, E = E_env exactly; the fold is bracketed and an
+//! independent fixed-step continuation ends inside the bracket; a neck on the membrane
+//! thickness is a tight neck whose multiplier is dE/dt; no state on a slope or fold-back
+//! limit is ever converged.
+
+mod common;
+
+use common::{config, tubewrap};
+use tubewrap::physics::enveloped;
+use tubewrap::scene::follow::{FollowSettings, follow};
+use tubewrap::scene::single::{Single, SingleOptions};
+use tubewrap::scene::transitions;
+use tubewrap::scene::{Role, Scene, Spec, cold, warm};
+use tubewrap::sqp::Settings;
+
+fn solve_json(args: &[&str]) -> (i32, serde_json::Value) {
+    let out = tubewrap()
+        .args(["solve", "--json"])
+        .args(args)
+        .output()
+        .unwrap();
+    let v = serde_json::from_slice(&out.stdout).unwrap_or(serde_json::Value::Null);
+    (out.status.code().unwrap(), v)
+}
+
+#[test]
+fn past_the_fold_a_solve_is_the_enveloped_state_and_before_it_the_open_one() {
+    let (code, v) = solve_json(&["--scene", "single", "--rho", "0.1", "--u", "10"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["phase"], "enveloped");
+    let e = v["energy"].as_f64().unwrap();
+    // The closed form, minimised over d to round-off, and model.md's five decimals.
+    assert!((e - enveloped(0.1, 10.0, 0.0).energy).abs() < 1e-12, "{e}");
+    assert!((e - (-101.92068)).abs() < 1e-6, "{e}");
+    assert_eq!(v["energy_enveloped"].as_f64(), Some(e));
+    assert!(v["message"].as_str().unwrap().contains("u_fold ∈ ["), "{v}");
+    assert_eq!(v["wrapped_fraction"], 1.0);
+    // At u = 7.5 the open branch still exists and lies below E_env = −70.157: model.md's
+    // −71.485 to its rounding plus the 1000-point discretisation error (3e-4).
+    let (code, v) = solve_json(&["--scene", "single", "--rho", "0.1", "--u", "7.5"]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["phase"], "open");
+    let (e, env) = (
+        v["energy"].as_f64().unwrap(),
+        v["energy_enveloped"].as_f64().unwrap(),
+    );
+    assert!((e - (-71.485)).abs() < 1e-3, "{e}");
+    assert!((env - (-70.15732)).abs() < 1e-5 && e < env, "{e} vs {env}");
+}
+
+#[test]
+fn a_tube_and_a_chain_past_their_folds_are_enveloped_strings() {
+    for (args, n) in [
+        (vec!["--scene", "tube", "--rho", "0.1", "--u", "10"], 1.0),
+        (
+            vec![
+                "--scene",
+                "chain",
+                "--particles",
+                "2",
+                "--rho",
+                "0.1",
+                "--u",
+                "10",
+            ],
+            2.0,
+        ),
+    ] {
+        let (code, v) = solve_json(&[args.as_slice(), &["--points", "400"]].concat());
+        assert_eq!(code, 0, "{v}");
+        assert_eq!(v["phase"], "enveloped", "{args:?}");
+        let e = v["energy"].as_f64().unwrap();
+        assert!(
+            (e - n * enveloped(0.1, 10.0, 0.0).energy).abs() < 1e-10,
+            "{e}"
+        );
+    }
+}
+
+/// 400 points: the fold moves by ~1e-3 from 250 to 1000 points, so a coarse grid tests the
+/// bracketing, not the discretisation.
+const POINTS: usize = 400;
+
+#[test]
+fn the_fold_is_bracketed_and_a_fixed_step_continuation_ends_inside() {
+    let settings = Settings::default();
+    let spec = Spec::with_options(0.1, 0.0, POINTS, SingleOptions::default());
+    let (t, _) = transitions::single(&spec, &settings).unwrap();
+    let fold = t.u_fold.expect("the open branch ends");
+    assert!(fold.width() <= 2e-3, "{fold:?}");
+    // model.md: "near 7.68" at ρ = 0.1.
+    assert!((fold.mid() - 7.68).abs() < 0.05, "{fold:?}");
+    let half = t.u_half.expect("x passes 1/2");
+    assert!(
+        half.width() <= 2e-3 && half.lo > 1.5 && half.hi < 2.5,
+        "{half:?}"
+    );
+    // The bracketing against fixed steps of a quarter bracket, both from one state 0.01
+    // below the fold (the grid is refitted along a path, and the fold of the discretised
+    // problem moves with it by ~1e-3, so both start from the same state).
+    const STEP: f64 = 2.5e-4;
+    let start = cold::<Single>(&spec.at(0.1, fold.lo - 0.01), &settings).unwrap();
+    assert!(start.is_physical());
+    let f = follow(&start, 8.0, &settings, &FollowSettings::default());
+    let (lo, hi) = (
+        f.trace.last().unwrap().u,
+        f.end_above.expect("the branch ends"),
+    );
+    assert!(hi - lo <= 1e-3, "[{lo}, {hi}]");
+    let mut cur = start;
+    let last = loop {
+        let u = cur.model.spec.u + STEP;
+        let s = spec.at(0.1, u);
+        let next = warm(&s, &settings, &cur)
+            .ok()
+            .map(|n| Single::choose_charts(&s, &settings, n));
+        match next {
+            Some(n) if n.is_physical() => cur = n,
+            _ => break cur.model.spec.u,
+        }
+        assert!(u < hi + 0.05, "the fixed steps passed the fold at {u}");
+    };
+    // The fixed-step end [last, last + STEP] meets the bracket.
+    assert!(
+        last <= hi && last + STEP >= lo,
+        "fixed steps end at {last}, bracket [{lo}, {hi}]"
+    );
+}
+
+#[test]
+fn a_tight_necks_multiplier_is_the_derivative_of_the_energy_in_the_thickness() {
+    // At ρ = 0.1, u = 7.5 the open neck is 0.18R wide: t = 0.2 holds it on the floor.
+    let settings = Settings::default();
+    let solve = |t: f64| {
+        let o = SingleOptions {
+            membrane_thickness: t,
+            ..SingleOptions::default()
+        };
+        cold::<Single>(&Spec::with_options(0.1, 7.5, POINTS, o), &settings).unwrap()
+    };
+    let st = solve(0.2);
+    assert!(st.is_physical() && st.tight_neck());
+    let floor =
+        |a: &&tubewrap::sqp::ActiveConstraint| st.model.roles.of(a) == Some(Role::NeckFloor);
+    let lambda: f64 = st
+        .solution
+        .active
+        .iter()
+        .filter(floor)
+        .map(|a| a.multiplier)
+        .sum();
+    // Central difference: truncation h²|E'''|/6 and the solves' 1e-8 tolerance over 2h,
+    // both below 1e-5; measured agreement 3e-6.
+    let h = 1e-3;
+    let fd = (solve(0.2 + h).solution.objective - solve(0.2 - h).solution.objective) / (2.0 * h);
+    assert!(lambda > 0.1, "the floor holds the neck: {lambda}");
+    assert!(
+        (lambda - fd).abs() < 1e-4 * lambda,
+        "λ = {lambda}, dE/dt = {fd}"
+    );
+    // The run reports it: phase tight_neck, the floor active with its multiplier.
+    let (code, v) = solve_json(&[
+        "--scene",
+        "single",
+        "--rho",
+        "0.1",
+        "--u",
+        "7.5",
+        "--points",
+        "400",
+        "--membrane-thickness",
+        "0.2",
+    ]);
+    assert_eq!(code, 0, "{v}");
+    assert_eq!(v["phase"], "tight_neck");
+    let active = v["active"].as_array().unwrap();
+    assert!(active.iter().any(|a| a["role"] == "neck_floor"), "{v}");
+}
+
+#[test]
+fn no_state_on_a_slope_or_fold_back_limit_is_converged() {
+    let text = "[[sweep]]\nname = \"single\"\nscene = \"single\"\nrho = [0.1, 0.3]\n\
+                u = [6.0, 7.0, 7.7, 8.0, 10.0]\npoints = 300\n\
+                [[sweep]]\nname = \"tube\"\nscene = \"tube\"\nrho = 0.1\n\
+                u = [8.0, 8.5, 9.0, 12.0]\npoints = 300\n";
+    let f = config(text);
+    let dir = tempfile::tempdir().unwrap();
+    tubewrap()
+        .arg("run")
+        .arg(f.path())
+        .arg("--out")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let limits = ["slope_limit", "fold_back", "flare_reach"];
+    let mut enveloped = 0;
+    for sweep in ["single", "tube"] {
+        let path = dir.path().join(sweep).join("summary.json");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        for st in s["per_state"].as_array().unwrap() {
+            if st["status"] != "converged" {
+                continue;
+            }
+            enveloped += (st["phase"] == "enveloped") as usize;
+            for a in st["active"].as_array().unwrap() {
+                let role = a["role"].as_str().unwrap_or("");
+                assert!(!limits.contains(&role), "{sweep}: {a} in a converged state");
+            }
+        }
+    }
+    assert!(enveloped >= 3, "past the folds the states are enveloped");
+}
