@@ -199,7 +199,11 @@ impl Scene for Chain {
     type Options = ChainOptions;
     const SWEEP: Sweep = Sweep::OneWay;
     /// At u = 3 both cold starts reach physical states.
-    const FALLBACK: Fallback = Fallback { u: 3.0, step: 0.5 };
+    const FALLBACK: Fallback = Fallback {
+        u: 3.0,
+        step: 0.5,
+        follow_above: f64::INFINITY,
+    };
 
     fn min_points(o: &ChainOptions) -> usize {
         MIN_POINTS_SINGLE * o.particles

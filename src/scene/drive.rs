@@ -5,7 +5,7 @@
 //! takes from a neighbouring state.
 
 use super::follow::{FollowSettings, follow};
-use super::{Scene, SceneError, Spec, Start, State, Verdict};
+use super::{BranchEnd, Scene, SceneError, Spec, Start, State, Verdict};
 use crate::sqp::{Settings, Sqp};
 
 /// Most re-fits of a grid after the first solve.
@@ -164,6 +164,11 @@ fn cold_with<S: Scene>(
             }
         }
     }
+    if spec.u > S::FALLBACK.follow_above
+        && let Ok(st) = fallback(spec, settings, bracket)
+    {
+        return Ok(st);
+    }
     let direct = best_start(spec, settings);
     if direct.as_ref().is_ok_and(State::is_physical) || spec.u == S::FALLBACK.u {
         return direct;
@@ -215,13 +220,40 @@ fn follow_to<S: Scene>(
         .push(format!("followed in u in {} steps", f.solves));
     match end {
         None => Some(last),
-        Some(e) if ends_wrapping(&last) => {
-            last.path.push(e.describe());
-            last.branch_end = Some(e);
-            Some(last)
-        }
+        Some(e) if ends_wrapping(&last) => Some(jump_or_end(spec.u, settings, last, e)),
         Some(_) => None,
     }
+}
+
+/// Past the end `e` of the open branch of `last`: the state a step from it to `u` lands on
+/// if that is physical (another branch, e.g. a neck on a thick floor, which the record then
+/// weighs against E_env), else `last` marked with the branch end.
+fn jump_or_end<S: Scene>(
+    u: f64,
+    settings: &Settings,
+    mut last: State<S>,
+    e: BranchEnd,
+) -> State<S> {
+    let target = last.model.spec.at(last.model.spec.rho, u);
+    // (Capped as the follow's steps are: a step that lands on a state does so quickly.)
+    let capped = Settings {
+        max_iterations: settings
+            .max_iterations
+            .min(FollowSettings::default().max_iterations),
+        ..settings.clone()
+    };
+    let other = warm(&target, &capped, &last).map(|o| S::choose_charts(&target, &capped, o));
+    if let Ok(mut other) = other
+        && other.is_physical()
+    {
+        other
+            .path
+            .insert(0, format!("{}; a step across it to u = {u}", e.describe()));
+        return other;
+    }
+    last.path.push(e.describe());
+    last.branch_end = Some(e);
+    last
 }
 
 /// Follow the branch from a cold state at the scene's fallback u to `spec.u`, on the

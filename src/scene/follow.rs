@@ -172,9 +172,9 @@ pub fn follow<S: Scene>(
 }
 
 /// Close to a fold Newton's basin shrinks: a failed step no longer than
-/// [`SUBSTEP_SPAN`] brackets is retried in sub-steps of a quarter bracket each, so that the
-/// end found does not depend on the step that found it.
-pub const SUBSTEP_SPAN: f64 = 4.0;
+/// [`SUBSTEP_SPAN`] brackets is retried in sub-steps of a quarter bracket each (at most
+/// four), so that the end found does not depend on the step that found it.
+pub const SUBSTEP_SPAN: f64 = 1.0;
 
 /// The state of `spec` reached from `prev` in sub-steps of a quarter bracket, where the
 /// step is short enough ([`SUBSTEP_SPAN`]).

@@ -87,11 +87,14 @@ pub enum Sweep {
     BothWays,
 }
 
-/// Where a cold solve that found no physical state continues from, and in what steps of u.
+/// Where a cold solve that found no physical state continues from, and in what steps of u;
+/// above `follow_above` a cold solve continues from there first (its analytic start is far
+/// from the states there, and the open branch may have ended).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fallback {
     pub u: f64,
     pub step: f64,
+    pub follow_above: f64,
 }
 
 /// A start: a built problem and a vector to start its solve from.

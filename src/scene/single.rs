@@ -173,8 +173,14 @@ impl Scene for Single {
     type Grid = Grid;
     const NAME: &'static str = "single";
     const SWEEP: Sweep = Sweep::OneWay;
-    /// u = 2 is about half wrapped at every ρ: an easy state.
-    const FALLBACK: Fallback = Fallback { u: 2.0, step: 0.25 };
+    /// u = 2 is about half wrapped at every ρ: an easy state. From u = 6 on the particle is
+    /// wrapped beyond x = 0.97 and the open branch ends from u ≈ 6.5 (ρ = 0.3): the
+    /// continuation is the quicker way there and finds the end.
+    const FALLBACK: Fallback = Fallback {
+        u: 2.0,
+        step: 0.25,
+        follow_above: 6.0,
+    };
 
     fn options(cfg: &Config) -> SingleOptions {
         let graded = cfg.grid.kind == GridKind::Graded;

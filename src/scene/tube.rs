@@ -256,7 +256,11 @@ impl Scene for Tube {
     /// The tube has two branches a one-way sweep can miss (model.md).
     const SWEEP: Sweep = Sweep::BothWays;
     /// At u = 2 both branches meet the hard-sphere bound.
-    const FALLBACK: Fallback = Fallback { u: 2.0, step: 0.1 };
+    const FALLBACK: Fallback = Fallback {
+        u: 2.0,
+        step: 0.1,
+        follow_above: f64::INFINITY,
+    };
     type Options = TubeOptions;
     /// A uniform grid of `points` on the half period: nothing to store.
     type Grid = ();
