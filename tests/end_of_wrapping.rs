@@ -212,3 +212,40 @@ fn no_state_on_a_slope_or_fold_back_limit_is_converged() {
     }
     assert!(enveloped >= 3, "past the folds the states are enveloped");
 }
+
+#[test]
+fn transitions_on_the_command_line_give_brackets_for_each_rho() {
+    let out = tubewrap()
+        .args([
+            "transitions",
+            "--rho",
+            "0.1,0.3",
+            "--points",
+            "300",
+            "--json",
+        ])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for (row, rho) in rows.iter().zip([0.1, 0.3]) {
+        assert_eq!(row["rho"], rho);
+        let (lo, hi) = (
+            row["u_fold"]["lo"].as_f64().unwrap(),
+            row["u_fold"]["hi"].as_f64().unwrap(),
+        );
+        assert!(hi > lo && hi - lo <= 1e-3 + 1e-12, "{row}");
+    }
+    // model.md: the fold is near 7.68 at ρ = 0.1 (at ρ = 0.3 it says near 6.5; this model's
+    // branch ends at 6.09 there, with its neck still 0.6R wide: see the README).
+    let fold = |k: usize| rows[k]["u_fold"]["lo"].as_f64().unwrap();
+    assert!((fold(0) - 7.68).abs() < 0.05 && fold(1) < fold(0), "{v}");
+    // A bad ρ names the flag.
+    let out = tubewrap()
+        .args(["transitions", "--rho", "2"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("--rho"), "{err}");
+}
