@@ -145,6 +145,7 @@ pub fn follow<S: Scene>(
             .ok()
             .map(|s| S::choose_charts(&spec, settings, s))
             .filter(on_branch)
+            .or_else(|| refitted(&spec, settings, prev).filter(on_branch))
             .or_else(|| near_end(&spec, settings, prev, how).filter(on_branch));
         match next {
             Some(s) => {
@@ -169,6 +170,18 @@ pub fn follow<S: Scene>(
         trace,
         solves,
     }
+}
+
+/// A step from the neighbour's shape on a grid fitted to it (a warm step keeps the
+/// neighbour's grid, which a moving neck can outgrow).
+fn refitted<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+) -> Option<State<S>> {
+    let start = S::start_like(spec, prev).ok()?;
+    let st = super::drive::solve(settings, start).ok()?;
+    Some(S::choose_charts(spec, settings, st))
 }
 
 /// Close to a fold Newton's basin shrinks: a failed step no longer than
