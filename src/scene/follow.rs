@@ -43,8 +43,9 @@ pub struct FollowSettings {
     pub max_step: f64,
     /// The end is bracketed to this width in u.
     pub bracket: f64,
-    /// Most SQP iterations of one step: a step along the branch converges in a few (4–5
-    /// measured up to 1e-3 below the fold at ρ = 0.1), one that needs many has left it.
+    /// Most SQP iterations of one step: a step along the branch converges in a few (4–8
+    /// measured at ρ = 0.1; with 15 the fold's bracket there is that found with 50, with 10
+    /// the fold is lost), one that needs many has left it.
     pub max_iterations: usize,
 }
 
