@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{config, csv_rows, tubewrap};
+use common::{config, csv_rows, out_to, tubewrap};
 use predicates::prelude::*;
 
 const GOOD: &str = "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0, 3.0]\n";
@@ -210,13 +210,7 @@ fn run_writes_tables_and_summary_and_resumes() {
         "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0]\n[grid]\npoints = 400\n",
     );
     let dir = tempfile::tempdir().unwrap();
-    tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .success();
+    out_to("run", f.path(), dir.path()).success();
     for name in [
         "results.csv",
         "profiles.csv",
@@ -234,13 +228,7 @@ fn run_writes_tables_and_summary_and_resumes() {
     assert_eq!(summary["tubewrap_version"], env!("CARGO_PKG_VERSION"));
     let before = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
     // A second run finds every state in the checkpoint and writes the same numbers.
-    tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .success();
+    out_to("run", f.path(), dir.path()).success();
     let after = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
     assert_eq!(before, after);
 }
@@ -314,13 +302,7 @@ fn shards_merge_into_the_files_of_one_run_and_threads_do_not_change_results() {
     let whole = dir.path().join("whole");
     let serial = dir.path().join("serial");
     let merged = dir.path().join("merged");
-    tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(&whole)
-        .assert()
-        .success();
+    out_to("run", f.path(), &whole).success();
     // One thread: the branches run one after another.
     tubewrap()
         .env("RAYON_NUM_THREADS", "1")
@@ -403,13 +385,7 @@ fn interrupted_sweep_resumes(text: &str) {
     let f = config(text);
     let dir = tempfile::tempdir().unwrap();
     let run = || {
-        tubewrap()
-            .arg("run")
-            .arg(f.path())
-            .arg("--out")
-            .arg(dir.path())
-            .assert()
-            .success();
+        out_to("run", f.path(), dir.path()).success();
     };
     run();
     let before = results_without_times(dir.path());
@@ -526,13 +502,7 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     let text = "[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = [3.0]\n\
                 [grid]\npoints = 300\n[solver]\nmax_iterations = 2\n";
     let f = config(text);
-    let out = tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .code(1);
+    let out = out_to("run", f.path(), dir.path()).code(1);
     let said = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     assert!(said.contains("ρ = 0.1, u = 3: max_iterations:"), "{said}");
     let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();

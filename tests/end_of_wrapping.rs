@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{config, tubewrap};
+use common::{config, out_to, tubewrap};
 use tubewrap::physics::enveloped;
 use tubewrap::scene::follow::{FollowSettings, follow};
 use tubewrap::scene::single::{Single, SingleOptions};
@@ -88,12 +88,13 @@ fn the_fold_is_bracketed_and_a_fixed_step_continuation_ends_inside() {
     let spec = Spec::with_options(0.1, 0.0, POINTS, SingleOptions::default());
     let (t, _) = transitions::single(&spec, &settings).unwrap();
     let fold = t.u_fold.expect("the open branch ends");
-    assert!(fold.width() <= 2e-3, "{fold:?}");
+    // The bracket is bisected to 1e-3 (the issue allows 2e-3).
+    assert!(fold.width() <= 1e-3 + 1e-12, "{fold:?}");
     // model.md: "near 7.68" at ρ = 0.1.
     assert!((fold.mid() - 7.68).abs() < 0.05, "{fold:?}");
     let half = t.u_half.expect("x passes 1/2");
     assert!(
-        half.width() <= 2e-3 && half.lo > 1.5 && half.hi < 2.5,
+        half.width() <= 1e-3 + 1e-12 && half.lo > 1.75 && half.hi < 2.25,
         "{half:?}"
     );
     // The bracketing against fixed steps of a quarter bracket, both from one state 0.01
@@ -151,14 +152,11 @@ fn a_tight_necks_multiplier_is_the_derivative_of_the_energy_in_the_thickness() {
         .map(|a| a.multiplier)
         .sum();
     // Central difference: truncation h²|E'''|/6 and the solves' 1e-8 tolerance over 2h,
-    // both below 1e-5; measured agreement 3e-6.
+    // both below 1e-5; measured agreement 3.3e-6.
     let h = 1e-3;
     let fd = (solve(0.2 + h).solution.objective - solve(0.2 - h).solution.objective) / (2.0 * h);
     assert!(lambda > 0.1, "the floor holds the neck: {lambda}");
-    assert!(
-        (lambda - fd).abs() < 1e-4 * lambda,
-        "λ = {lambda}, dE/dt = {fd}"
-    );
+    assert!((lambda - fd).abs() < 1e-5, "λ = {lambda}, dE/dt = {fd}");
     // The run reports it: phase tight_neck, the floor active with its multiplier.
     let (code, v) = solve_json(&[
         "--scene",
@@ -186,13 +184,7 @@ fn no_state_on_a_slope_or_fold_back_limit_is_converged() {
                 u = [8.0, 8.5, 9.0, 12.0]\npoints = 300\n";
     let f = config(text);
     let dir = tempfile::tempdir().unwrap();
-    tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .success();
+    out_to("run", f.path(), dir.path()).success();
     let limits = ["slope_limit", "fold_back", "flare_reach"];
     let mut enveloped = 0;
     for sweep in ["single", "tube"] {

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{config, read_csv, tubewrap};
+use common::{config, out_to, read_csv, tubewrap};
 use std::collections::BTreeSet;
 
 /// The values of column `name` as numbers (None for empty cells).
@@ -38,13 +38,7 @@ fn fig5_with(rhos: &str, us: &str) -> String {
 fn fig5_with_other_rho_writes_exactly_those() {
     let f = config(&fig5_with("[0.05, 0.15]", "[2.0, 2.4, 3.0]"));
     let dir = tempfile::tempdir().unwrap();
-    tubewrap()
-        .arg("figure")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .success();
+    out_to("figure", f.path(), dir.path()).success();
     let table = read_csv(&dir.path().join("delta_E.csv"));
     let rhos: BTreeSet<String> = table.1.iter().map(|r| r[0].clone()).collect();
     assert_eq!(
@@ -90,13 +84,7 @@ const DELTA_E: &str = "[units]\nradius_nm = 10.0\nkappa_kT = 20.0\n\
 fn a_derived_delta_e_has_combined_error_bars_and_physical_columns() {
     let f = config(DELTA_E);
     let dir = tempfile::tempdir().unwrap();
-    tubewrap()
-        .arg("run")
-        .arg(f.path())
-        .arg("--out")
-        .arg(dir.path())
-        .assert()
-        .success();
+    out_to("run", f.path(), dir.path()).success();
     let d = read_csv(&dir.path().join("delta_E.csv"));
     let one = |name: &str| column(&d, name)[0].unwrap_or_else(|| panic!("{name} empty"));
     let (de, bar) = (one("delta_E"), one("delta_E_error_bar"));

@@ -4,7 +4,7 @@
 //! continuation from an easy state when none is physical), and the continuation a sweep
 //! takes from a neighbouring state.
 
-use super::follow::{FollowSettings, follow};
+use super::follow::{BRACKET, FollowSettings, follow};
 use super::{BranchEnd, Scene, SceneError, Spec, Start, State, Verdict};
 use crate::sqp::{Settings, Sqp};
 
@@ -141,7 +141,7 @@ pub fn cold<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
 ) -> Result<State<S>, SceneError> {
-    cold_with(spec, settings, FollowSettings::default().bracket)
+    cold_with(spec, settings, BRACKET)
 }
 
 /// [`cold`], a branch end on this grid bracketed to `bracket`.
@@ -184,21 +184,12 @@ fn cold_with<S: Scene>(
     }
 }
 
-/// The end of wrapping is where the open-neck branch ends with its particle nearly wholly
-/// wrapped (x = 0.993 at the fold at ρ = 0.1); a branch that ends less wrapped (the weakly
-/// wrapped one near u = 2 at small ρ) jumps to deeper wrapping, not to envelopment.
-pub const ENVELOPING_FRACTION: f64 = 0.9;
 /// A state this far past the branch end on the coarse grid is past it on the fine grid
 /// too: the end moved by 1e-3 in u from 250 to 1000 points at ρ = 0.1 (measured).
 pub const END_MARGIN: f64 = 0.05;
 /// A coarse grid brackets a branch end only as well as [`END_MARGIN`] needs (the fine grid
 /// brackets it to 1e-3 where a state is near it).
 pub const COARSE_BRACKET: f64 = 0.5 * END_MARGIN;
-
-/// Whether a branch that ended after `last` ended in envelopment.
-fn ends_wrapping<S: Scene>(last: &State<S>) -> bool {
-    S::observe(last).wrapped_fraction >= ENVELOPING_FRACTION
-}
 
 /// Follow the branch of `from` to `spec.u`, bracketing its end to `bracket`: the state
 /// there, or the branch's last state with where it ended (if it ended in envelopment); None
@@ -214,13 +205,13 @@ fn follow_to<S: Scene>(
         ..FollowSettings::default()
     };
     let f = follow(&from, spec.u, settings, &how);
-    let end = f.end(from.model.spec.points);
+    let (end, wrapping) = (f.end(from.model.spec.points), f.ends_wrapping());
     let mut last = f.last.unwrap_or(from);
     last.path
         .push(format!("followed in u in {} steps", f.solves));
     match end {
         None => Some(last),
-        Some(e) if ends_wrapping(&last) => Some(jump_or_end(spec.u, settings, last, e)),
+        Some(e) if wrapping => Some(jump_or_end(spec.u, settings, last, e)),
         Some(_) => None,
     }
 }
@@ -236,12 +227,7 @@ fn jump_or_end<S: Scene>(
 ) -> State<S> {
     let target = last.model.spec.at(last.model.spec.rho, u);
     // (Capped as the follow's steps are: a step that lands on a state does so quickly.)
-    let capped = Settings {
-        max_iterations: settings
-            .max_iterations
-            .min(FollowSettings::default().max_iterations),
-        ..settings.clone()
-    };
+    let capped = FollowSettings::default().capped(settings);
     let other = warm(&target, &capped, &last).map(|o| S::choose_charts(&target, &capped, o));
     if let Ok(mut other) = other
         && other.is_physical()
@@ -306,9 +292,7 @@ fn finish_on<S: Scene>(
         .ok_or_else(stopped)?;
     match fine.model.spec.u == spec.u {
         true => Ok(fine),
-        false => {
-            follow_to(spec, settings, fine, FollowSettings::default().bracket).ok_or_else(stopped)
-        }
+        false => follow_to(spec, settings, fine, BRACKET).ok_or_else(stopped),
     }
 }
 
@@ -361,16 +345,9 @@ pub fn from_neighbour<S: Scene>(
         return Ok(st);
     }
     // (Only a step in u alone is followed: an L-scan or a step in ρ is not a branch in u.)
-    let in_u = prev.model.spec.at(spec.rho, spec.u) == *spec && prev.model.spec.rho == spec.rho;
     if prev.is_physical()
-        && in_u
-        && prev.model.spec.u != spec.u
-        && let Some(f) = follow_to(
-            spec,
-            settings,
-            State::clone_of(prev),
-            FollowSettings::default().bracket,
-        )
+        && prev.model.spec.steps_in_u_to(spec)
+        && let Some(f) = follow_to(spec, settings, State::clone_of(prev), BRACKET)
     {
         return Ok(better(st, f));
     }

@@ -17,14 +17,6 @@ pub struct BranchEnd {
 }
 
 impl BranchEnd {
-    /// The bracket's midpoint and half-width.
-    pub fn estimate(&self) -> (f64, f64) {
-        (
-            0.5 * (self.last + self.above),
-            0.5 * (self.above - self.last).abs(),
-        )
-    }
-
     /// One line: where the branch ends.
     pub fn describe(&self) -> String {
         format!(
@@ -49,6 +41,13 @@ pub struct FollowSettings {
     pub max_iterations: usize,
 }
 
+/// Branch ends (and the transitions built on them) are bracketed to this width in u.
+pub const BRACKET: f64 = 1e-3;
+/// The end of wrapping is where the open-neck branch ends with its particle nearly wholly
+/// wrapped (x = 0.993 at the fold at ρ = 0.1); a branch that ends less wrapped (the weakly
+/// wrapped one near u = 2 at small ρ) jumps to deeper wrapping, not to envelopment.
+pub const ENVELOPING_FRACTION: f64 = 0.9;
+
 /// A step that succeeded is followed by one this many times longer (up to the largest).
 pub const GROWTH: f64 = 1.5;
 /// A jump of the neck radius by more than this factor in one step is a switch to another
@@ -61,8 +60,18 @@ impl Default for FollowSettings {
         Self {
             first_step: 0.1,
             max_step: 0.5,
-            bracket: 1e-3,
+            bracket: BRACKET,
             max_iterations: 15,
+        }
+    }
+}
+
+impl FollowSettings {
+    /// `settings` with at most this follow's iterations per solve.
+    pub fn capped(&self, settings: &Settings) -> Settings {
+        Settings {
+            max_iterations: settings.max_iterations.min(self.max_iterations),
+            ..settings.clone()
         }
     }
 }
@@ -121,10 +130,7 @@ pub fn follow<S: Scene>(
     how: &FollowSettings,
 ) -> Followed<S> {
     let dir = (target - from.model.spec.u).signum();
-    let settings = &Settings {
-        max_iterations: settings.max_iterations.min(how.max_iterations),
-        ..settings.clone()
-    };
+    let settings = &how.capped(settings);
     let mut step = how.first_step;
     let mut here = TracePoint::of(from);
     let (mut last, mut trace, mut solves) = (None::<State<S>>, vec![here], 0);
@@ -140,17 +146,21 @@ pub fn follow<S: Scene>(
         let prev = last.as_ref().unwrap_or(from);
         let spec: Spec<S::Options> = prev.model.spec.at(prev.model.spec.rho, u);
         solves += 1;
-        // (A step that fails in its charts may succeed in those its shape needs.)
-        let on_branch = |s: &State<S>| s.is_physical() && continues(&here, &TracePoint::of(s));
+        // (A step that fails in its charts may succeed in those its shape needs.) Each
+        // candidate is observed once.
+        let on_branch = |s: State<S>| {
+            let p = TracePoint::of(&s);
+            (s.is_physical() && continues(&here, &p)).then_some((p, s))
+        };
         let next = warm(&spec, settings, prev)
             .ok()
             .map(|s| S::choose_charts(&spec, settings, s))
-            .filter(on_branch)
-            .or_else(|| refitted(&spec, settings, prev).filter(on_branch))
-            .or_else(|| near_end(&spec, settings, prev, how).filter(on_branch));
+            .and_then(on_branch)
+            .or_else(|| refitted(&spec, settings, prev).and_then(on_branch))
+            .or_else(|| near_end(&spec, settings, prev, how).and_then(on_branch));
         match next {
-            Some(s) => {
-                here = TracePoint::of(&s);
+            Some((p, s)) => {
+                here = p;
                 trace.push(here);
                 last = Some(s);
                 end_above = end_above.filter(|&e: &f64| (e - u) * dir > 0.0);
@@ -204,6 +214,16 @@ fn near_end<S: Scene>(
 }
 
 impl<S: Scene> Followed<S> {
+    /// Whether the branch ended (before its target) in envelopment: its last state nearly
+    /// wholly wrapped ([`ENVELOPING_FRACTION`]).
+    pub fn ends_wrapping(&self) -> bool {
+        self.end_above.is_some()
+            && self
+                .trace
+                .last()
+                .is_some_and(|p| p.wrapped_fraction >= ENVELOPING_FRACTION)
+    }
+
     /// Where the branch ended, if before the target: between the last physical u and the
     /// nearest u above it without one, on the branch's grid.
     pub fn end(&self, points: usize) -> Option<BranchEnd> {

@@ -68,6 +68,14 @@ impl<O: Clone> Spec<O> {
         }
     }
 
+    /// Whether `next` is this spec at another u only (a step a branch in u can take).
+    pub fn steps_in_u_to(&self, next: &Self) -> bool
+    where
+        O: PartialEq,
+    {
+        self.rho == next.rho && self.u != next.u && self.at(next.rho, next.u) == *next
+    }
+
     /// The same spec on another number of points.
     pub fn with_points(&self, points: usize) -> Self {
         Self {

@@ -4,15 +4,13 @@
 //! Each is bracketed: the branches are followed in u, and each crossing the steps pass is
 //! bisected with warm solves to [`BRACKET`].
 
-use super::drive::{ENVELOPING_FRACTION, cold};
-use super::follow::{FollowSettings, Followed, TracePoint, follow};
+use super::drive::cold;
+use super::follow::{BRACKET, FollowSettings, Followed, TracePoint, follow};
 use super::single::{Single, SingleOptions};
 use super::{Scene, SceneError, Spec, State, warm};
 use crate::sqp::Settings;
 use serde::Serialize;
 
-/// Every transition is bracketed to this width in u.
-pub const BRACKET: f64 = 1e-3;
 /// Branches start here: weakly wrapped at every ρ of interest, an easy cold start.
 pub const U_START: f64 = 0.5;
 /// And are followed to here (past the open branch's end at every ρ ≥ 0.005).
@@ -75,14 +73,13 @@ pub fn branch<S: Scene>(
     Ok((start, f))
 }
 
-/// The end of a followed branch as a bracket, if it ended in envelopment (its last state
-/// nearly wholly wrapped, [`ENVELOPING_FRACTION`]).
+/// The end of a followed branch as a bracket, if it ended in envelopment.
 fn fold<S: Scene>(f: &Followed<S>) -> Option<Bracket> {
-    let last = f.trace.last()?;
-    let wrapped = last.wrapped_fraction >= ENVELOPING_FRACTION;
-    f.end_above
-        .filter(|_| wrapped)
-        .map(|hi| Bracket { lo: last.u, hi })
+    let e = f.end(0).filter(|_| f.ends_wrapping())?;
+    Some(Bracket {
+        lo: e.last,
+        hi: e.above,
+    })
 }
 
 /// Bisect a predicate that is false at `lo` and true at `hi` to [`BRACKET`]; `probe(u)`

@@ -197,11 +197,11 @@ impl StateRecord {
             };
         }
         let mut rec = Self::of_state(spec, st, fingerprint);
-        rec.branch_end = st.branch_end;
-        rec.energy_enveloped = Some(n as f64 * env.energy);
+        let e_env = n as f64 * env.energy;
+        (rec.branch_end, rec.energy_enveloped) = (st.branch_end, Some(e_env));
         match (ended, rec.energy()) {
             (Some(end), _) => rec.envelop(&env, n, &end.describe()),
-            (None, Some(e)) if n as f64 * env.energy < e => {
+            (None, Some(e)) if e_env < e => {
                 let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
                 rec.envelop(&env, n, &why)
             }
@@ -223,17 +223,11 @@ impl StateRecord {
         rec
     }
 
-    /// The enveloped record at (ρ, u) past a branch end a sweep found below it (no solve);
-    /// `fits(shell)` says whether shells of that radius fit the scene.
-    pub fn past_end(
-        (rho, u, points): (f64, f64, usize),
-        particles: usize,
-        end: BranchEnd,
-        fits: impl Fn(f64) -> bool,
-        fingerprint: &str,
-    ) -> Self {
-        let env = enveloped(rho, u, 0.0);
-        if !fits(1.0 + env.distance) {
+    /// The enveloped record of `spec` past a branch end a sweep found below it (no solve).
+    pub fn past_end<S: Scene>(spec: &Spec<S::Options>, end: BranchEnd, fingerprint: &str) -> Self {
+        let (rho, u, points) = (spec.rho, spec.u, spec.points);
+        let (env, particles) = (enveloped(rho, u, 0.0), S::particles(&spec.options));
+        if !S::fits_shells(&spec.options, 1.0 + env.distance) {
             return Self::no_envelope(rho, u, points, end, fingerprint);
         }
         let mut rec = Self::failed(rho, u, points, String::new(), fingerprint);

@@ -54,10 +54,7 @@ impl Branch<'_> {
 
     /// The enveloped record at u, past the end of the branch found below it.
     fn past_end<S: Scene>(&self, u: f64, end: BranchEnd) -> StateRecord {
-        let (points, o) = (self.cfg.grid.points, S::options(self.cfg));
-        let fits = |shell: f64| S::fits_shells(&o, shell);
-        let at = (self.rho, u, points);
-        let mut rec = StateRecord::past_end(at, S::particles(&o), end, fits, self.fingerprint);
+        let mut rec = StateRecord::past_end::<S>(&self.spec::<S>(u), end, self.fingerprint);
         super::exact_error(self.cfg, &mut rec);
         rec
     }

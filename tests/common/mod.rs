@@ -9,6 +9,20 @@ pub fn tubewrap() -> Command {
     Command::cargo_bin("tubewrap").unwrap()
 }
 
+/// `tubewrap <command> <config> --out <dir>`, asserted on by the caller.
+pub fn out_to(
+    command: &str,
+    config: impl AsRef<std::ffi::OsStr>,
+    dir: impl AsRef<std::ffi::OsStr>,
+) -> assert_cmd::assert::Assert {
+    tubewrap()
+        .arg(command)
+        .arg(config)
+        .arg("--out")
+        .arg(dir)
+        .assert()
+}
+
 /// `text` in a temporary `.toml` file (removed when dropped).
 pub fn config(text: &str) -> tempfile::NamedTempFile {
     let mut f = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
