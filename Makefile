@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures convergence phases bench lint clean-results $(FIGURES)
+.PHONY: all build test figures convergence phases tension bench lint clean-results $(FIGURES)
 
 all: build
 
@@ -35,6 +35,13 @@ convergence: build
 # the ΔE map of tubes: results/phases/ (about 1.5 minutes; not part of `figures`).
 phases: build
 	$(BIN) figure configs/phases.toml --out results/phases
+	$(BIN) index results
+
+# Membrane tension: E_1p and x against u on both branches, the (σ̃, u) wrapping diagrams at
+# ρ = 0.01 and 0.1, and ΔE and the tube's L under tension: results/tension/ (about 45 s; not
+# part of `figures`).
+tension: build
+	$(BIN) figure configs/tension.toml --out results/tension
 	$(BIN) index results
 
 bench:

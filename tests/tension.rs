@@ -195,3 +195,145 @@ fn envelopment_under_tension_is_where_deserno_puts_it() {
     let u_env = 3.0 + 0.1 * (-g0) / (g1 - g0);
     assert!((u_env - 3.0710).abs() < 0.03, "{u_env}");
 }
+
+/// The wrapped fraction of the single particle at (ρ, u, σ̃), 1000 points.
+fn fraction(rho: f64, u: f64, sigma: f64) -> f64 {
+    let (r, u, s) = (rho.to_string(), u.to_string(), sigma.to_string());
+    let args = [
+        "--scene", "single", "--rho", &r, "--u", &u, "--sigma", &s, "--points", "1000",
+    ];
+    num(&solve(&args), "wrapped_fraction")
+}
+
+/// In the contact limit binding starts at u = 2 for every σ̃ (model.md), and the wrapped
+/// fraction grows from 0 linearly in u − 2. At finite ρ, x counts the membrane within ρ of
+/// the particle, which past a tangential contact line reaches ∝ √ρ further: x(ρ) is
+/// extrapolated to ρ → 0 in √ρ from ρ = 0.01 and 0.005 at u = 2.2 and 2.4, and the line
+/// through the two extrapolated x meets x = 0 at 2.021, 2.010, 2.019 for σ̃ = 0.5, 1, 2
+/// (measured; ρ = 0.02 and 0.01 give 1.993 at σ̃ = 1, so the extrapolation is good to about
+/// 0.03, and the test asks for 0.05). (At σ̃ ≲ 0.25 the partially wrapped range ends
+/// before u = 2.4 at these ρ.)
+#[test]
+fn binding_starts_at_u_2_for_every_tension_in_the_contact_limit() {
+    let root = 2f64.sqrt() - 1.0;
+    for sigma in [0.5, 1.0, 2.0] {
+        let x: Vec<f64> = std::thread::scope(|s| {
+            let hs: Vec<_> = [(0.01, 2.2), (0.005, 2.2), (0.01, 2.4), (0.005, 2.4)]
+                .into_iter()
+                .map(|(rho, u)| s.spawn(move || fraction(rho, u, sigma)))
+                .collect();
+            hs.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        let limit = |coarse: f64, fine: f64| fine - (coarse - fine) / root;
+        let (x1, x2) = (limit(x[0], x[1]), limit(x[2], x[3]));
+        let onset = 2.2 - x1 * 0.2 / (x2 - x1);
+        assert!(
+            (onset - 2.0).abs() < 0.05,
+            "σ̃ = {sigma}: x = {x:?}, onset {onset}"
+        );
+    }
+}
+
+/// Under tension the partially wrapped branch ends short of envelopment and the deeply
+/// wrapped branch, followed down, ends below that (both exist in between: the change is
+/// first order); the deep branch falls below the partial one in between. Each is
+/// bracketed to 1e-3 (at ρ = 0.1, σ̃ = 1, 500 points: 3.7934, 4.2238, 4.3902).
+#[test]
+fn tension_makes_the_change_to_deep_wrapping_first_order() {
+    let out = tubewrap()
+        .args([
+            "transitions",
+            "--rho",
+            "0.1",
+            "--sigma",
+            "1",
+            "--points",
+            "500",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let t = &v[0];
+    let bracket = |k: &str| {
+        let (lo, hi) = (num(&t[k], "lo"), num(&t[k], "hi"));
+        assert!(hi - lo <= 1e-3 + 1e-12, "{k}: [{lo}, {hi}]");
+        0.5 * (lo + hi)
+    };
+    let (unwrap, switch, jump) = (bracket("u_unwrap"), bracket("u_switch"), bracket("u_jump"));
+    assert!(unwrap < switch && switch < jump, "{unwrap} {switch} {jump}");
+}
+
+/// A small tension figure: the branch plots, a diagram per ρ (its name keeps the digits
+/// after the dot), both branches in the table with x ≥ 0.9 on the deep one, the spinodals
+/// in the lines table; and a panel comparing two sweeps.
+#[test]
+fn a_tension_figure_draws_both_branches_and_the_diagram() {
+    let cfg = common::config(
+        r#"
+[[sweep]]
+name = "s0"
+scene = "single"
+rho = [0.1]
+u = [3.0, 3.5]
+points = 300
+
+[[sweep]]
+name = "s1"
+scene = "single"
+rho = [0.1]
+u = [3.0, 3.5]
+points = 300
+sigma = 1.0
+
+[[panel]]
+name = "t"
+kind = "tension"
+sweep = "s0"
+rho = [0.1]
+sigma = [1.0]
+u = [3.5, 4.8]
+branches_rho = 0.1
+branches_sigma = [1.0]
+caption = "test"
+
+[[panel]]
+name = "e_0.1"
+kind = "compare"
+sweeps = ["s0", "s1"]
+labels = ["0", "1"]
+y = "energy"
+rho = 0.1
+caption = "test"
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    common::out_to("figure", cfg.path(), dir.path()).success();
+    for f in ["t_energy", "t_fraction", "t_diagram_rho_0.1", "e_0.1"] {
+        for ext in ["svg", "png"] {
+            assert!(dir.path().join(format!("{f}.{ext}")).is_file(), "{f}.{ext}");
+        }
+    }
+    let (head, rows) = common::read_csv(&dir.path().join("t_branches.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let deep: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[col("branch")] == "deep")
+        .map(|r| r[col("wrapped_fraction")].parse().unwrap())
+        .collect();
+    assert!(
+        !deep.is_empty() && deep.iter().all(|&x| x >= 0.9),
+        "{deep:?}"
+    );
+    let (head, lines) = common::read_csv(&dir.path().join("t_lines.csv"));
+    let names: Vec<&str> = lines.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(head[0], "line");
+    for l in ["u_jump", "u_unwrap", "u_switch"] {
+        assert!(names.contains(&l), "{l} in {names:?}");
+    }
+}

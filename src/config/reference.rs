@@ -115,7 +115,7 @@ fn study() -> Vec<Key> {
         key("derived.name", "\"delta_E\"", "required", "a file name", "—", "the table `<name>.csv`"),
         key("derived.formula", "\"tube - single\"", "required", "a − b + 2 c over sweep names", "—", "a linear combination of the sweeps' energies at each (ρ, u)"),
         key("panel.name", "\"fig5b\"", "required", "a file name", "—", "the plot `<name>.svg`/`.png` and its data `<name>.csv`"),
-        key("panel.kind", "\"potential\"", "required", "potential, curves, derived, profiles, densities, views3d, chain_energy, chain_increment, chain_spacings, constraint_table, interaction, convergence", "—", "what the panel draws; the keys of each kind are in configs/*.toml"),
+        key("panel.kind", "\"potential\"", "required", "potential, curves, derived, profiles, densities, views3d, chain_energy, chain_increment, chain_spacings, constraint_table, interaction, phases, compare, compare_derived, tension, convergence", "—", "what the panel draws; the keys of each kind are in configs/*.toml"),
         key("panel.caption", "\"…\"", "empty", "text", "—", "the caption in the figure's README"),
         key("panel.x_label", "\"u\"", "the kind's", "rich text: E_{tube}, x^{2}", "—", "x-axis label"),
         key("panel.y_label", "\"ΔE (κ)\"", "the kind's", "rich text", "—", "y-axis label"),
@@ -179,6 +179,9 @@ pub fn panel_kinds() -> Vec<PanelKind> {
         k("constraint_table", "tube optima side by side with active constraints and multipliers (CSV only)", "sweeps (tube sweeps)", "{ sweeps = [\"t\"] }"),
         k("interaction", "E_tube with L pinned against L, continued in L", "rho (list), u, spacing (a range), [points: 1000]", "{ rho = [0.1], u = 3.0, spacing = { from = 2.0, to = 2.4, step = 0.2 } }"),
         k("phases", "the wrapping phase diagram over (log ρ, u): states shaded by class, transition lines bracketed to 1e-3 by transitions, and ΔE in bands", "single, tube (sweep names), derived (ΔE), [levels (κ): the band edges]", "{ single = \"s\", tube = \"t\", derived = \"dE\", levels = [-1.0] }"),
+        k("compare", "a quantity of several sweeps against u at one ρ, a labelled curve per sweep", "sweeps (list), labels (one each), y (as for curves), rho, [lines]", "{ sweeps = [\"s\", \"s\"], labels = [\"a\", \"b\"], y = \"energy\", rho = 0.1 }"),
+        k("compare_derived", "several derived quantities against u at one ρ, a labelled curve each", "derived (list), labels (one each), rho, [lines]", "{ derived = [\"dE\"], labels = [\"a\"], rho = 0.1, lines = [\"zero\"] }"),
+        k("tension", "wrapping under tension: per (ρ, σ̃) the branch from weak wrapping and the deep branch past its jump, followed over u with their ends and crossings bracketed to 1e-3; E and x against u, and the (σ̃, u) diagram of each ρ", "sweep (a single sweep: points, thickness, solver), rho (list), sigma (list), u ([start, end]), branches_rho, branches_sigma (list)", "{ sweep = \"s\", rho = [0.1], sigma = [0.0, 1.0], u = [1.5, 5.0], branches_rho = 0.1, branches_sigma = [1.0] }"),
         k("convergence", "E against points and tolerance, time per cold solve", "u, points (list), tolerances (list), tolerance_points, cases: list of { scene, rho, [graded], [particles], [min_points] }", "{ u = 3.0, points = [250, 500], tolerances = [1e-6], tolerance_points = 500, cases = [{ scene = \"single\", rho = 0.1 }] }"),
     ]
 }

@@ -165,3 +165,67 @@ pub fn derived(
     }
     against_u(ctx, p, &csv, series, lines, &format!("{name} (κ)"))
 }
+
+/// One labelled curve of `pts` (u, value, bar) as rows of `csv` (with its label) and a
+/// curve with error bars in colour k.
+fn labelled_curve(csv: &mut Csv, k: usize, label: &str, pts: &[(f64, f64, Option<f64>)]) -> Series {
+    for &(u, v, e) in pts {
+        csv.row(&[label.to_string(), u.to_string(), num(Some(v)), num(e)]);
+    }
+    let errors = pts.iter().map(|p| p.2.unwrap_or(0.0)).collect();
+    let xy = pts.iter().map(|p| (p.0, p.1)).collect();
+    Series::computed(label, xy)
+        .with_errors(errors)
+        .with_color(k)
+}
+
+/// A quantity of several sweeps against u at one ρ, a curve per sweep.
+pub fn compare(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    (sweeps, labels): (&[String], &[String]),
+    y: Quantity,
+    rho: f64,
+    lines: &[Line],
+) -> Result<(), Error> {
+    let bar = format!("{}_error_bar", y.column());
+    let mut csv = Csv::new(&["curve", "u", y.column(), &bar]);
+    let mut series = Vec::new();
+    for (k, (sweep, label)) in sweeps.iter().zip(labels).enumerate() {
+        let pts: Vec<(f64, f64, Option<f64>)> = ctx
+            .states(sweep, Some(rho))
+            .iter()
+            .filter_map(|s| Some((s.u, y.of(s)?, y.error(s))))
+            .collect();
+        series.push(labelled_curve(&mut csv, k, label, &pts));
+    }
+    let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
+    let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));
+    against_u(ctx, p, &csv, series, lines, &label)
+}
+
+/// Several derived quantities against u at one ρ, a curve per quantity.
+pub fn compare_derived(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    (derived, labels): (&[String], &[String]),
+    rho: f64,
+    lines: &[Line],
+) -> Result<(), Error> {
+    let mut csv = Csv::new(&["curve", "u", "value", "error_bar"]);
+    let mut series = Vec::new();
+    for (k, (name, label)) in derived.iter().zip(labels).enumerate() {
+        let pts: Vec<(f64, f64, Option<f64>)> = ctx
+            .report
+            .derived(name)
+            .iter()
+            .filter(|r| r.rho == rho)
+            .filter_map(|r| Some((r.u, r.value?, r.error_bar)))
+            .collect();
+        series.push(labelled_curve(&mut csv, k, label, &pts));
+    }
+    let y = derived
+        .first()
+        .map_or(String::new(), |d| format!("{d} (κ)"));
+    against_u(ctx, p, &csv, series, lines, &y)
+}

@@ -12,6 +12,7 @@ pub mod panel;
 mod phases;
 mod profiles;
 mod readme;
+mod tension;
 pub mod views;
 
 pub use readme::index;
@@ -197,6 +198,34 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             derived,
             levels,
         } => phases::phases(ctx, n, (single, tube, derived), levels),
+        Panel::Compare {
+            sweeps,
+            labels,
+            y,
+            rho,
+            lines,
+        } => curves::compare(ctx, n, (sweeps, labels), *y, *rho, lines),
+        Panel::CompareDerived {
+            derived,
+            labels,
+            rho,
+            lines,
+        } => curves::compare_derived(ctx, n, (derived, labels), *rho, lines),
+        Panel::Tension {
+            sweep,
+            rho,
+            sigma,
+            u,
+            branches_rho,
+            branches_sigma,
+        } => tension::tension(
+            ctx,
+            n,
+            sweep,
+            (rho, sigma),
+            *u,
+            (*branches_rho, branches_sigma),
+        ),
     }
 }
 

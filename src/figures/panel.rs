@@ -166,6 +166,38 @@ pub enum Panel {
         #[serde(default)]
         levels: Vec<f64>,
     },
+    /// A quantity of several sweeps against u at one ρ, a curve per sweep with its label
+    /// (e.g. one sweep per tension).
+    Compare {
+        sweeps: Vec<String>,
+        labels: Vec<String>,
+        y: Quantity,
+        rho: f64,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// Several derived quantities against u at one ρ, a curve per quantity with its label.
+    CompareDerived {
+        derived: Vec<String>,
+        labels: Vec<String>,
+        rho: f64,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// Wrapping under tension: per (ρ, σ̃) the single particle's branches (the one from weak
+    /// wrapping, and past its jump the deeply wrapped one) followed over u, with their ends
+    /// and crossings bracketed to 1e-3; drawn as E and x against u at `branches_rho` for
+    /// `branches_sigma`, and as the (σ̃, u) wrapping diagram of each ρ.
+    Tension {
+        /// The single-particle sweep whose points, thickness and solver settings are used.
+        sweep: String,
+        rho: Vec<f64>,
+        sigma: Vec<f64>,
+        /// The branches are followed from u[0] to u[1].
+        u: [f64; 2],
+        branches_rho: f64,
+        branches_sigma: Vec<f64>,
+    },
     /// Speed against accuracy: cold solves against the number of points and the tolerance.
     Convergence {
         u: f64,
@@ -305,14 +337,34 @@ impl Panel {
         match self {
             Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
             Panel::Curves { sweep: s, rho, .. } => has_states(study, "sweep", s, &opt(rho), &[]),
-            Panel::Derived { derived, .. } => {
-                match study.derived.iter().any(|d| &d.name == derived) {
-                    true => Ok(()),
-                    false => Err(refuse(
-                        "derived",
-                        format!("`{derived}` is not a derived quantity of this study"),
-                    )),
-                }
+            Panel::Derived { derived, .. } => is_derived(study, derived),
+            Panel::Compare {
+                sweeps,
+                labels,
+                rho,
+                ..
+            } => {
+                same_length(sweeps.len(), labels.len(), "sweeps")?;
+                sweeps
+                    .iter()
+                    .try_for_each(|s| has_states(study, "sweeps", s, &[Some(*rho)], &[]))
+            }
+            Panel::CompareDerived {
+                derived, labels, ..
+            } => {
+                same_length(derived.len(), labels.len(), "derived")?;
+                derived.iter().try_for_each(|d| is_derived(study, d))
+            }
+            Panel::Tension {
+                sweep: s,
+                rho,
+                sigma,
+                u,
+                branches_rho,
+                branches_sigma,
+            } => {
+                is_scene(study, "sweep", s, SceneKind::Single)?;
+                check_tension(rho, sigma, *u, *branches_rho, branches_sigma)
             }
             Panel::Profiles {
                 sweep: s, rho, u, ..
@@ -355,15 +407,64 @@ impl Panel {
             } => {
                 is_scene(study, "single", single, SceneKind::Single)?;
                 is_scene(study, "tube", tube, SceneKind::Tube)?;
-                match study.derived.iter().any(|d| &d.name == derived) {
-                    true => Ok(()),
-                    false => Err(refuse(
-                        "derived",
-                        format!("`{derived}` is not a derived quantity of this study"),
-                    )),
-                }
+                is_derived(study, derived)
             }
         }
+    }
+}
+
+/// Check that `name` is a derived quantity of the study.
+fn is_derived(study: &Study, name: &str) -> Result<(), Refusal> {
+    match study.derived.iter().any(|d| d.name == name) {
+        true => Ok(()),
+        false => Err(refuse(
+            "derived",
+            format!("`{name}` is not a derived quantity of this study"),
+        )),
+    }
+}
+
+/// Check that a list of curves has a label each.
+fn same_length(curves: usize, labels: usize, key: &str) -> Result<(), Refusal> {
+    match curves == labels {
+        true => Ok(()),
+        false => Err(refuse(
+            "labels",
+            format!("has {labels} labels for {curves} entries of `{key}` (one each)"),
+        )),
+    }
+}
+
+/// Check a tension panel's values: tensions ≥ 0, an increasing span of u, and branches
+/// drawn at a ρ and tensions the panel computes.
+fn check_tension(
+    rho: &[f64],
+    sigma: &[f64],
+    u: [f64; 2],
+    branches_rho: f64,
+    branches_sigma: &[f64],
+) -> Result<(), Refusal> {
+    if let Some(s) = sigma.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+        return Err(refuse("sigma", format!("{s} is not a tension ≥ 0")));
+    }
+    if !(u[0].is_finite() && u[0] > 0.0 && u[1] > u[0]) {
+        return Err(refuse(
+            "u",
+            format!("{u:?} is not a span [start, end] with 0 < start < end"),
+        ));
+    }
+    if !rho.contains(&branches_rho) {
+        return Err(refuse(
+            "branches_rho",
+            format!("{branches_rho} is not among rho = {rho:?}"),
+        ));
+    }
+    match branches_sigma.iter().find(|s| !sigma.contains(s)) {
+        Some(s) => Err(refuse(
+            "branches_sigma",
+            format!("{s} is not among sigma = {sigma:?}"),
+        )),
+        None => Ok(()),
     }
 }
 

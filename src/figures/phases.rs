@@ -96,7 +96,7 @@ fn grid(ctx: &Ctx, single: &str, derived: &str) -> Vec<GridState> {
 
 /// The interval of `v` among the sorted values `all` (through `map`): halfway to each
 /// neighbour, as far outwards at the ends.
-fn cell_edges(all: &[f64], v: f64, map: impl Fn(f64) -> f64) -> (f64, f64) {
+pub(super) fn cell_edges(all: &[f64], v: f64, map: impl Fn(f64) -> f64) -> (f64, f64) {
     let m: Vec<f64> = all.iter().map(|&a| map(a)).collect();
     let k = all.iter().position(|&a| a == v).unwrap_or(0);
     let half_gap = |j: usize| 0.5 * (m[j + 1] - m[j]);

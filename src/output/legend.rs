@@ -253,7 +253,7 @@ impl Legend {
         let stroke = color.stroke_width((self.size / 10.0).max(1.0) as u32);
         let sample: Vec<(i32, i32)> = vec![(sx0, mid), (sx1, mid)];
         match s.style {
-            Style::Reference => {
+            Style::Reference | Style::Dashed => {
                 let dash = (self.size * 0.5) as i32;
                 for a in (sx0..sx1).step_by((2 * dash).max(1) as usize) {
                     area.draw(&PathElement::new(

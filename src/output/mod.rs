@@ -36,6 +36,14 @@ impl PlotError {
     }
 }
 
+/// `base` with `.ext` appended (not `with_extension`, which would cut a name such as
+/// `rho_0.1` at its dot).
+pub fn with_suffix(base: &Path, ext: &str) -> std::path::PathBuf {
+    let mut p = base.as_os_str().to_owned();
+    p.push(format!(".{ext}"));
+    p.into()
+}
+
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename,
 /// so an interrupted run never leaves a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {

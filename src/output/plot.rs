@@ -4,8 +4,8 @@
 //! true minus signs on the ticks, and no title (captions belong in the text). Text uses the
 //! bundled DejaVu Sans (no system fonts needed).
 
-use super::PlotError;
 use super::rich::{Rich, draw_rich, rich_width};
+use super::{PlotError, with_suffix};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
@@ -48,6 +48,8 @@ pub enum Style {
     Markers,
     /// A dashed black reference line (a limit, a guide).
     Reference,
+    /// A dashed line in the series' colour (a second branch of the same curve).
+    Dashed,
 }
 
 /// One series of points.
@@ -228,8 +230,9 @@ impl Plot {
         register();
         PlotError::create_parent(base)?;
         let size = self.size();
-        self.draw(SVGBackend::new(&base.with_extension("svg"), size).into_drawing_area())?;
-        self.draw(BitMapBackend::new(&base.with_extension("png"), size).into_drawing_area())?;
+        let (svg, png) = (with_suffix(base, "svg"), with_suffix(base, "png"));
+        self.draw(SVGBackend::new(&svg, size).into_drawing_area())?;
+        self.draw(BitMapBackend::new(&png, size).into_drawing_area())?;
         Ok(())
     }
 }
@@ -428,7 +431,7 @@ where
         .filter(|p| p.0.is_finite() && p.1.is_finite())
         .collect();
     match s.style {
-        Style::Reference => {
+        Style::Reference | Style::Dashed => {
             let dash = DashedLineSeries::new(pts.clone(), px(3.0) as u32, px(2.0) as u32, line);
             chart.draw_series(dash).map_err(draw_err)?;
         }

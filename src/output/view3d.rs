@@ -174,11 +174,11 @@ pub fn write_views(
     PlotError::create_parent(base)?;
     let size = (panel_size.0 * panels.len().max(1) as u32, panel_size.1);
     draw_all(
-        SVGBackend::new(&base.with_extension("svg"), size).into_drawing_area(),
+        SVGBackend::new(&super::with_suffix(base, "svg"), size).into_drawing_area(),
         panels,
     )?;
     draw_all(
-        BitMapBackend::new(&base.with_extension("png"), size).into_drawing_area(),
+        BitMapBackend::new(&super::with_suffix(base, "png"), size).into_drawing_area(),
         panels,
     )?;
     Ok(())

@@ -133,6 +133,27 @@ fn best_start<S: Scene>(
     }
 }
 
+/// The best of the scene's analytic starts alone, on its coarse grid first and refined
+/// (no continuation from the fallback u, which follows the branch of the easy state): a
+/// state of another branch than that one, such as the deep branch beyond a jump.
+pub fn from_starts<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+) -> Result<State<S>, SceneError> {
+    let refined = S::coarse(spec).and_then(|c| {
+        let coarse = best_start::<S>(&c, settings).ok()?;
+        coarse
+            .converged()
+            .then(|| S::step(spec, settings, &coarse).ok())?
+    });
+    match refined {
+        Some(st) if st.is_physical() => Ok(st),
+        // (A coarse shape the fine grid does not continue: the starts on the fine grid.)
+        Some(st) => Ok(better(st, best_start(spec, settings)?)),
+        None => best_start(spec, settings),
+    }
+}
+
 /// Solve from the scene's analytic starts. Fine grids first solve a coarse grid (nested
 /// iteration: each of its iterations is cheap, and the fine grid then starts close to its
 /// solution). If no start reaches a physical state, continue from the scene's fallback u

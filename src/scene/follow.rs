@@ -4,7 +4,7 @@
 //! none. Any [`Scene`]: the verdict comes from the roles of the active constraints.
 
 use super::drive::{substeps, warm};
-use super::{Scene, Spec, State};
+use super::{Checkpoint, Scene, Spec, State};
 use crate::sqp::Settings;
 
 /// Where a followed branch of open necks ended: between `last` (its last physical state)
@@ -39,6 +39,11 @@ pub struct FollowSettings {
     /// measured at ρ = 0.1; with 15 the fold's bracket there is that found with 50, with 10
     /// the fold is lost), one that needs many has left it.
     pub max_iterations: usize,
+    /// A step whose wrapped fraction changes by more than this has jumped to another
+    /// branch (None: not checked). A branch followed down from deep wrapping needs it: at
+    /// its end the state unwraps onto the partially wrapped branch, a change no shorter
+    /// step makes continuous.
+    pub max_fraction_jump: Option<f64>,
 }
 
 /// Branch ends (and the transitions built on them) are bracketed to this width in u.
@@ -62,6 +67,7 @@ impl Default for FollowSettings {
             max_step: 0.5,
             bracket: BRACKET,
             max_iterations: 15,
+            max_fraction_jump: None,
         }
     }
 }
@@ -85,6 +91,9 @@ pub struct Followed<S: Scene> {
     pub end_above: Option<f64>,
     /// Every physical state's (u, wrapped fraction, neck radius) along the way, in order.
     pub trace: Vec<TracePoint>,
+    /// The states of the trace, point by point, to continue from (a prober at one of its
+    /// u starts here instead of from a cold solve).
+    pub checkpoints: Vec<Checkpoint>,
     /// Solves taken.
     pub solves: usize,
 }
@@ -116,12 +125,15 @@ impl TracePoint {
     }
 }
 
-/// Whether `next` continues the branch of `prev`: physical, and its neck did not jump.
-fn continues(prev: &TracePoint, next: &TracePoint) -> bool {
-    match (prev.neck_radius, next.neck_radius) {
+/// Whether `next` continues the branch of `prev`: its neck did not jump, nor its wrapped
+/// fraction by more than `max_jump` (if set).
+fn continues(prev: &TracePoint, next: &TracePoint, max_jump: Option<f64>) -> bool {
+    let dx = (next.wrapped_fraction - prev.wrapped_fraction).abs();
+    let neck = match (prev.neck_radius, next.neck_radius) {
         (Some(a), Some(b)) => b < NECK_JUMP * a && a < NECK_JUMP * b,
         _ => true,
-    }
+    };
+    neck && max_jump.is_none_or(|m| dx <= m)
 }
 
 /// Follow the branch of `from` upwards in u to `target` (or downwards if below): the last
@@ -137,6 +149,7 @@ pub fn follow<S: Scene>(
     let mut step = how.first_step;
     let mut here = TracePoint::of(from);
     let (mut last, mut trace, mut solves) = (None::<State<S>>, vec![here], 0);
+    let mut checkpoints = vec![from.checkpoint()];
     let (mut end_above, mut confirmed) = (None, false);
     while (target - here.u) * dir > 0.0 {
         // Within a bracket of an end found by a long step, the end itself is tried once
@@ -157,19 +170,14 @@ pub fn follow<S: Scene>(
         // candidate is observed once.
         let on_branch = |s: State<S>| {
             let p = TracePoint::of(&s);
-            (s.is_physical() && continues(&here, &p)).then_some((p, s))
+            (s.is_physical() && continues(&here, &p, how.max_fraction_jump)).then_some((p, s))
         };
-        let next = warm(&spec, settings, prev)
-            .ok()
-            .map(|s| S::choose_charts(&spec, settings, s))
-            .and_then(on_branch)
-            .or_else(|| refitted(&spec, settings, prev).and_then(on_branch))
-            .or_else(|| near_end(&spec, settings, prev, how).and_then(on_branch))
-            .or_else(|| other_charts(&spec, settings, prev).and_then(on_branch));
+        let next = step_to(&spec, settings, prev, how, on_branch);
         match next {
             Some((p, s)) => {
                 here = p;
                 trace.push(here);
+                checkpoints.push(s.checkpoint());
                 last = Some(s);
                 end_above = end_above.filter(|&e: &f64| (e - u) * dir > 0.0);
                 step = (step * GROWTH).min(how.max_step);
@@ -189,8 +197,28 @@ pub fn follow<S: Scene>(
         last,
         end_above,
         trace,
+        checkpoints,
         solves,
     }
+}
+
+/// The state of `spec` continued from `prev` as a step of a follow is: warm, on a grid
+/// refitted to `prev`'s shape, in sub-steps near an end, or in the scene's other charts;
+/// the first candidate `accept` takes (it says what of it is kept).
+pub fn step_to<S: Scene, T>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    prev: &State<S>,
+    how: &FollowSettings,
+    accept: impl Fn(State<S>) -> Option<T>,
+) -> Option<T> {
+    warm(spec, settings, prev)
+        .ok()
+        .map(|s| S::choose_charts(spec, settings, s))
+        .and_then(&accept)
+        .or_else(|| refitted(spec, settings, prev).and_then(&accept))
+        .or_else(|| near_end(spec, settings, prev, how).and_then(&accept))
+        .or_else(|| other_charts(spec, settings, prev).and_then(&accept))
 }
 
 /// A step from the neighbour's shape on a grid fitted to it (a warm step keeps the

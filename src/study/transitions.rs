@@ -12,11 +12,11 @@ use rayon::prelude::*;
 fn of_rho(cfg: &Config, rho: f64) -> Result<Transitions, SceneError> {
     let points = cfg.grid.points;
     let single = Spec::with_options(rho, 0.0, points, Single::options(cfg));
-    let (mut t, trace) = transitions::single(&single, &cfg.solver)?;
+    let (mut t, traces) = transitions::single(&single, &cfg.solver)?;
     if cfg.scene.kind != SceneKind::Single {
         crate::with_scene!(cfg.scene.kind, S => {
             let spec = Spec::with_options(rho, 0.0, points, S::options(cfg));
-            transitions::scene::<S>(&mut t, &spec, (&trace, &single), &cfg.solver)?;
+            transitions::scene::<S>(&mut t, &spec, (&traces.partial, &single), &cfg.solver)?;
         });
     }
     Ok(t)
@@ -39,13 +39,24 @@ fn cell(b: Option<Bracket>) -> String {
 
 /// One line per ρ: each transition's midpoint and bracket.
 pub fn table(ts: &[Transitions], kind: SceneKind) -> String {
-    let mut s = String::from("rho\tpoints\tu_half\tu_tight\tu_enveloped\tu_fold\tu_jump");
+    let mut s = String::from(
+        "rho\tpoints\tu_half\tu_tight\tu_enveloped\tu_fold\tu_jump\tu_unwrap\tu_switch",
+    );
     if kind != SceneKind::Single {
         s += &format!("\tu_fold_{kind}\tu_leaves_contact\tu_delta_E_zero");
     }
     s += "\n";
     for t in ts {
-        let single = [t.u_half, t.u_tight, t.u_enveloped, t.u_fold, t.u_jump].map(cell);
+        let single = [
+            t.u_half,
+            t.u_tight,
+            t.u_enveloped,
+            t.u_fold,
+            t.u_jump,
+            t.u_unwrap,
+            t.u_switch,
+        ]
+        .map(cell);
         s += &format!("{}\t{}\t{}", t.rho, t.points, single.join("\t"));
         if kind != SceneKind::Single {
             let (a, b, c) = (t.u_fold_scene, t.u_leaves_contact, t.u_delta_e_zero);
