@@ -123,6 +123,7 @@ impl TransitionsArgs {
                 u: Values::One(1.0),
                 membrane_thickness: self.membrane_thickness,
                 sigma: self.sigma,
+                repulsion: None,
             },
             grid: GridConfig {
                 points: self.points,
@@ -219,6 +220,13 @@ struct SolveArgs {
     /// Membrane tension σ̃ = σR²/κ (default 0: tensionless).
     #[arg(long, allow_negative_numbers = true)]
     sigma: Option<f64>,
+    /// Strength ε (κ) of the screened repulsion ε e^(−s/λ_D) between neighbouring particles
+    /// on their gap s (tube; with --repulsion-range).
+    #[arg(long, allow_negative_numbers = true, requires = "repulsion_range")]
+    repulsion_strength: Option<f64>,
+    /// Its range λ_D (R).
+    #[arg(long, allow_negative_numbers = true, requires = "repulsion_strength")]
+    repulsion_range: Option<f64>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -241,6 +249,9 @@ fn flag_of(key: &str) -> &str {
         "model.membrane_thickness" => "--membrane-thickness",
         "model.sigma" => "--sigma",
         "model.sigma_mN_per_m" => "--sigma-mn-per-m",
+        "model.repulsion.strength" => "--repulsion-strength",
+        "model.repulsion.range" => "--repulsion-range",
+        "model.repulsion" => "--repulsion-strength/--repulsion-range",
         "units.temperature_K" => "--temperature-k",
         other => other,
     }
@@ -279,6 +290,10 @@ impl SolveArgs {
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma,
             sigma_mN_per_m: self.sigma_mn_per_m,
+            repulsion: self
+                .repulsion_strength
+                .zip(self.repulsion_range)
+                .map(|(strength, range)| tubewrap::physics::Repulsion { strength, range }),
         };
         let model = model
             .resolve(name, "model.", units.as_ref())

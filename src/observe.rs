@@ -16,6 +16,9 @@ pub struct Observed {
     /// σ̃ ΔA, the far field beyond the truncation included (0 without tension).
     #[serde(default)]
     pub tension: f64,
+    /// The pair repulsion between the particles (0 without it).
+    #[serde(default, skip_serializing_if = "crate::scene::is_zero")]
+    pub repulsion: f64,
     /// The (first) particle's wrapped fraction.
     pub wrapped_fraction: f64,
     pub contact_angle: Option<f64>,
@@ -43,6 +46,7 @@ impl Observed {
             bending: obs.bending,
             adhesion: obs.adhesion,
             tension: obs.tension,
+            repulsion: 0.0,
             wrapped_fraction: obs.wrapped_fraction.first().copied().unwrap_or(0.0),
             contact_angle: obs.contact_angle,
             neck_radius: obs.neck_radius,
@@ -64,6 +68,7 @@ impl Observed {
             bending: n * env.bending,
             adhesion: n * env.adhesion,
             tension: n * env.tension,
+            repulsion: 0.0,
             wrapped_fraction: 1.0,
             neck_radius: Some(0.0),
             charts: "enveloped".into(),
@@ -77,6 +82,7 @@ impl Observed {
             bending: f64::NAN,
             adhesion: f64::NAN,
             tension: f64::NAN,
+            repulsion: 0.0,
             wrapped_fraction: f64::NAN,
             contact_angle: None,
             neck_radius: None,

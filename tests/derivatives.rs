@@ -150,13 +150,19 @@ fn chain_derivatives_match_differences() {
     assert!(worst < 1e-6, "{worst:e}");
 }
 
-/// The tube under tension (σ̃ A of the period, with the spacing variable in every node).
+/// The tube under tension (σ̃ A of the period, with the spacing variable in every node) and
+/// with a pair repulsion (a term in the spacing alone; λ_D = 0.5 counts four neighbours).
 #[test]
-fn tube_derivatives_with_tension_match_differences() {
+fn tube_derivatives_with_tension_and_repulsion_match_differences() {
+    use tubewrap::physics::Repulsion;
     use tubewrap::scene::tube::TubeSpec;
     use tubewrap::scene::{Scene, tube::Tube};
     let mut spec = TubeSpec::new(0.1, 3.0, 120);
     spec.options.sigma = 0.7;
+    spec.options.repulsion = Some(Repulsion {
+        strength: 0.3,
+        range: 0.5,
+    });
     let start = Tube::cold_starts(&spec).remove(0).unwrap();
     let (model, mut x) = (start.model, start.x0);
     for (i, v) in x.iter_mut().enumerate() {

@@ -126,7 +126,8 @@ fn a_negative_tension_is_refused_naming_the_flag() {
 
 /// A study sweep given σ in mN/m with [units]: σ̃ = σR²/κ (R = 20 nm, κ = 20 k_BT at 300 K,
 /// σ = 0.1 mN/m: σ̃ = 1e-4 · 4e-16 / (20 k_B · 300) = 0.48286), in the table's `sigma`
-/// column beside `E_te`; without a temperature the conversion is refused, naming the key.
+/// column beside `E_te` and back in mN/m in `sigma_mN_per_m`; without a temperature the
+/// conversion is refused, naming the key.
 #[test]
 fn a_tension_in_millinewton_per_metre_becomes_sigma() {
     let cfg = |units: &str| {
@@ -152,6 +153,9 @@ fn a_tension_in_millinewton_per_metre_becomes_sigma() {
     );
     let e_te: f64 = rows[0][col("E_te")].parse().unwrap();
     assert!(e_te > 0.0, "{e_te}");
+    // The physical twin gives the tension back in mN/m (σ̃ was rounded to 12 digits).
+    let back: f64 = rows[0][col("sigma_mN_per_m")].parse().unwrap();
+    assert!((back / 0.1 - 1.0).abs() < 1e-11, "{back}");
     let bad = cfg("");
     let out = common::out_to("run", bad.path(), dir.path()).code(2);
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();

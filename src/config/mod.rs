@@ -144,6 +144,9 @@ pub struct ModelConfig {
     /// The membrane tension σ̃ = σR²/κ (default 0: tensionless).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma: Option<f64>,
+    /// The pair repulsion between neighbouring particles (tube; default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repulsion: Option<crate::physics::Repulsion>,
 }
 
 impl ModelConfig {

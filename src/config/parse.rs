@@ -64,6 +64,8 @@ pub struct ModelFile {
     pub sigma: Option<f64>,
     #[serde(default)]
     pub sigma_mN_per_m: Option<f64>,
+    #[serde(default)]
+    pub repulsion: Option<crate::physics::Repulsion>,
 }
 
 /// One parameter given dimensionless (`key`) or physically (`physical`, converted by
@@ -156,6 +158,7 @@ impl ModelFile {
             u: u.resolve(name, prefix, units)?,
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma(name, prefix, units)?,
+            repulsion: self.repulsion,
         })
     }
 

@@ -52,6 +52,7 @@ fn one_sweep() -> Vec<Key> {
         key("model.sigma", "0.1", "0", "[0, 100]", "all", "membrane tension σ̃ = σR²/κ: E gains σ̃ΔA (single, chain: area beyond the projection, with the far field beyond the truncation; tube: σ̃A per period)"),
         key("model.range_nm", "1.0", "—", "(0, radius_nm]; needs [units]", "all", "range of the potential in nm, instead of rho"),
         key("model.U_kT_per_nm2", "0.6", "—", "≥ 0; needs [units]", "all", "adhesion energy per area in k_BT/nm², instead of u"),
+        key("model.repulsion", "{ strength = 0.5, range = 0.1 }", "none", "strength ≥ 0 (ε, κ), range in (0, 5] (λ_D, R)", "tube", "screened repulsion ε e^(−s/λ_D) between neighbouring particles on their gap s = L − 2R (per particle: every neighbour within 40 λ_D)"),
         key("model.sigma_mN_per_m", "0.1", "—", "≥ 0; needs [units] with κ in J (kappa_J, or kappa_kT and temperature_K)", "all", "membrane tension σ in mN/m, instead of sigma"),
         key("grid.points", "400", "1000", "20 … 200000; single ≥ 100; chain ≥ 100 per particle", "all", "profile points"),
         key("grid.kind", "\"graded\"", "\"uniform\"", "uniform, graded", "single", "points gathered at the contact line"),
@@ -110,6 +111,7 @@ fn study() -> Vec<Key> {
         key("sweep.hard_sphere", "false", "true", "true, false", "tube, chain", "L ≥ 2R"),
         key("sweep.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100", "single, chain", "truncation radius"),
         key("sweep.membrane_thickness", "0.1", "0.005", "(0, 0.5)", "all", "bilayer thickness t (R)"),
+        key("sweep.repulsion", "{ strength = 0.5, range = 0.1 }", "none", "as model.repulsion", "tube", "pair repulsion between neighbouring particles"),
         key("sweep.sigma", "0.1", "0", "[0, 100]", "all", "membrane tension σ̃ = σR²/κ"),
         key("sweep.error_estimate", "true", "output.error_estimate", "true, false", "all", "error estimate of this sweep"),
         key("derived.name", "\"delta_E\"", "required", "a file name", "—", "the table `<name>.csv`"),
@@ -221,7 +223,11 @@ mod tests {
     fn with(k: &Key) -> String {
         let (t, field) = k.key.split_once('.').unwrap();
         let s = |v: &str| v.to_string();
-        let scene = vec![("kind", s("\"chain\"")), ("particles", s("2"))];
+        // (A chain has every scene key; a key of tubes alone is tried in a tube.)
+        let scene = match k.scenes {
+            "tube" => vec![("kind", s("\"tube\""))],
+            _ => vec![("kind", s("\"chain\"")), ("particles", s("2"))],
+        };
         let model = vec![("rho", s("0.1")), ("u", s("3"))];
         let mut units = vec![("radius_nm", s("10.0")), ("kappa_kT", s("20.0"))];
         // κ in J (kappa_J, or kappa_kT at a temperature) converts these.
@@ -240,11 +246,11 @@ mod tests {
                 other("[scene]", sc) + &other("[model]", mo) + &table("[units]", un, field, ex)
             }
             "sweep" => {
-                let mut sw = vec![
-                    ("name", s("\"a\"")),
-                    ("scene", s("\"chain\"")),
-                    ("particles", s("2")),
-                ];
+                let mut sw = vec![("name", s("\"a\""))];
+                sw.extend(scene.iter().map(|(k, v)| match *k {
+                    "kind" => ("scene", v.clone()),
+                    _ => (*k, v.clone()),
+                }));
                 sw.extend(model);
                 other("[units]", units) + &table("[[sweep]]", sw, field, ex)
             }

@@ -112,6 +112,8 @@ struct SweepFile {
     #[serde(default)]
     sigma_mN_per_m: Option<f64>,
     #[serde(default)]
+    repulsion: Option<crate::physics::Repulsion>,
+    #[serde(default)]
     rho: Option<Values>,
     #[serde(default)]
     u: Option<Values>,
@@ -160,6 +162,7 @@ impl SweepFile {
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma,
             sigma_mN_per_m: self.sigma_mN_per_m,
+            repulsion: self.repulsion,
         };
         let model = model.resolve(name, &format!("sweep[{k}]."), file.units.as_ref())?;
         let config = Config {

@@ -54,13 +54,25 @@ impl Units {
     /// σ̃ = σR²/κ for a tension σ in mN/m; None without κ in J (`kappa_J`, or `kappa_kT`
     /// with `temperature_K`).
     pub fn sigma_of(&self, sigma_mn_per_m: f64) -> Option<f64> {
-        let kappa_j = match (self.kappa_J, self.kappa_kT, self.temperature_K) {
-            (Some(j), _, _) => j,
-            (None, Some(k), Some(t)) => k * BOLTZMANN * t,
-            _ => return None,
-        };
         let r_m = self.radius_nm * 1e-9;
-        Some(significant(sigma_mn_per_m * 1e-3 * r_m * r_m / kappa_j))
+        Some(significant(
+            sigma_mn_per_m * 1e-3 * r_m * r_m / self.kappa_j()?,
+        ))
+    }
+
+    /// σ in mN/m of a reduced tension σ̃ (the inverse of [`Units::sigma_of`]).
+    pub fn sigma_mn_per_m(&self, sigma: f64) -> Option<f64> {
+        let r_m = self.radius_nm * 1e-9;
+        Some(sigma * self.kappa_j()? / (r_m * r_m) * 1e3)
+    }
+
+    /// κ in J: `kappa_J`, or `kappa_kT` at `temperature_K`.
+    fn kappa_j(&self) -> Option<f64> {
+        match (self.kappa_J, self.kappa_kT, self.temperature_K) {
+            (Some(j), _, _) => Some(j),
+            (None, Some(k), Some(t)) => Some(k * BOLTZMANN * t),
+            _ => None,
+        }
     }
 
     /// ρ = range/R for a range in nm.

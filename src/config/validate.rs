@@ -141,6 +141,39 @@ impl Config {
             let why = format!("must be between 0 and {SIGMA_MAX} (σ̃ = σR²/κ)");
             return Err(err(name, "model.sigma", s.to_string(), why));
         }
+        self.validate_repulsion(name)
+    }
+
+    /// A repulsion acts between particles in a tube (chains do not model it yet): a
+    /// strength ≥ 0 and a range in (0, REPULSION_RANGE_MAX].
+    fn validate_repulsion(&self, name: &str) -> Result<(), InputError> {
+        let Some(r) = self.model.repulsion else {
+            return Ok(());
+        };
+        if self.scene.kind != SceneKind::Tube {
+            let why = format!(
+                "acts between neighbouring particles: a tube scene, not {}",
+                self.scene.kind
+            );
+            return Err(err(name, "model.repulsion", format!("{r:?}"), why));
+        }
+        if !(r.strength.is_finite() && r.strength >= 0.0) {
+            let why = "must be ≥ 0 (ε in κ)";
+            return Err(err(
+                name,
+                "model.repulsion.strength",
+                r.strength.to_string(),
+                why,
+            ));
+        }
+        if !(r.range.is_finite() && r.range > 0.0 && r.range <= REPULSION_RANGE_MAX) {
+            let why = format!("must be > 0 and ≤ {REPULSION_RANGE_MAX} (λ_D in R)");
+            return Err(err(name, "model.repulsion.range", r.range.to_string(), why));
+        }
         Ok(())
     }
 }
+
+/// Longest screening length accepted (R): a longer one reaches so many neighbours that the
+/// row's sum stops being a local term (and no salt solution screens that weakly).
+pub const REPULSION_RANGE_MAX: f64 = 5.0;

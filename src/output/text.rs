@@ -59,6 +59,9 @@ fn solution(w: &mut String, r: &StateRecord, v: &Values) {
     if o.tension != 0.0 {
         let _ = writeln!(w, "E_te       {:.6}  (σ̃ ΔA)", o.tension);
     }
+    if o.repulsion != 0.0 {
+        let _ = writeln!(w, "E_rep      {:.6}  (pair repulsion)", o.repulsion);
+    }
     let x = o.wrapped_fraction;
     let _ = writeln!(w, "wrapped    {x:.4} (first order in the grid spacing)");
     if let Some(a) = o.contact_angle {

@@ -6,6 +6,7 @@ mod density;
 mod envelope;
 mod far_field;
 mod morse;
+mod repulsion;
 
 pub use density::{
     ChartPoint, CurvePoint, area_parametric, area_r_of_z, area_z_of_r, bending_parametric,
@@ -14,3 +15,4 @@ pub use density::{
 pub use envelope::{Enveloped, enveloped};
 pub use far_field::far_field_coefficient;
 pub use morse::{morse, surface_distance};
+pub use repulsion::{CUTOFF_RANGES, Repulsion};

@@ -15,8 +15,9 @@ use super::spacing::{CONTACT, Spacing};
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
-use crate::nlp::ConstraintKind;
+use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
 use crate::observe::{DensitySample, Observed, wrapped_fraction};
+use crate::physics::Repulsion;
 use serde::{Deserialize, Serialize};
 
 /// The tube.
@@ -32,6 +33,10 @@ pub struct TubeOptions {
     /// then, so tensionless states keep theirs).
     #[serde(skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The pair repulsion between neighbouring particles (None: none; left out of the
+    /// options' identity then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub repulsion: Option<Repulsion>,
 }
 
 impl Default for TubeOptions {
@@ -40,6 +45,7 @@ impl Default for TubeOptions {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
             sigma: 0.0,
+            repulsion: None,
         }
     }
 }
@@ -202,6 +208,28 @@ impl Branch {
     }
 }
 
+/// The pair repulsion per particle of the periodic row, in the half period hl = L/2.
+#[derive(Clone)]
+struct RowRepulsion {
+    rep: Repulsion,
+    /// Neighbours counted on each side.
+    neighbours: usize,
+}
+
+impl LocalTerm for RowRepulsion {
+    type Param = ();
+    fn eval<D: Scalar>(&self, x: &[D], _: &()) -> D {
+        self.rep.per_particle(x[0] * 2.0, self.neighbours)
+    }
+}
+
+/// The repulsion term of a tube spec: neighbours within range of the shortest spacing.
+fn row_repulsion(spec: &TubeSpec) -> Option<RowRepulsion> {
+    let rep = spec.options.repulsion?;
+    let neighbours = rep.neighbours(spec.options.spacing.shortest());
+    Some(RowRepulsion { rep, neighbours })
+}
+
 /// Add the tube's energy and constraints: both halves of the period in every node's
 /// weight; clearance from the central particle and its neighbour; the slope limit; radii
 /// above the neck floor; the bounds of L/2.
@@ -279,6 +307,7 @@ impl Scene for Tube {
             membrane_thickness: cfg.model.membrane_thickness(),
             spacing: Spacing::of(cfg),
             sigma: cfg.model.sigma(),
+            repulsion: cfg.model.repulsion,
         }
     }
 
@@ -316,6 +345,9 @@ impl Scene for Tube {
         };
         let mut prob = Problem::new(n + 2);
         add_terms(&mut prob, spec, &piece, &energy, hl);
+        if let Some(term) = row_repulsion(spec) {
+            prob.nlp.add_local_objective(term, vec![(vec![hl], ())]);
+        }
         let spacings = vec![SpacingVar {
             var: hl,
             factor: 2.0,
@@ -387,10 +419,12 @@ impl Scene for Tube {
         // One period, z ∈ [−L/2, L/2], by mirroring.
         let period = mirrored(&half, |&(r, z)| (r, -z));
         let densities = mirrored(&dens, |d| DensitySample { z: -d.z, ..*d });
+        let repulsion = row_repulsion(&m.spec).map_or(0.0, |t| t.rep.per_particle(l, t.neighbours));
         Observed {
             bending: be,
             adhesion: ad,
             tension: te,
+            repulsion,
             wrapped_fraction: wrapped_fraction(&period, 0.0, m.spec.rho),
             profile: period,
             contact_angle: None,

@@ -31,11 +31,12 @@ pub enum Unit {
     /// An energy per length (a force): κ/R.
     Force,
     Degrees,
-    /// Physical units: k_BT, nm, k_BT/nm, k_BT/nm².
+    /// Physical units: k_BT, nm, k_BT/nm, k_BT/nm², mN/m.
     EnergyKt,
     LengthNm,
     ForceKtPerNm,
     AdhesionKtPerNm2,
+    TensionMnPerM,
 }
 
 impl Unit {
@@ -50,6 +51,7 @@ impl Unit {
             Unit::LengthNm => "nm",
             Unit::ForceKtPerNm => "kT/nm",
             Unit::AdhesionKtPerNm2 => "kT/nm²",
+            Unit::TensionMnPerM => "mN/m",
         }
     }
 
@@ -172,8 +174,9 @@ fn limits_by_group(r: &StateRecord) -> String {
 
 /// The columns every scene has before its own: the state, its energies and, if the sweep
 /// estimates it, the error.
-/// The identity, status and energy columns (E_te where the membrane has tension).
-fn leading(error_estimate: bool, tension: bool) -> Vec<Column> {
+/// The identity, status and energy columns (E_te where the membrane has tension, E_rep
+/// where the particles repel).
+fn leading(error_estimate: bool, (tension, repulsion): (bool, bool)) -> Vec<Column> {
     let solved = |f: fn(&StateRecord) -> Option<f64>| -> Number {
         Arc::new(move |r| r.values.as_ref().and(f(r)))
     };
@@ -214,7 +217,7 @@ fn leading(error_estimate: bool, tension: bool) -> Vec<Column> {
         ),
         Column::number(
             "E",
-            "energy E_be + E_ad (+ E_te under tension; tube: per particle; chain: the whole chain)",
+            "energy E_be + E_ad (+ E_te under tension, + E_rep with a repulsion; tube: per particle; chain: the whole chain)",
             Unit::Energy,
             solved(|r| r.energy()),
         ),
@@ -248,6 +251,10 @@ fn leading(error_estimate: bool, tension: bool) -> Vec<Column> {
     if tension {
         let what = "tension energy σ̃ ΔA (single, chain: excess over the projected area, the far field beyond the truncation included; tube: σ̃ A of the period)";
         c.push(obs("E_te", what, Unit::Energy, |o| Some(o.tension)));
+    }
+    if repulsion {
+        let what = "pair repulsion between the particles (per particle: Σ_k ε e^(−(kL − 2R)/λ_D) over the neighbours within range)";
+        c.push(obs("E_rep", what, Unit::Energy, |o| Some(o.repulsion)));
     }
     c
 }
@@ -398,9 +405,19 @@ fn chain_columns(n: usize) -> Vec<Column> {
     c
 }
 
-/// Physical twins of the dimensionless columns, and the model in physical units.
-fn physical_columns(cols: &[Column], u: &Units) -> Vec<Column> {
+/// Physical twins of the dimensionless columns, and the model in physical units (the
+/// tension in mN/m where κ is known in J).
+fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
     let mut out: Vec<Column> = cols.iter().filter_map(|c| c.physical(u)).collect();
+    if tension && u.sigma_mn_per_m(1.0).is_some() {
+        let s = u.clone();
+        out.push(Column::number(
+            "sigma_mN_per_m",
+            "membrane tension σ",
+            Unit::TensionMnPerM,
+            Arc::new(move |r| s.sigma_mn_per_m(r.sigma)),
+        ));
+    }
     let (a, b) = (u.clone(), u.clone());
     out.push(Column::number(
         "U_kT_per_nm2",
@@ -419,14 +436,15 @@ fn physical_columns(cols: &[Column], u: &Units) -> Vec<Column> {
 
 /// The columns of a sweep's results.csv.
 pub fn columns(cfg: &Config) -> Vec<Column> {
-    let mut c = leading(cfg.output.error_estimate, cfg.model.sigma() > 0.0);
+    let parts = (cfg.model.sigma() > 0.0, cfg.model.repulsion.is_some());
+    let mut c = leading(cfg.output.error_estimate, parts);
     c.extend(match cfg.scene.kind {
         SceneKind::Single => single_columns(),
         SceneKind::Tube => tube_columns(),
         SceneKind::Chain => chain_columns(cfg.scene.particles.unwrap_or(2)),
     });
     if let Some(u) = &cfg.units {
-        let phys = physical_columns(&c, u);
+        let phys = physical_columns(&c, u, cfg.model.sigma() > 0.0);
         c.extend(phys);
     }
     c.extend(trailing());

@@ -1,0 +1,44 @@
+//! The screened repulsion between charged particles (model.md, "Repulsion between the
+//! particles"): V(s) = ε e^(−s/λ_D) on the gap s = L − 2R between two surfaces along the
+//! axis, ε in κ and λ_D in R. The hard-sphere bound L ≥ 2R stays beside it.
+
+use crate::scalar::Scalar;
+use serde::{Deserialize, Serialize};
+
+/// Pairs whose gap exceeds this many ranges are left out: there V is below e^(−40) ≈ 4e-18
+/// of its contact value.
+pub const CUTOFF_RANGES: f64 = 40.0;
+
+/// The pair repulsion's strength ε (κ) and range λ_D (R).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Repulsion {
+    pub strength: f64,
+    pub range: f64,
+}
+
+impl Repulsion {
+    /// V at the gap s between two surfaces.
+    pub fn energy<D: Scalar>(&self, gap: D) -> D {
+        (-gap / self.range).exp() * self.strength
+    }
+
+    /// −dV/ds at contact: ε/λ_D, the force that pushes touching particles apart.
+    pub fn contact_force(&self) -> f64 {
+        self.strength / self.range
+    }
+
+    /// How many neighbours along a periodic row of spacing `shortest` (its least) lie within
+    /// [`CUTOFF_RANGES`] of a particle's surface on each side (at least one).
+    pub fn neighbours(&self, shortest: f64) -> usize {
+        ((2.0 + CUTOFF_RANGES * self.range) / shortest)
+            .floor()
+            .max(1.0) as usize
+    }
+
+    /// Per particle of a periodic row of spacing L with `k` neighbours counted on each side:
+    /// Σ_{j=1..k} V(jL − 2) (each pair is shared by its two particles).
+    pub fn per_particle<D: Scalar>(&self, l: D, k: usize) -> D {
+        (1..=k).fold(D::zero(), |acc, j| acc + self.energy(l * j as f64 - 2.0))
+    }
+}

@@ -1,0 +1,97 @@
+//! The pair repulsion between particles in a tube (model.md, "Repulsion between the
+//! particles"): where the hard-sphere bound holds, a repulsion whose contact force ε/λ_D is
+//! below the bound's force leaves L = 2R and lowers its multiplier by exactly ε/λ_D; a
+//! stronger one opens the gap; bad input is refused naming the flag.
+
+mod common;
+
+/// A tube solve at ρ = 0.1, u = 2 (L = 2R held without repulsion) with `extra` flags.
+fn tube(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec!["--scene", "tube", "--rho", "0.1", "--u", "2"];
+    args.extend_from_slice(extra);
+    let (code, v) = common::solve_json(&args);
+    assert_eq!(code, 0, "solve {args:?} exited {code}");
+    v
+}
+
+fn num(v: &serde_json::Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
+}
+
+/// λ_D = 0.1: the second neighbours add e^(−20) of the contact value, so the row's force at
+/// contact is ε/λ_D to 2e-9 relative. Without repulsion dE/dL = 2.535 at L = 2R; ε/λ_D = 1
+/// lowers it to 1.535 (measured to 4e-9, the solver's tolerance on the multipliers being
+/// 1e-8 scaled), and ε/λ_D = 5 > 2.535 opens the gap (L = 2.064R, measured).
+#[test]
+fn a_weak_repulsion_lowers_the_contact_force_and_a_strong_one_opens_the_gap() {
+    let bare = tube(&[]);
+    let f = num(&bare, "contact_force");
+    assert_eq!(num(&bare, "spacing"), 2.0);
+    let weak = tube(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
+    assert_eq!(num(&weak, "spacing"), 2.0, "{weak}");
+    let lowered = num(&weak, "contact_force");
+    assert!((f - lowered - 1.0).abs() < 1e-6, "{f} → {lowered}");
+    assert!((num(&weak, "repulsion") - 0.1).abs() < 1e-9, "{weak}");
+    let strong = tube(&["--repulsion-strength", "0.5", "--repulsion-range", "0.1"]);
+    assert!(num(&strong, "spacing") > 2.0 + 1e-3, "{strong}");
+    assert!(strong.get("contact_force").is_none(), "{strong}");
+}
+
+/// A repulsion of zero strength leaves the tube's energy as without one (to round-off).
+#[test]
+fn a_zero_repulsion_changes_nothing() {
+    let bare = tube(&[]);
+    let zero = tube(&["--repulsion-strength", "0", "--repulsion-range", "0.1"]);
+    assert_eq!(num(&bare, "energy"), num(&zero, "energy"));
+}
+
+/// A single particle has no neighbours; a negative strength and a zero range are refused.
+#[test]
+fn a_repulsion_outside_a_tube_or_out_of_range_is_refused() {
+    let cases = [
+        (
+            [
+                "--scene",
+                "single",
+                "--repulsion-strength",
+                "0.1",
+                "--repulsion-range",
+                "0.1",
+            ],
+            "tube",
+        ),
+        (
+            [
+                "--scene",
+                "tube",
+                "--repulsion-strength",
+                "-1",
+                "--repulsion-range",
+                "0.1",
+            ],
+            "--repulsion-strength",
+        ),
+        (
+            [
+                "--scene",
+                "tube",
+                "--repulsion-strength",
+                "1",
+                "--repulsion-range",
+                "0",
+            ],
+            "--repulsion-range",
+        ),
+    ];
+    for (args, said) in cases {
+        let out = common::tubewrap()
+            .arg("solve")
+            .args(args)
+            .args(["--rho", "0.1", "--u", "2"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(said), "{args:?}: {err}");
+    }
+}
