@@ -220,8 +220,8 @@ struct SolveArgs {
     /// Membrane tension σ̃ = σR²/κ (default 0: tensionless).
     #[arg(long, allow_negative_numbers = true)]
     sigma: Option<f64>,
-    /// Strength ε (κ) of the screened repulsion ε e^(−s/λ_D) between neighbouring particles
-    /// on their gap s (tube; with --repulsion-range).
+    /// Strength ε (κ) of the screened repulsion ε e^(−s/λ_D) between particles on their gap s
+    /// (tube, chain; with --repulsion-range).
     #[arg(long, allow_negative_numbers = true, requires = "repulsion_range")]
     repulsion_strength: Option<f64>,
     /// Its range λ_D (R).
@@ -290,10 +290,13 @@ impl SolveArgs {
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma,
             sigma_mN_per_m: self.sigma_mn_per_m,
-            repulsion: self
-                .repulsion_strength
-                .zip(self.repulsion_range)
-                .map(|(strength, range)| tubewrap::physics::Repulsion { strength, range }),
+            repulsion: self.repulsion_strength.zip(self.repulsion_range).map(
+                |(strength, range)| tubewrap::config::RepulsionFile {
+                    strength,
+                    range: Some(range),
+                    range_nm: None,
+                },
+            ),
         };
         let model = model
             .resolve(name, "model.", units.as_ref())

@@ -131,12 +131,18 @@ fn single_particle_derivatives_match_differences() {
 }
 
 /// The chain problem: particle centres that move with the spacing variables, in the energy
-/// and the clearance rows of every particle, at a perturbed analytic start.
+/// and the clearance rows of every particle, at a perturbed analytic start; under tension
+/// and with a pair repulsion (λ_D = 0.5: both neighbours and the outer pair).
 #[test]
 fn chain_derivatives_match_differences() {
+    use tubewrap::physics::Repulsion;
     use tubewrap::scene::chain::{ChainSpec, chain_start, start_from};
     let mut spec = ChainSpec::new(0.1, 3.0, 3, 330);
     spec.options.sigma = 0.7;
+    spec.options.repulsion = Some(Repulsion {
+        strength: 0.3,
+        range: 0.5,
+    });
     let (shape, l) = chain_start(3, 1.1, 2.4, spec.options.outer_radius);
     let start = start_from(&spec, &shape, &l, "perturbed analytic start").unwrap();
     let (model, mut x) = (start.model, start.x0);

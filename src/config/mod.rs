@@ -12,6 +12,7 @@ mod validate;
 mod values;
 
 pub use parse::ModelFile as ModelInput;
+pub use parse::RepulsionFile;
 pub use study::{Derived, NamedSweep, ProfilesMode, Study, StudyOutput, Term};
 pub use units::{BOLTZMANN, Units};
 pub use values::Values;

@@ -65,7 +65,19 @@ pub struct ModelFile {
     #[serde(default)]
     pub sigma_mN_per_m: Option<f64>,
     #[serde(default)]
-    pub repulsion: Option<crate::physics::Repulsion>,
+    pub repulsion: Option<RepulsionFile>,
+}
+
+/// The pair repulsion as written: its strength ε (κ) and its range λ_D in R (`range`) or,
+/// with [units], the Debye length in nm (`range_nm`).
+#[derive(Deserialize, Clone, Copy, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RepulsionFile {
+    pub strength: f64,
+    #[serde(default)]
+    pub range: Option<f64>,
+    #[serde(default)]
+    pub range_nm: Option<f64>,
 }
 
 /// One parameter given dimensionless (`key`) or physically (`physical`, converted by
@@ -158,8 +170,47 @@ impl ModelFile {
             u: u.resolve(name, prefix, units)?,
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma(name, prefix, units)?,
-            repulsion: self.repulsion,
+            repulsion: self.repulsion(name, prefix, units)?,
         })
+    }
+
+    /// The repulsion with its range in R (converted from nm with [units]).
+    fn repulsion(
+        &self,
+        name: &str,
+        prefix: &str,
+        units: Option<&Units>,
+    ) -> Result<Option<crate::physics::Repulsion>, InputError> {
+        let Some(r) = self.repulsion else {
+            return Ok(None);
+        };
+        let key = |k: &str| format!("{prefix}repulsion.{k}");
+        let fail = |k: &str, v: Option<f64>, why: &str| {
+            Err(InputError::new(name, key(k), v.map(|v| v.to_string()), why))
+        };
+        let range = match (r.range, r.range_nm, units) {
+            (Some(l), None, _) => l,
+            (None, Some(nm), Some(u)) => u.rho_of(nm),
+            (None, Some(nm), None) => {
+                return fail(
+                    "range_nm",
+                    Some(nm),
+                    "needs [units] (radius_nm) to be converted",
+                );
+            }
+            (Some(_), Some(nm), _) => {
+                return fail("range_nm", Some(nm), "give range or range_nm, not both");
+            }
+            (None, None, _) => {
+                return fail(
+                    "range",
+                    None,
+                    "missing (required): range (R), or range_nm with [units]",
+                );
+            }
+        };
+        let strength = r.strength;
+        Ok(Some(crate::physics::Repulsion { strength, range }))
     }
 
     /// σ̃, given as `sigma` or as `sigma_mN_per_m` with [units] (κ in J needed).

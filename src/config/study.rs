@@ -112,7 +112,7 @@ struct SweepFile {
     #[serde(default)]
     sigma_mN_per_m: Option<f64>,
     #[serde(default)]
-    repulsion: Option<crate::physics::Repulsion>,
+    repulsion: Option<super::parse::RepulsionFile>,
     #[serde(default)]
     rho: Option<Values>,
     #[serde(default)]

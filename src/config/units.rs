@@ -75,7 +75,7 @@ impl Units {
         }
     }
 
-    /// ρ = range/R for a range in nm.
+    /// A length in nm in units of R (ρ for a range, λ_D for a Debye length).
     pub fn rho_of(&self, range_nm: f64) -> f64 {
         significant(range_nm / self.radius_nm)
     }

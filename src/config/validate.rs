@@ -144,17 +144,14 @@ impl Config {
         self.validate_repulsion(name)
     }
 
-    /// A repulsion acts between particles in a tube (chains do not model it yet): a
-    /// strength ≥ 0 and a range in (0, REPULSION_RANGE_MAX].
+    /// A repulsion acts between particles (a tube or a chain): a strength ≥ 0 and a range
+    /// in (0, REPULSION_RANGE_MAX].
     fn validate_repulsion(&self, name: &str) -> Result<(), InputError> {
         let Some(r) = self.model.repulsion else {
             return Ok(());
         };
-        if self.scene.kind != SceneKind::Tube {
-            let why = format!(
-                "acts between neighbouring particles: a tube scene, not {}",
-                self.scene.kind
-            );
+        if self.scene.kind == SceneKind::Single {
+            let why = "acts between particles: a tube or a chain, not a single particle";
             return Err(err(name, "model.repulsion", format!("{r:?}"), why));
         }
         if !(r.strength.is_finite() && r.strength >= 0.0) {

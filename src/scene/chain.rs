@@ -22,7 +22,9 @@ use super::tube::start_profile;
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
+use crate::nlp::{LocalTerm, Scalar};
 use crate::observe::{Observed, observe};
+use crate::physics::Repulsion;
 use crate::sqp::Solution;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -56,6 +58,10 @@ pub struct ChainOptions {
     /// then, so tensionless states keep theirs).
     #[serde(skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The pair repulsion between the particles (None: none; left out of the options'
+    /// identity then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub repulsion: Option<Repulsion>,
 }
 
 pub type ChainSpec = Spec<ChainOptions>;
@@ -71,6 +77,7 @@ impl ChainOptions {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
             sigma: 0.0,
+            repulsion: None,
         }
     }
 }
@@ -198,6 +205,24 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
     (Shape::new(pts), vec![2.0 * half; n - 1])
 }
 
+/// The pairs (i, j), i < j, of `n` particles at most `reach` apart along the chain: the
+/// spacings L_i … L_(j−1) separate them (indices into the spacings).
+fn pairs_within(n: usize, reach: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).flat_map(move |i| (i + 1..n.min(i + reach + 1)).map(move |j| (i, j)))
+}
+
+/// The repulsion of one pair in the spacings between them: V(Σ L − 2R).
+#[derive(Clone)]
+struct PairRepulsion(Repulsion);
+
+impl LocalTerm for PairRepulsion {
+    type Param = ();
+    fn eval<D: Scalar>(&self, x: &[D], _: &()) -> D {
+        let centres = x.iter().fold(D::zero(), |a, &l| a + l);
+        self.0.energy(centres - 2.0)
+    }
+}
+
 impl Scene for Chain {
     const NAME: &'static str = "chain";
     type Grid = Grid;
@@ -235,6 +260,7 @@ impl Scene for Chain {
         );
         o.spacing = Spacing::of(cfg);
         o.sigma = cfg.model.sigma();
+        o.repulsion = cfg.model.repulsion;
         o
     }
 
@@ -291,6 +317,13 @@ impl Scene for Chain {
             clearances: &clearances,
         };
         terms.add(&mut prob, &pieces);
+        if let Some(rep) = spec.options.repulsion {
+            let reach = rep.neighbours(spec.options.spacing.shortest());
+            let pairs = pairs_within(spacing_vars.len() + 1, reach)
+                .map(|(i, j)| (spacing_vars[i..j].to_vec(), ()))
+                .collect();
+            prob.nlp.add_local_objective(PairRepulsion(rep), pairs);
+        }
         let (lo, hi, role, name) = spec.options.spacing.bounds();
         for (k, &v) in spacing_vars.iter().enumerate() {
             prob.bound(v, lo, hi, role);
@@ -367,6 +400,16 @@ impl Scene for Chain {
             centres,
         };
         let mut o = Observed::of_profile(obs, m.grid.layout.charts());
+        o.repulsion = m.spec.options.repulsion.map_or(0.0, |rep| {
+            let (l, reach) = (
+                state.spacings(),
+                rep.neighbours(m.spec.options.spacing.shortest()),
+            );
+            let gap = |(i, j): (usize, usize)| l[i..j].iter().sum::<f64>() - 2.0;
+            pairs_within(l.len() + 1, reach)
+                .map(|p| rep.energy(gap(p)))
+                .sum()
+        });
         o.neck_radius = necks.first().copied();
         o.chain = Some(record);
         o
