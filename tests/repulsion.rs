@@ -20,8 +20,8 @@ fn num(v: &serde_json::Value, k: &str) -> f64 {
 
 /// λ_D = 0.1: the second neighbours add e^(−20) of the contact value, so the row's force at
 /// contact is ε/λ_D to 2e-9 relative. Without repulsion dE/dL = 2.535 at L = 2R; ε/λ_D = 1
-/// lowers it to 1.535 (measured to 4e-9, the solver's tolerance on the multipliers being
-/// 1e-8 scaled), and ε/λ_D = 5 > 2.535 opens the gap (L = 2.064R, measured).
+/// lowers it to 1.535 (measured to 4e-9; asked to 1e-7, ten times the solver's tolerance
+/// 1e-8 on the scaled multipliers), and ε/λ_D = 5 > 2.535 opens the gap (L = 2.064R).
 #[test]
 fn a_weak_repulsion_lowers_the_contact_force_and_a_strong_one_opens_the_gap() {
     let bare = tube(&[]);
@@ -30,7 +30,7 @@ fn a_weak_repulsion_lowers_the_contact_force_and_a_strong_one_opens_the_gap() {
     let weak = tube(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
     assert_eq!(num(&weak, "spacing"), 2.0, "{weak}");
     let lowered = num(&weak, "contact_force");
-    assert!((f - lowered - 1.0).abs() < 1e-6, "{f} → {lowered}");
+    assert!((f - lowered - 1.0).abs() < 1e-7, "{f} → {lowered}");
     assert!((num(&weak, "repulsion") - 0.1).abs() < 1e-9, "{weak}");
     let strong = tube(&["--repulsion-strength", "0.5", "--repulsion-range", "0.1"]);
     assert!(num(&strong, "spacing") > 2.0 + 1e-3, "{strong}");
@@ -125,7 +125,7 @@ fn in_a_chain_the_pair_repulsion_acts_on_the_spacing_alike() {
     let weak = chain(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
     assert_eq!(first(&weak, "spacings"), Some(2.0), "{weak}");
     let lowered = first(&weak, "contact_forces").expect("still held");
-    assert!((f - lowered - 1.0).abs() < 1e-6, "{f} → {lowered}");
+    assert!((f - lowered - 1.0).abs() < 1e-7, "{f} → {lowered}");
     let strong = chain(&["--repulsion-strength", "0.3", "--repulsion-range", "0.1"]);
     assert!(first(&strong, "spacings").unwrap() > 2.0 + 1e-3, "{strong}");
     assert_eq!(first(&strong, "contact_forces"), None, "{strong}");

@@ -152,7 +152,8 @@ impl Config {
         };
         if self.scene.kind == SceneKind::Single {
             let why = "acts between particles: a tube or a chain, not a single particle";
-            return Err(err(name, "model.repulsion", format!("{r:?}"), why));
+            let given = format!("{{ strength = {}, range = {} }}", r.strength, r.range);
+            return Err(err(name, "model.repulsion", given, why));
         }
         if !(r.strength.is_finite() && r.strength >= 0.0) {
             let why = "must be ≥ 0 (ε in κ)";

@@ -178,6 +178,14 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             rho,
         } => chains::energy(ctx, n, chains, (single, tube), u, *rho, true),
         Panel::ChainSpacings { chains, u, rho } => chains::spacings(ctx, n, chains, u, *rho),
+        other => draw_study(other, n, ctx),
+    }
+}
+
+/// Draw a panel of the kinds that compute their own states or compare studies: tables of
+/// constraints, interactions, convergence, phases, comparisons and tension.
+fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
+    match kind {
         Panel::ConstraintTable { sweeps } => constraints::table(ctx, n, sweeps),
         Panel::Interaction {
             rho,
@@ -226,6 +234,7 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             *u,
             (*branches_rho, branches_sigma),
         ),
+        _ => unreachable!("draw handles the other kinds"),
     }
 }
 

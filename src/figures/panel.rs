@@ -338,33 +338,8 @@ impl Panel {
             Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
             Panel::Curves { sweep: s, rho, .. } => has_states(study, "sweep", s, &opt(rho), &[]),
             Panel::Derived { derived, .. } => is_derived(study, derived),
-            Panel::Compare {
-                sweeps,
-                labels,
-                rho,
-                ..
-            } => {
-                same_length(sweeps.len(), labels.len(), "sweeps")?;
-                sweeps
-                    .iter()
-                    .try_for_each(|s| has_states(study, "sweeps", s, &[Some(*rho)], &[]))
-            }
-            Panel::CompareDerived {
-                derived, labels, ..
-            } => {
-                same_length(derived.len(), labels.len(), "derived")?;
-                derived.iter().try_for_each(|d| is_derived(study, d))
-            }
-            Panel::Tension {
-                sweep: s,
-                rho,
-                sigma,
-                u,
-                branches_rho,
-                branches_sigma,
-            } => {
-                is_scene(study, "sweep", s, SceneKind::Single)?;
-                check_tension(rho, sigma, *u, *branches_rho, branches_sigma)
+            Panel::Compare { .. } | Panel::CompareDerived { .. } | Panel::Tension { .. } => {
+                self.check_beyond(study)
             }
             Panel::Profiles {
                 sweep: s, rho, u, ..
@@ -409,6 +384,43 @@ impl Panel {
                 is_scene(study, "tube", tube, SceneKind::Tube)?;
                 is_derived(study, derived)
             }
+        }
+    }
+}
+
+impl Panel {
+    /// The checks of the kinds that compare sweeps or compute their own branches.
+    fn check_beyond(&self, study: &Study) -> Result<(), Refusal> {
+        match self {
+            Panel::Compare {
+                sweeps,
+                labels,
+                rho,
+                ..
+            } => {
+                same_length(sweeps.len(), labels.len(), "sweeps")?;
+                sweeps
+                    .iter()
+                    .try_for_each(|s| has_states(study, "sweeps", s, &[Some(*rho)], &[]))
+            }
+            Panel::CompareDerived {
+                derived, labels, ..
+            } => {
+                same_length(derived.len(), labels.len(), "derived")?;
+                derived.iter().try_for_each(|d| is_derived(study, d))
+            }
+            Panel::Tension {
+                sweep: s,
+                rho,
+                sigma,
+                u,
+                branches_rho,
+                branches_sigma,
+            } => {
+                is_scene(study, "sweep", s, SceneKind::Single)?;
+                check_tension(rho, sigma, *u, *branches_rho, branches_sigma)
+            }
+            _ => Ok(()),
         }
     }
 }

@@ -255,22 +255,12 @@ impl Class {
     }
 }
 
-/// (E, x) of a trace at u, linear between its points (None outside it).
-fn at_u(trace: &[TracePoint], u: f64) -> Option<(f64, f64)> {
-    let w = trace.windows(2).find(|w| w[0].u <= u && u <= w[1].u)?;
-    let t = (u - w[0].u) / (w[1].u - w[0].u);
-    let lerp = |a: f64, b: f64| a + t * (b - a);
-    Some((
-        lerp(w[0].energy, w[1].energy),
-        lerp(w[0].wrapped_fraction, w[1].wrapped_fraction),
-    ))
-}
-
 /// The class of the lowest state at u: of the two branches where they reach, and the
 /// enveloped state (closed form, x = 1), which a branch that jumps lands on where no deep
 /// branch was found.
 fn lowest_class(c: &Computed, u: f64) -> Class {
     let env = crate::physics::enveloped(c.rho, u, c.sigma).energy;
+    let at_u = TracePoint::interpolate;
     let (a, b) = (at_u(&c.traces.partial, u), at_u(&c.traces.deep, u));
     let best = [a, b]
         .into_iter()

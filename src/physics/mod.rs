@@ -15,4 +15,4 @@ pub use density::{
 pub use envelope::{Enveloped, enveloped};
 pub use far_field::far_field_coefficient;
 pub use morse::{morse, surface_distance};
-pub use repulsion::{CUTOFF_RANGES, Repulsion};
+pub use repulsion::Repulsion;

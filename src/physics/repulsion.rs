@@ -23,11 +23,6 @@ impl Repulsion {
         (-gap / self.range).exp() * self.strength
     }
 
-    /// −dV/ds at contact: ε/λ_D, the force that pushes touching particles apart.
-    pub fn contact_force(&self) -> f64 {
-        self.strength / self.range
-    }
-
     /// How many neighbours along a periodic row of spacing `shortest` (its least) lie within
     /// [`CUTOFF_RANGES`] of a particle's surface on each side (at least one).
     pub fn neighbours(&self, shortest: f64) -> usize {

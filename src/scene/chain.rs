@@ -205,10 +205,16 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
     (Shape::new(pts), vec![2.0 * half; n - 1])
 }
 
-/// The pairs (i, j), i < j, of `n` particles at most `reach` apart along the chain: the
-/// spacings L_i … L_(j−1) separate them (indices into the spacings).
-fn pairs_within(n: usize, reach: usize) -> impl Iterator<Item = (usize, usize)> {
-    (0..n).flat_map(move |i| (i + 1..n.min(i + reach + 1)).map(move |j| (i, j)))
+/// The repulsion of a chain with `spacings` spacings and its pairs (i, j), i < j, within
+/// range (the neighbours of the shortest spacing): the spacings L_i … L_(j−1) separate
+/// them (indices into the spacings).
+fn repulsive_pairs(o: &ChainOptions, spacings: usize) -> Option<(Repulsion, Vec<(usize, usize)>)> {
+    let rep = o.repulsion?;
+    let (n, reach) = (spacings + 1, rep.neighbours(o.spacing.shortest()));
+    let pairs = (0..n)
+        .flat_map(|i| (i + 1..n.min(i + reach + 1)).map(move |j| (i, j)))
+        .collect();
+    Some((rep, pairs))
 }
 
 /// The repulsion of one pair in the spacings between them: V(Σ L − 2R).
@@ -317,9 +323,9 @@ impl Scene for Chain {
             clearances: &clearances,
         };
         terms.add(&mut prob, &pieces);
-        if let Some(rep) = spec.options.repulsion {
-            let reach = rep.neighbours(spec.options.spacing.shortest());
-            let pairs = pairs_within(spacing_vars.len() + 1, reach)
+        if let Some((rep, pairs)) = repulsive_pairs(&spec.options, spacing_vars.len()) {
+            let pairs = pairs
+                .into_iter()
                 .map(|(i, j)| (spacing_vars[i..j].to_vec(), ()))
                 .collect();
             prob.nlp.add_local_objective(PairRepulsion(rep), pairs);
@@ -400,15 +406,10 @@ impl Scene for Chain {
             centres,
         };
         let mut o = Observed::of_profile(obs, m.grid.layout.charts());
-        o.repulsion = m.spec.options.repulsion.map_or(0.0, |rep| {
-            let (l, reach) = (
-                state.spacings(),
-                rep.neighbours(m.spec.options.spacing.shortest()),
-            );
+        let l = state.spacings();
+        o.repulsion = repulsive_pairs(&m.spec.options, l.len()).map_or(0.0, |(rep, pairs)| {
             let gap = |(i, j): (usize, usize)| l[i..j].iter().sum::<f64>() - 2.0;
-            pairs_within(l.len() + 1, reach)
-                .map(|p| rep.energy(gap(p)))
-                .sum()
+            pairs.into_iter().map(|p| rep.energy(gap(p))).sum()
         });
         o.neck_radius = necks.first().copied();
         o.chain = Some(record);

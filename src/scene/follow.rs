@@ -125,6 +125,19 @@ impl TracePoint {
     }
 }
 
+impl TracePoint {
+    /// (E, x) along `trace` at u, linear between its points (None outside it).
+    pub fn interpolate(trace: &[TracePoint], u: f64) -> Option<(f64, f64)> {
+        let w = trace.windows(2).find(|w| w[0].u <= u && u <= w[1].u)?;
+        let t = (u - w[0].u) / (w[1].u - w[0].u);
+        let lerp = |a: f64, b: f64| a + t * (b - a);
+        Some((
+            lerp(w[0].energy, w[1].energy),
+            lerp(w[0].wrapped_fraction, w[1].wrapped_fraction),
+        ))
+    }
+}
+
 /// Whether `next` continues the branch of `prev`: its neck did not jump, nor its wrapped
 /// fraction by more than `max_jump` (if set).
 fn continues(prev: &TracePoint, next: &TracePoint, max_jump: Option<f64>) -> bool {

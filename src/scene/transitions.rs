@@ -455,7 +455,5 @@ pub fn scene<S: Scene>(
 
 /// The energy of a followed trace at u, linear between its points (None outside it).
 fn interpolate(trace: &[TracePoint], u: f64) -> Option<f64> {
-    let w = trace.windows(2).find(|w| w[0].u <= u && u <= w[1].u)?;
-    let t = (u - w[0].u) / (w[1].u - w[0].u);
-    Some(w[0].energy + t * (w[1].energy - w[0].energy))
+    TracePoint::interpolate(trace, u).map(|(e, _)| e)
 }

@@ -236,24 +236,31 @@ fn leading(error_estimate: bool, (tension, repulsion): (bool, bool)) -> Vec<Colu
             solved(|r| r.error.as_ref().map(|e| e.error_bar)),
         ));
     }
-    c.push(Column::number(
-        "E_enveloped",
-        "energy of the enveloped state at this (ρ, u), exact (same per-scene basis as E)",
-        Unit::Energy,
-        Arc::new(|r| r.energy_enveloped),
-    ));
-    c.push(obs("E_be", "bending energy", Unit::Energy, |o| {
-        Some(o.bending)
-    }));
-    c.push(obs("E_ad", "adhesion energy", Unit::Energy, |o| {
-        Some(o.adhesion)
-    }));
+    c.extend(energy_parts((tension, repulsion)));
+    c
+}
+
+/// The enveloped state's energy and the parts of E (E_te where the membrane has tension,
+/// E_rep where the particles repel).
+fn energy_parts((tension, repulsion): (bool, bool)) -> Vec<Column> {
+    let mut c = vec![
+        Column::number(
+            "E_enveloped",
+            "energy of the enveloped state at this (ρ, u), exact (same per-scene basis as E)",
+            Unit::Energy,
+            Arc::new(|r| r.energy_enveloped),
+        ),
+        obs("E_be", "bending energy", Unit::Energy, |o| Some(o.bending)),
+        obs("E_ad", "adhesion energy", Unit::Energy, |o| {
+            Some(o.adhesion)
+        }),
+    ];
     if tension {
         let what = "tension energy σ̃ ΔA (single, chain: excess over the projected area, the far field beyond the truncation included; tube: σ̃ A of the period)";
         c.push(obs("E_te", what, Unit::Energy, |o| Some(o.tension)));
     }
     if repulsion {
-        let what = "pair repulsion between the particles (per particle: Σ_k ε e^(−(kL − 2R)/λ_D) over the neighbours within range)";
+        let what = "pair repulsion ε e^(−s/λ_D) on the gaps s (tube: per particle, Σ_k over the neighbours kL within range; chain: every pair within range)";
         c.push(obs("E_rep", what, Unit::Energy, |o| Some(o.repulsion)));
     }
     c
