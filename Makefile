@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures convergence phases tension bench lint clean-results $(FIGURES)
+.PHONY: all build test figures convergence phases tension particles bench lint clean-results $(FIGURES)
 
 all: build
 
@@ -42,6 +42,13 @@ phases: build
 # part of `figures`).
 tension: build
 	$(BIN) figure configs/tension.toml --out results/tension
+	$(BIN) index results
+
+# Prolate and charged particles: E_1p, E_tube and ΔE against u for spheroids of aspect 1.5
+# and 2, ΔE at u = 3 against the aspect, a tube's L and contact multiplier against a pair
+# repulsion, 3D views: results/particles/ (about 25 s; not part of `figures`).
+particles: build
+	$(BIN) figure configs/particles.toml --out results/particles
 	$(BIN) index results
 
 bench:

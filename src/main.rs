@@ -102,6 +102,10 @@ struct TransitionsArgs {
     /// Membrane tension σ̃ = σR²/κ (default 0: tensionless).
     #[arg(long, allow_negative_numbers = true)]
     sigma: Option<f64>,
+    /// The particles' aspect α = a/b: prolate spheroids, long axis along the axis (default 1:
+    /// spheres).
+    #[arg(long, allow_negative_numbers = true)]
+    aspect: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -124,6 +128,7 @@ impl TransitionsArgs {
                 membrane_thickness: self.membrane_thickness,
                 sigma: self.sigma,
                 repulsion: None,
+                aspect: self.aspect,
             },
             grid: GridConfig {
                 points: self.points,
@@ -208,7 +213,7 @@ struct SolveArgs {
     /// Pin the particle spacing L (tube, chain), in units of R.
     #[arg(long, allow_negative_numbers = true)]
     pin_spacing: Option<f64>,
-    /// Drop the hard-sphere bound L ≥ 2R.
+    /// Drop the hard-core bound L ≥ 2a (2R for spheres).
     #[arg(long)]
     no_hard_sphere: bool,
     /// Truncation radius of the free membrane (single, chain), in units of R.
@@ -227,6 +232,10 @@ struct SolveArgs {
     /// Its range λ_D (R).
     #[arg(long, allow_negative_numbers = true, requires = "repulsion_strength")]
     repulsion_range: Option<f64>,
+    /// The particles' aspect α = a/b: prolate spheroids, long axis along the axis (default 1:
+    /// spheres).
+    #[arg(long, allow_negative_numbers = true)]
+    aspect: Option<f64>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -252,6 +261,7 @@ fn flag_of(key: &str) -> &str {
         "model.repulsion.strength" => "--repulsion-strength",
         "model.repulsion.range" => "--repulsion-range",
         "model.repulsion" => "--repulsion-strength/--repulsion-range",
+        "model.aspect" => "--aspect",
         "units.temperature_K" => "--temperature-k",
         other => other,
     }
@@ -297,6 +307,7 @@ impl SolveArgs {
                     range_nm: None,
                 },
             ),
+            aspect: self.aspect,
         };
         let model = model
             .resolve(name, "model.", units.as_ref())

@@ -2,6 +2,7 @@
 //! particle, the contact line, the neck, the profile and the energy densities along the
 //! axis. Computed from the pieces and the solution vector alone, so every scene shares it.
 
+use crate::physics::Particle;
 use crate::scene::chain::ChainRecord;
 use crate::scene::curve::{Chart, FarField, NodeEnergy, Piece};
 use crate::scene::tube::Branch;
@@ -114,10 +115,12 @@ pub struct Observables {
     pub adhesion: f64,
     /// σ̃ ΔA of the profile (0 without tension).
     pub tension: f64,
-    /// Covered fraction of each particle's sphere (membrane within ρ, projected radially).
+    /// Covered fraction of each particle's area (membrane within ρ, projected onto its
+    /// closest points).
     pub wrapped_fraction: Vec<f64>,
     /// Polar angle (degrees, from the pole the membrane starts at) of the end of the first
-    /// particle's bound stretch.
+    /// particle's bound stretch (for a spheroid its parameter θ, the surface point
+    /// (sin θ, −a cos θ)).
     pub contact_angle: Option<f64>,
     /// Narrowest radius of the chart-1 part above the first particle's equator.
     pub neck_radius: Option<f64>,
@@ -181,10 +184,10 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
         }
     }
     te += far_field(pieces, energy, x);
-    let rho = energy.adhesion.rho;
+    let (rho, particle) = (energy.adhesion.rho, energy.adhesion.particle);
     let wrapped_fraction = centres
         .iter()
-        .map(|&c| wrapped_fraction(&profile, c, rho))
+        .map(|&c| wrapped_fraction(&profile, c, rho, particle))
         .collect();
     Observables {
         energy: be + ad + te,
@@ -192,38 +195,40 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
         adhesion: ad,
         tension: te,
         wrapped_fraction,
-        contact_angle: contact_angle(&profile, first_centre, rho),
+        contact_angle: contact_angle(&profile, first_centre, rho, particle),
         neck_radius: neck,
         profile,
         densities,
     }
 }
 
-fn distance(p: (f64, f64), c: f64) -> f64 {
-    (p.0 * p.0 + (p.1 - c).powi(2)).sqrt() - 1.0
-}
-
-fn polar(p: (f64, f64), c: f64) -> f64 {
-    p.0.atan2(c - p.1)
+/// The distance of a profile point from the particle centred at c, and the parameter of
+/// its closest surface point.
+fn distance_and_parameter(p: (f64, f64), c: f64, particle: Particle) -> (f64, f64) {
+    let dz = p.1 - c;
+    (particle.distance(p.0, dz), particle.closest(p.0, dz))
 }
 
 fn lerp(a: (f64, f64), b: (f64, f64), t: f64) -> (f64, f64) {
     (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
 }
 
-/// Fraction of the sphere (centre c on the axis, radius 1) covered by the radial projection
-/// of the membrane within distance ρ of its surface (crossings interpolated linearly).
-pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64) -> f64 {
+/// Fraction of the particle's area (centre c on the axis) covered by the membrane within
+/// distance ρ of its surface, projected onto its closest points (crossings interpolated
+/// linearly).
+pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64, particle: Particle) -> f64 {
+    let d = |p| distance_and_parameter(p, c, particle).0;
+    let theta = |p| distance_and_parameter(p, c, particle).1;
     let mut intervals: Vec<(f64, f64)> = Vec::new();
     for w in profile.windows(2) {
-        let (d0, d1) = (distance(w[0], c), distance(w[1], c));
+        let (d0, d1) = (d(w[0]), d(w[1]));
         let (a, b) = match (d0 < rho, d1 < rho) {
             (true, true) => (w[0], w[1]),
             (true, false) => (w[0], lerp(w[0], w[1], (rho - d0) / (d1 - d0))),
             (false, true) => (lerp(w[0], w[1], (rho - d0) / (d1 - d0)), w[1]),
             (false, false) => continue,
         };
-        let (ta, tb) = (polar(a, c), polar(b, c));
+        let (ta, tb) = (theta(a), theta(b));
         intervals.push((ta.min(tb), ta.max(tb)));
     }
     intervals.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -233,31 +238,33 @@ pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64) -> f64 {
         match cur {
             Some((ca, cb)) if a <= cb => cur = Some((ca, cb.max(b))),
             Some((ca, cb)) => {
-                covered += (ca.cos() - cb.cos()) / 2.0;
+                covered += particle.zone_fraction(ca, cb);
                 cur = Some((a, b));
             }
             None => cur = Some((a, b)),
         }
     }
     if let Some((ca, cb)) = cur {
-        covered += (ca.cos() - cb.cos()) / 2.0;
+        covered += particle.zone_fraction(ca, cb);
     }
     covered
 }
 
-/// Polar angle (degrees) where the first bound stretch from the start of the profile ends.
-pub fn contact_angle(profile: &[(f64, f64)], c: f64, rho: f64) -> Option<f64> {
-    if profile.is_empty() || distance(profile[0], c) >= rho {
+/// Polar angle (degrees; a spheroid's parameter θ) where the first bound stretch from the
+/// start of the profile ends.
+pub fn contact_angle(profile: &[(f64, f64)], c: f64, rho: f64, particle: Particle) -> Option<f64> {
+    let at = |p| distance_and_parameter(p, c, particle);
+    if profile.is_empty() || at(profile[0]).0 >= rho {
         return None;
     }
     for w in profile.windows(2) {
-        let (d0, d1) = (distance(w[0], c), distance(w[1], c));
+        let (d0, d1) = (at(w[0]).0, at(w[1]).0);
         if d1 >= rho {
             let p = lerp(w[0], w[1], (rho - d0) / (d1 - d0));
-            return Some(polar(p, c).to_degrees());
+            return Some(at(p).1.to_degrees());
         }
     }
-    profile.last().map(|&p| polar(p, c).to_degrees())
+    profile.last().map(|&p| at(p).1.to_degrees())
 }
 
 #[cfg(test)]
@@ -275,10 +282,30 @@ mod tests {
             })
             .collect();
         prof.push((2.0 * theta.sin(), 1.0 - 2.0 * theta.cos()));
-        let x = wrapped_fraction(&prof, 1.0, 0.01);
+        let x = wrapped_fraction(&prof, 1.0, 0.01, Particle::SPHERE);
         // The outgoing segment stays within ρ for a length ρ: polar angle unchanged.
         assert!((x - (1.0 - theta.cos()) / 2.0).abs() < 1e-6, "{x}");
-        let ca = contact_angle(&prof, 1.0, 0.01).unwrap();
+        let ca = contact_angle(&prof, 1.0, 0.01, Particle::SPHERE).unwrap();
         assert!((ca - theta.to_degrees()).abs() < 1e-6);
+    }
+
+    /// A profile lying on a spheroid (α = 2, centre at z = 2) up to θ = 2, then leaving along
+    /// its normal: it covers the zone's share of the spheroid's area (not of θ or z).
+    #[test]
+    fn a_bound_spheroid_cap_covers_its_area_fraction() {
+        let p = Particle::spheroid(2.0);
+        let theta: f64 = 2.0;
+        let on = |t: f64| {
+            let (r, dz) = p.point(t);
+            (r, 2.0 + dz)
+        };
+        let mut prof: Vec<(f64, f64)> = (0..=4000).map(|i| on(theta * i as f64 / 4000.0)).collect();
+        let (r, z) = on(theta);
+        let g = (theta.cos().powi(2) + 4.0 * theta.sin().powi(2)).sqrt();
+        prof.push((r + 2.0 * theta.sin() / g, z - theta.cos() / g));
+        let x = wrapped_fraction(&prof, 2.0, 0.01, p);
+        let exact = p.zone_area(0.0, theta) / p.area();
+        assert!((x - exact).abs() < 1e-6, "{x} vs {exact}");
+        assert!((x - (1.0 - theta.cos()) / 2.0).abs() > 0.01);
     }
 }

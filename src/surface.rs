@@ -1,8 +1,9 @@
 //! Surfaces of revolution as polygon meshes: the membrane (a profile r(z) turned about the
-//! z axis) and the particles (spheres), for 3D views and for export as Wavefront OBJ, which
+//! z axis) and the particles (spheres or spheroids), for 3D views and for export as Wavefront OBJ, which
 //! ParaView, Blender and MeshLab read.
 
 use crate::output::write_atomic;
+use crate::physics::Particle;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -92,13 +93,18 @@ pub fn revolve(name: &str, profile: &[(f64, f64)], segments: usize, phi: (f64, f
     mesh
 }
 
-/// A sphere of radius `radius` centred on the axis at z = `centre`: a closed surface.
-pub fn sphere(name: &str, centre: f64, radius: f64, rings: usize, segments: usize) -> PolyMesh {
+/// A particle centred on the axis at z = `centre`: a closed surface.
+pub fn particle_mesh(
+    name: &str,
+    centre: f64,
+    particle: Particle,
+    rings: usize,
+    segments: usize,
+) -> PolyMesh {
     let profile: Vec<(f64, f64)> = (0..=rings)
         .map(|i| {
-            let t = PI * i as f64 / rings as f64;
-            let (r, z) = (radius * t.sin(), centre - radius * t.cos());
-            (if i == 0 || i == rings { 0.0 } else { r }, z)
+            let (r, dz) = particle.point(PI * i as f64 / rings as f64);
+            (if i == 0 || i == rings { 0.0 } else { r }, centre + dz)
         })
         .collect();
     revolve(name, &profile, segments, (0.0, 2.0 * PI))
@@ -149,9 +155,11 @@ mod tests {
 
     #[test]
     fn spheres_are_closed_and_cut_surfaces_are_not() {
-        let s = sphere("p", 1.0, 1.0, 12, 16);
-        assert_eq!(s.vertices.len(), 2 + 11 * 16);
-        assert!(is_closed(s.vertices.len(), &s.faces));
+        for p in [Particle::SPHERE, Particle::spheroid(2.0)] {
+            let s = particle_mesh("p", 1.0, p, 12, 16);
+            assert_eq!(s.vertices.len(), 2 + 11 * 16);
+            assert!(is_closed(s.vertices.len(), &s.faces));
+        }
         let cyl: Vec<(f64, f64)> = (0..5).map(|i| (1.0, i as f64)).collect();
         let open = revolve("c", &cyl, 8, (0.0, 1.5 * PI));
         assert!(!is_closed(open.vertices.len(), &open.faces));

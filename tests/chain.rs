@@ -146,7 +146,7 @@ fn meshes_are_read_back_by_an_obj_reader() {
     let st = chain(2, 3.0, FREE);
     let obs = Chain::observe(&st);
     let centres = chain_record(&st).centres;
-    let meshes = state_meshes(&obs.profile, &centres);
+    let meshes = state_meshes(&obs.profile, &centres, tubewrap::physics::Particle::SPHERE);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("two.obj");
     write_obj(&path, &meshes, "test").unwrap();

@@ -103,19 +103,22 @@ proptest! {
 }
 
 /// The single-particle problem (both layouts, every constraint kind: overlap junctions,
-/// clearance, slope limits, fold-back, pole symmetry) at a perturbed analytic start.
+/// clearance, slope limits, fold-back, pole symmetry) at a perturbed analytic start, for a
+/// sphere and a spheroid (the closest-point distance in the adhesion and clearance rows).
 #[test]
 fn single_particle_derivatives_match_differences() {
+    use tubewrap::physics::Particle;
     use tubewrap::scene::profile::{Layout, cap_and_catenoid};
     use tubewrap::scene::single::{SingleSpec, start_in};
     // Tensionless, and with tension (its excess-area stencils and the far-field term).
     let cases = [(Layout::Wrapped, 2.4), (Layout::Cap, 0.9)]
         .into_iter()
-        .flat_map(|c| [(c, 0.0), (c, 0.7)]);
-    for ((layout, theta), sigma) in cases {
+        .flat_map(|c| [(c, 0.0, 1.0), (c, 0.7, 1.0), (c, 0.0, 2.0)]);
+    for ((layout, theta), sigma, aspect) in cases {
         let mut spec = SingleSpec::new(0.1, 3.0, 150);
         spec.options.sigma = sigma;
-        let shape = cap_and_catenoid(theta, spec.options.outer_radius);
+        spec.options.particle = Particle::spheroid(aspect);
+        let shape = cap_and_catenoid(theta, spec.options.outer_radius, spec.options.particle);
         let start = start_in(&spec, layout, &shape).unwrap();
         let (model, mut x) = (start.model, start.x0);
         for (i, v) in x.iter_mut().enumerate() {
@@ -126,16 +129,26 @@ fn single_particle_derivatives_match_differences() {
         // Third derivatives are large here (bending ~ 1/h_grid⁵, Morse ~ u/ρ³): a step of
         // 1e-7 keeps the truncation error h²f‴/6 near 1e-7; round-off ε|f|/h ≈ 4e-8.
         let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
-        assert!(worst < 1e-6, "{layout:?}, σ̃ = {sigma}: {worst:e}");
+        assert!(
+            worst < 1e-6,
+            "{layout:?}, σ̃ = {sigma}, α = {aspect}: {worst:e}"
+        );
     }
 }
 
 /// The chain problem: particle centres that move with the spacing variables, in the energy
 /// and the clearance rows of every particle, at a perturbed analytic start; under tension
-/// and with a pair repulsion (λ_D = 0.5: both neighbours and the outer pair).
+/// and with a pair repulsion (λ_D = 0.5: both neighbours and the outer pair), for spheres
+/// and for spheroids of aspect 1.5.
 #[test]
 fn chain_derivatives_match_differences() {
-    use tubewrap::physics::Repulsion;
+    for aspect in [1.0, 1.5] {
+        chain_derivatives_at(aspect);
+    }
+}
+
+fn chain_derivatives_at(aspect: f64) {
+    use tubewrap::physics::{Particle, Repulsion};
     use tubewrap::scene::chain::{ChainSpec, chain_start, start_from};
     let mut spec = ChainSpec::new(0.1, 3.0, 3, 330);
     spec.options.sigma = 0.7;
@@ -143,7 +156,10 @@ fn chain_derivatives_match_differences() {
         strength: 0.3,
         range: 0.5,
     });
-    let (shape, l) = chain_start(3, 1.1, 2.4, spec.options.outer_radius);
+    let p = Particle::spheroid(aspect);
+    spec.options.particle = p;
+    let half = aspect + 0.1;
+    let (shape, l) = chain_start(3, half, 2.4, spec.options.outer_radius, p);
     let start = start_from(&spec, &shape, &l, "perturbed analytic start").unwrap();
     let (model, mut x) = (start.model, start.x0);
     for (i, v) in x.iter_mut().enumerate() {
@@ -153,17 +169,25 @@ fn chain_derivatives_match_differences() {
     let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
     // As for the single particle: step 1e-7 against third derivatives ~ 1/h⁵ and u/ρ³.
     let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
-    assert!(worst < 1e-6, "{worst:e}");
+    assert!(worst < 1e-6, "α = {aspect}: {worst:e}");
 }
 
 /// The tube under tension (σ̃ A of the period, with the spacing variable in every node) and
-/// with a pair repulsion (a term in the spacing alone; λ_D = 0.5 counts four neighbours).
+/// with a pair repulsion (a term in the spacing alone; λ_D = 0.5 counts four neighbours),
+/// for spheres and spheroids of aspect 2.
 #[test]
 fn tube_derivatives_with_tension_and_repulsion_match_differences() {
-    use tubewrap::physics::Repulsion;
+    for aspect in [1.0, 2.0] {
+        tube_derivatives_at(aspect);
+    }
+}
+
+fn tube_derivatives_at(aspect: f64) {
+    use tubewrap::physics::{Particle, Repulsion};
     use tubewrap::scene::tube::TubeSpec;
     use tubewrap::scene::{Scene, tube::Tube};
     let mut spec = TubeSpec::new(0.1, 3.0, 120);
+    spec.options.particle = Particle::spheroid(aspect);
     spec.options.sigma = 0.7;
     spec.options.repulsion = Some(Repulsion {
         strength: 0.3,
@@ -180,14 +204,16 @@ fn tube_derivatives_with_tension_and_repulsion_match_differences() {
     // derivatives are large and no step makes the differences agree to 1e-6 (below 1e-7
     // round-off takes over). Exact derivatives show as a disagreement that falls like h²
     // (measured 1.75e-4 at h = 1e-6 and 1.75e-6 at 1e-7, alike with σ̃ = 0); a wrong
-    // derivative would leave a floor.
+    // derivative would leave a floor (a ratio near 1). Where the truncation error is small
+    // the round-off ε|f|/h ≈ 4e-8 at 1e-7 lowers the ratio below h²'s 100 (α = 2: 6.4e-6
+    // and 9.6e-8, a ratio of 67).
     let (coarse, fine) = (
         fd_mismatch_with(&model.nlp, &x, &lambda, 1e-6),
         fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7),
     );
     let ratio = coarse / fine;
     assert!(
-        fine < 5e-6 && (80.0..125.0).contains(&ratio),
-        "{coarse:e} {fine:e}"
+        fine < 5e-6 && (50.0..125.0).contains(&ratio),
+        "α = {aspect}: {coarse:e} {fine:e}"
     );
 }

@@ -7,7 +7,7 @@
 mod common;
 
 use common::{config, out_to, solve_json, tubewrap};
-use tubewrap::physics::enveloped;
+use tubewrap::physics::{Particle, enveloped};
 use tubewrap::scene::follow::{FollowSettings, follow};
 use tubewrap::scene::single::{Single, SingleOptions};
 use tubewrap::scene::transitions;
@@ -21,7 +21,10 @@ fn past_the_fold_a_solve_is_the_enveloped_state_and_before_it_the_open_one() {
     assert_eq!(v["phase"], "enveloped");
     let e = v["energy"].as_f64().unwrap();
     // The closed form, minimised over d to round-off, and model.md's five decimals.
-    assert!((e - enveloped(0.1, 10.0, 0.0).energy).abs() < 1e-12, "{e}");
+    assert!(
+        (e - enveloped(Particle::SPHERE, 0.1, 10.0, 0.0).energy).abs() < 1e-12,
+        "{e}"
+    );
     assert!((e - (-101.92068)).abs() < 1e-6, "{e}");
     assert_eq!(v["energy_enveloped"].as_f64(), Some(e));
     assert!(v["message"].as_str().unwrap().contains("u_fold ∈ ["), "{v}");
@@ -62,7 +65,7 @@ fn a_tube_and_a_chain_past_their_folds_are_enveloped_strings() {
         assert_eq!(v["phase"], "enveloped", "{args:?}");
         let e = v["energy"].as_f64().unwrap();
         assert!(
-            (e - n * enveloped(0.1, 10.0, 0.0).energy).abs() < 1e-10,
+            (e - n * enveloped(Particle::SPHERE, 0.1, 10.0, 0.0).energy).abs() < 1e-10,
             "{e}"
         );
     }

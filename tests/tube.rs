@@ -166,6 +166,7 @@ fn at_the_spacing_floor_every_image_particle_in_range_adheres() {
         adhesion: Adhesion {
             u: 2.0,
             rho: 0.1,
+            particle: tubewrap::physics::Particle::SPHERE,
             centres: vec![0.0],
             images: (-50..=50).filter(|&k| k != 0).map(|k| k as f64).collect(),
         },

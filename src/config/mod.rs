@@ -107,7 +107,7 @@ pub struct SceneConfig {
     /// Pin every spacing L to this value (tube and chain), in units of R.
     #[serde(default)]
     pub pin_spacing: Option<f64>,
-    /// Enforce L ≥ 2R (default true).
+    /// Enforce the hard core L ≥ 2a, 2R for spheres (default true).
     #[serde(default = "yes")]
     pub hard_sphere: bool,
     /// Radius where the free membrane is truncated, in units of R (default 3).
@@ -148,12 +148,21 @@ pub struct ModelConfig {
     /// The pair repulsion between neighbouring particles (tube; default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub repulsion: Option<crate::physics::Repulsion>,
+    /// The particles' aspect α = a/b of a prolate spheroid, long axis along z (default 1:
+    /// spheres).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aspect: Option<f64>,
 }
 
 impl ModelConfig {
     /// The tension σ̃ of every scene.
     pub fn sigma(&self) -> f64 {
         self.sigma.unwrap_or(0.0)
+    }
+
+    /// The particles' shape in every scene.
+    pub fn particle(&self) -> crate::physics::Particle {
+        crate::physics::Particle::spheroid(self.aspect.unwrap_or(1.0))
     }
 
     /// The neck floor t of every scene.

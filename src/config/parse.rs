@@ -66,6 +66,8 @@ pub struct ModelFile {
     pub sigma_mN_per_m: Option<f64>,
     #[serde(default)]
     pub repulsion: Option<RepulsionFile>,
+    #[serde(default)]
+    pub aspect: Option<f64>,
 }
 
 /// The pair repulsion as written: its strength ε (κ) and its range λ_D in R (`range`) or,
@@ -171,6 +173,7 @@ impl ModelFile {
             membrane_thickness: self.membrane_thickness,
             sigma: self.sigma(name, prefix, units)?,
             repulsion: self.repulsion(name, prefix, units)?,
+            aspect: self.aspect,
         })
     }
 

@@ -114,6 +114,8 @@ struct SweepFile {
     #[serde(default)]
     repulsion: Option<super::parse::RepulsionFile>,
     #[serde(default)]
+    aspect: Option<f64>,
+    #[serde(default)]
     rho: Option<Values>,
     #[serde(default)]
     u: Option<Values>,
@@ -163,6 +165,7 @@ impl SweepFile {
             sigma: self.sigma,
             sigma_mN_per_m: self.sigma_mN_per_m,
             repulsion: self.repulsion,
+            aspect: self.aspect,
         };
         let model = model.resolve(name, &format!("sweep[{k}]."), file.units.as_ref())?;
         let config = Config {

@@ -3,6 +3,7 @@
 
 use super::{Config, MAX_POINTS, MIN_POINTS, MIN_POINTS_SINGLE, SceneKind, check_values};
 use crate::error::InputError;
+use crate::physics::MAX_ASPECT;
 use crate::scene::chain::MAX_PARTICLES;
 
 /// The truncation radius must lie beyond the particle and within reason (R).
@@ -43,7 +44,17 @@ impl Config {
         })?;
         check_values(name, "model.u", &self.model.u, |v| {
             (v >= 0.0).then_some(()).ok_or("must be ≥ 0")
-        })
+        })?;
+        if let Some(a) = self.model.aspect
+            && !(a.is_finite() && (1.0..=MAX_ASPECT).contains(&a))
+        {
+            let why = format!(
+                "must be between 1 and {MAX_ASPECT} (a/b of a prolate spheroid, long axis along \
+                 the axis of symmetry; 1: a sphere)"
+            );
+            return Err(err(name, "model.aspect", a.to_string(), why));
+        }
+        Ok(())
     }
 
     fn validate_points(&self, name: &str) -> Result<(), InputError> {
@@ -111,9 +122,12 @@ impl Config {
         if !(l.is_finite() && l > 0.0) {
             return Err(err(name, key, l.to_string(), "must be a finite number > 0"));
         }
-        if self.scene.hard_sphere && l < crate::scene::spacing::CONTACT {
-            let why = "is below 2R, which the hard-sphere bound forbids (set hard_sphere = false \
-                       to allow overlapping particles)";
+        let contact = crate::scene::spacing::contact(self.model.particle());
+        if self.scene.hard_sphere && l < contact {
+            let why = format!(
+                "is below the particles' length {contact}R, which the hard-sphere bound (the hard core) forbids \
+                 (set hard_sphere = false to allow overlapping particles)"
+            );
             return Err(err(name, key, l.to_string(), why));
         }
         Ok(())

@@ -34,7 +34,7 @@ pub fn table(ctx: &Ctx, p: &PanelConfig, sweeps: &[String]) -> Result<(), Error>
             let condition = ctx
                 .study
                 .sweep(s)
-                .map(|w| Spacing::of(&w.config).condition());
+                .map(|w| Spacing::of(&w.config).condition(w.config.model.particle()));
             let active: Vec<String> = r
                 .active
                 .iter()

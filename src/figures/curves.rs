@@ -88,20 +88,21 @@ fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)])
         .with_color(k)
 }
 
-/// Write a panel of curves against u: its data, then the plot with its reference lines.
-fn against_u(
+/// Write a panel of curves: its data, then the plot with its reference lines (axis labels
+/// the panel's, else `x` and `y`).
+fn write_curves(
     ctx: &Ctx,
     p: &PanelConfig,
     csv: &Csv,
     mut series: Vec<Series>,
     lines: &[Line],
-    y: &str,
+    (x, y): (&str, &str),
 ) -> Result<(), Error> {
     ctx.csv(&p.name, csv)?;
     let span = x_span(&series);
     series.extend(reference_lines(lines, span));
     let plot = Plot {
-        x_label: p.x_label("u"),
+        x_label: p.x_label(x),
         y_label: p.y_label(y),
         series,
         ..Plot::default()
@@ -131,7 +132,7 @@ pub fn curves(
     }
     let scene = ctx.study.sweep(sweep).map(|s| s.config.scene.kind);
     let label = scene.map_or(String::new(), |k| y.label(k));
-    against_u(ctx, p, &csv, series, lines, &label)
+    write_curves(ctx, p, &csv, series, lines, ("u", &label))
 }
 
 /// A derived quantity against u, one curve per ρ, with its error bars.
@@ -163,7 +164,8 @@ pub fn derived(
             .collect();
         series.push(rho_curve(&mut csv, k, rho, &pts));
     }
-    against_u(ctx, p, &csv, series, lines, &format!("{name} (κ)"))
+    let y = format!("{name} (κ)");
+    write_curves(ctx, p, &csv, series, lines, ("u", &y))
 }
 
 /// One labelled curve of `pts` (u, value, bar) as rows of `csv` (with its label) and a
@@ -201,7 +203,7 @@ pub fn compare(
     }
     let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
     let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));
-    against_u(ctx, p, &csv, series, lines, &label)
+    write_curves(ctx, p, &csv, series, lines, ("u", &label))
 }
 
 /// Several derived quantities against u at one ρ, a curve per quantity.
@@ -227,5 +229,64 @@ pub fn compare_derived(
     let y = derived
         .first()
         .map_or(String::new(), |d| format!("{d} (κ)"));
-    against_u(ctx, p, &csv, series, lines, &y)
+    write_curves(ctx, p, &csv, series, lines, ("u", &y))
+}
+
+/// A quantity of several sweeps at one u against the parameter x that tells them apart, a
+/// curve per ρ.
+pub fn scan(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    (sweeps, xs): (&[String], &[f64]),
+    y: Quantity,
+    (u, rhos): (f64, &[f64]),
+    lines: &[Line],
+) -> Result<(), Error> {
+    let bar = format!("{}_error_bar", y.column());
+    let mut csv = Csv::new(&["rho", "x", y.column(), &bar]);
+    let mut series = Vec::new();
+    for (k, &rho) in rhos.iter().enumerate() {
+        let pts: Vec<(f64, f64, Option<f64>)> = sweeps
+            .iter()
+            .zip(xs)
+            .filter_map(|(s, &x)| {
+                let states = ctx.states(s, Some(rho));
+                let st = states.iter().find(|st| st.u == u)?;
+                Some((x, y.of(st)?, y.error(st)))
+            })
+            .collect();
+        series.push(rho_curve(&mut csv, k, rho, &pts));
+    }
+    let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
+    let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));
+    write_curves(ctx, p, &csv, series, lines, ("x", &label))
+}
+
+/// Several derived quantities at one u against the parameter x that tells them apart, a
+/// curve per ρ.
+pub fn scan_derived(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    (derived, xs): (&[String], &[f64]),
+    (u, rhos): (f64, &[f64]),
+    lines: &[Line],
+) -> Result<(), Error> {
+    let mut csv = Csv::new(&["rho", "x", "value", "error_bar"]);
+    let mut series = Vec::new();
+    for (k, &rho) in rhos.iter().enumerate() {
+        let pts: Vec<(f64, f64, Option<f64>)> = derived
+            .iter()
+            .zip(xs)
+            .filter_map(|(d, &x)| {
+                let rows = ctx.report.derived(d);
+                let r = rows.iter().find(|r| r.rho == rho && r.u == u)?;
+                Some((x, r.value?, r.error_bar))
+            })
+            .collect();
+        series.push(rho_curve(&mut csv, k, rho, &pts));
+    }
+    let y = derived
+        .first()
+        .map_or(String::new(), |d| format!("{d} (κ)"));
+    write_curves(ctx, p, &csv, series, lines, ("x", &y))
 }

@@ -43,6 +43,11 @@ pub(crate) struct Solved<'a> {
 }
 
 impl<'a> Solved<'a> {
+    /// The particles' shape of the state.
+    pub fn particle(&self) -> crate::physics::Particle {
+        crate::physics::Particle::spheroid(self.rec.aspect)
+    }
+
     pub fn of(rec: &'a StateRecord) -> Option<Self> {
         let v = rec.values.as_ref().filter(|_| rec.converged())?;
         Some(Self {
@@ -219,6 +224,21 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             rho,
             lines,
         } => curves::compare_derived(ctx, n, (derived, labels), *rho, lines),
+        Panel::Scan {
+            sweeps,
+            x,
+            y,
+            u,
+            rho,
+            lines,
+        } => curves::scan(ctx, n, (sweeps, x), *y, (*u, rho), lines),
+        Panel::ScanDerived {
+            derived,
+            x,
+            u,
+            rho,
+            lines,
+        } => curves::scan_derived(ctx, n, (derived, x), (*u, rho), lines),
         Panel::Tension {
             sweep,
             rho,

@@ -20,6 +20,8 @@ pub enum Quantity {
     #[serde(rename = "dE_dL")]
     Force,
     EnergyPerParticle,
+    /// The multiplier of the spacing's bound: dE/dL where L is held, 0 where it is free.
+    Multiplier,
 }
 
 /// A reference line a panel may add.
@@ -173,6 +175,27 @@ pub enum Panel {
         labels: Vec<String>,
         y: Quantity,
         rho: f64,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// A quantity of several sweeps at one u against a parameter that differs between them
+    /// (sweep k has the value x[k], e.g. the particles' aspect), a curve per ρ.
+    Scan {
+        sweeps: Vec<String>,
+        x: Vec<f64>,
+        y: Quantity,
+        u: f64,
+        rho: Vec<f64>,
+        #[serde(default)]
+        lines: Vec<Line>,
+    },
+    /// Several derived quantities at one u against a parameter (derived quantity k has the
+    /// value x[k]), a curve per ρ.
+    ScanDerived {
+        derived: Vec<String>,
+        x: Vec<f64>,
+        u: f64,
+        rho: Vec<f64>,
         #[serde(default)]
         lines: Vec<Line>,
     },
@@ -338,9 +361,11 @@ impl Panel {
             Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
             Panel::Curves { sweep: s, rho, .. } => has_states(study, "sweep", s, &opt(rho), &[]),
             Panel::Derived { derived, .. } => is_derived(study, derived),
-            Panel::Compare { .. } | Panel::CompareDerived { .. } | Panel::Tension { .. } => {
-                self.check_beyond(study)
-            }
+            Panel::Compare { .. }
+            | Panel::CompareDerived { .. }
+            | Panel::Tension { .. }
+            | Panel::Scan { .. }
+            | Panel::ScanDerived { .. } => self.check_beyond(study),
             Panel::Profiles {
                 sweep: s, rho, u, ..
             } => has_states(study, "u", s, &[*rho], u),
@@ -398,7 +423,7 @@ impl Panel {
                 rho,
                 ..
             } => {
-                same_length(sweeps.len(), labels.len(), "sweeps")?;
+                one_each(("labels", "labels"), labels.len(), sweeps.len(), "sweeps")?;
                 sweeps
                     .iter()
                     .try_for_each(|s| has_states(study, "sweeps", s, &[Some(*rho)], &[]))
@@ -406,7 +431,20 @@ impl Panel {
             Panel::CompareDerived {
                 derived, labels, ..
             } => {
-                same_length(derived.len(), labels.len(), "derived")?;
+                one_each(("labels", "labels"), labels.len(), derived.len(), "derived")?;
+                derived.iter().try_for_each(|d| is_derived(study, d))
+            }
+            Panel::Scan {
+                sweeps, x, u, rho, ..
+            } => {
+                one_each(("x", "values"), x.len(), sweeps.len(), "sweeps")?;
+                let rho: Vec<Option<f64>> = rho.iter().copied().map(Some).collect();
+                sweeps
+                    .iter()
+                    .try_for_each(|s| has_states(study, "sweeps", s, &rho, &[*u]))
+            }
+            Panel::ScanDerived { derived, x, .. } => {
+                one_each(("x", "values"), x.len(), derived.len(), "derived")?;
                 derived.iter().try_for_each(|d| is_derived(study, d))
             }
             Panel::Tension {
@@ -436,13 +474,19 @@ fn is_derived(study: &Study, name: &str) -> Result<(), Refusal> {
     }
 }
 
-/// Check that a list of curves has a label each.
-fn same_length(curves: usize, labels: usize, key: &str) -> Result<(), Refusal> {
-    match curves == labels {
+/// Check that the list `field` (its items called `what`) has one item for each of the
+/// `entries` entries of `key` (a label per curve, a value of x per scanned sweep).
+fn one_each(
+    (field, what): (&str, &str),
+    given: usize,
+    entries: usize,
+    key: &str,
+) -> Result<(), Refusal> {
+    match given == entries {
         true => Ok(()),
         false => Err(refuse(
-            "labels",
-            format!("has {labels} labels for {curves} entries of `{key}` (one each)"),
+            field,
+            format!("has {given} {what} for {entries} entries of `{key}` (one each)"),
         )),
     }
 }
@@ -510,6 +554,8 @@ impl Quantity {
                 .or_else(|| o.chain.as_ref()?.spacings.first().copied()),
             Quantity::Force => o.contact_force,
             Quantity::EnergyPerParticle => Some(o.chain.as_ref()?.energy_per_particle),
+            Quantity::Multiplier => Some(o.contact_force.unwrap_or(0.0))
+                .filter(|_| o.spacing.is_some() || o.chain.is_some()),
         }
     }
 
@@ -533,6 +579,7 @@ impl Quantity {
             Quantity::Spacing => "L",
             Quantity::Force => "dE_dL",
             Quantity::EnergyPerParticle => "E_per_particle",
+            Quantity::Multiplier => "spacing_multiplier",
         }
     }
 
@@ -553,6 +600,7 @@ impl Quantity {
             Quantity::Spacing => "L/R".into(),
             Quantity::Force => "dE/dL (κ/R)".into(),
             Quantity::EnergyPerParticle => "E_{np}/(nκ)".into(),
+            Quantity::Multiplier => "multiplier of L's bound, dE/dL (κ/R)".into(),
         }
     }
 }

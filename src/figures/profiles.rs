@@ -7,9 +7,9 @@ use super::panel::{Density, Line, PanelConfig};
 use super::{Ctx, Solved};
 use crate::config::SceneKind;
 use crate::error::Error;
-use crate::output::plot::{Plot, Series};
+use crate::output::plot::{Outline, Plot, Series};
 use crate::output::{Csv, num};
-use crate::scene::spacing::CONTACT;
+use crate::scene::spacing::contact;
 use crate::scene::tube::repeat_periods;
 use std::f64::consts::PI;
 
@@ -21,7 +21,7 @@ const CHAIN_OFFSET: f64 = 4.0;
 
 /// A tube's period repeated at the neighbouring periods: three central particles, and L.
 pub(crate) fn three_periods(s: &Solved) -> (Vec<(f64, f64)>, f64) {
-    let l = s.observed.spacing.unwrap_or(CONTACT);
+    let l = s.observed.spacing.unwrap_or(contact(s.particle()));
     (repeat_periods(&s.observed.profile, l, 3), l)
 }
 
@@ -40,16 +40,18 @@ fn label_u(s: &Solved) -> String {
     }
 }
 
-/// The series and particles of each state, laid out for the scene.
-fn layout(scene: SceneKind, states: &[Solved], r_max: f64) -> (Vec<Series>, Vec<(f64, f64, f64)>) {
+/// The series and particles (outlines: centre and half-axes) of each state, laid out for
+/// the scene.
+fn layout(scene: SceneKind, states: &[Solved], r_max: f64) -> (Vec<Series>, Vec<Outline>) {
     let (mut series, mut circles) = (Vec::new(), Vec::new());
     for (k, s) in states.iter().enumerate() {
         let prof = &s.observed.profile;
+        let a = s.particle().half_length();
         match scene {
             SceneKind::Single => {
                 let pts = prof.iter().filter(|p| p.0 <= r_max).copied().collect();
                 series.push(Series::line(label_u(s), pts).with_color(k));
-                circles = vec![(0.0, 1.0, 1.0)];
+                circles = vec![(0.0, a, 1.0, a)];
             }
             SceneKind::Tube => {
                 let off = TUBE_OFFSET * k as f64;
@@ -57,7 +59,7 @@ fn layout(scene: SceneKind, states: &[Solved], r_max: f64) -> (Vec<Series>, Vec<
                 let up = pts.iter().map(|&(r, z)| (z, off + r)).collect();
                 let down = pts.iter().map(|&(r, z)| (z, off - r)).collect();
                 series.extend(mirrored(label_u(s), k, up, down));
-                circles.extend([-1.0, 0.0, 1.0].map(|j| (j * l, off, 1.0)));
+                circles.extend([-1.0, 0.0, 1.0].map(|j| (j * l, off, a, 1.0)));
             }
             SceneKind::Chain => {
                 let off = CHAIN_OFFSET * k as f64;
@@ -69,7 +71,7 @@ fn layout(scene: SceneKind, states: &[Solved], r_max: f64) -> (Vec<Series>, Vec<
                     .chain
                     .as_ref()
                     .map_or(Vec::new(), |c| c.centres.clone());
-                circles.extend(centres.iter().map(|&z| (off, z, 1.0)));
+                circles.extend(centres.iter().map(|&z| (off, z, 1.0, a)));
             }
         }
     }

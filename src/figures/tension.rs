@@ -42,6 +42,7 @@ const CLASS_TINT: f64 = 0.35;
 struct Computed {
     rho: f64,
     sigma: f64,
+    particle: crate::physics::Particle,
     t: Transitions,
     traces: Traces,
 }
@@ -56,6 +57,7 @@ fn compute(cfg: &Config, rho: f64, sigma: f64, span: Span) -> Result<Computed, S
     Ok(Computed {
         rho,
         sigma,
+        particle: spec.options.particle,
         t,
         traces,
     })
@@ -259,7 +261,7 @@ impl Class {
 /// enveloped state (closed form, x = 1), which a branch that jumps lands on where no deep
 /// branch was found.
 fn lowest_class(c: &Computed, u: f64) -> Class {
-    let env = crate::physics::enveloped(c.rho, u, c.sigma).energy;
+    let env = crate::physics::enveloped(c.particle, c.rho, u, c.sigma).energy;
     let at_u = TracePoint::interpolate;
     let (a, b) = (at_u(&c.traces.partial, u), at_u(&c.traces.deep, u));
     let best = [a, b]

@@ -8,7 +8,8 @@ use super::{Ctx, Solved, plot_err};
 use crate::error::Error;
 use crate::output::view3d::{Body, Scene3d, write_views};
 use crate::output::{Csv, num, write_atomic};
-use crate::surface::{PolyMesh, is_closed, resample, revolve, sphere, write_obj};
+use crate::physics::Particle;
+use crate::surface::{PolyMesh, is_closed, particle_mesh, resample, revolve, write_obj};
 use std::f64::consts::PI;
 
 /// Azimuthal steps and profile points of the exported meshes.
@@ -27,7 +28,7 @@ const MEMBRANE: (u8, u8, u8) = (110, 160, 215);
 const PARTICLE: (u8, u8, u8) = (235, 175, 60);
 
 /// The membrane (full turn) and particles of a state as meshes (z: the paper's coordinates).
-pub fn state_meshes(profile: &[(f64, f64)], centres: &[f64]) -> Vec<PolyMesh> {
+pub fn state_meshes(profile: &[(f64, f64)], centres: &[f64], particle: Particle) -> Vec<PolyMesh> {
     let mut m = vec![revolve(
         "membrane",
         &resample(profile, MESH_PROFILE_POINTS),
@@ -36,14 +37,21 @@ pub fn state_meshes(profile: &[(f64, f64)], centres: &[f64]) -> Vec<PolyMesh> {
     )];
     for (k, &c) in centres.iter().enumerate() {
         let name = format!("particle_{}", k + 1);
-        m.push(sphere(&name, c, 1.0, MESH_SPHERE_RINGS, MESH_SEGMENTS));
+        m.push(particle_mesh(
+            &name,
+            c,
+            particle,
+            MESH_SPHERE_RINGS,
+            MESH_SEGMENTS,
+        ));
     }
     m
 }
 
 /// The 3D view of a state: the membrane's far half, the particles inside; z turned over so
 /// a tube rises from the flat membrane towards the top of the page.
-fn view(title: &str, caption: String, profile: &[(f64, f64)], centres: &[f64]) -> Scene3d {
+fn view(title: &str, caption: String, d: &Drawn) -> Scene3d {
+    let (profile, centres) = (&d.profile, &d.centres);
     let flip: Vec<(f64, f64)> = resample(profile, VIEW_PROFILE_POINTS)
         .iter()
         .map(|&(r, z)| (r, -z))
@@ -56,7 +64,7 @@ fn view(title: &str, caption: String, profile: &[(f64, f64)], centres: &[f64]) -
         two_sided: true,
     }];
     bodies.extend(centres.iter().map(|&c| Body {
-        mesh: sphere("particle", -c, 1.0, 16, 32),
+        mesh: particle_mesh("particle", -c, d.particle, 16, 32),
         color: PARTICLE,
         two_sided: false,
     }));
@@ -74,6 +82,7 @@ fn view(title: &str, caption: String, profile: &[(f64, f64)], centres: &[f64]) -
 struct Drawn {
     profile: Vec<(f64, f64)>,
     centres: Vec<f64>,
+    particle: Particle,
     energy: f64,
     error_bar: Option<f64>,
 }
@@ -86,11 +95,12 @@ fn drawn(s: &Solved) -> Drawn {
             let (pts, l) = three_periods(s);
             (pts, vec![-l, 0.0, l], 1.0)
         }
-        (None, None) => (o.profile.clone(), vec![1.0], 1.0),
+        (None, None) => (o.profile.clone(), vec![s.particle().half_length()], 1.0),
     };
     Drawn {
         profile,
         centres,
+        particle: s.particle(),
         energy: s.best_energy() / n,
         error_bar: s.error_bar().map(|b| b / n),
     }
@@ -98,15 +108,19 @@ fn drawn(s: &Solved) -> Drawn {
 
 /// Write a state's meshes as `<sweep>.obj`; their summary.
 fn export(ctx: &Ctx, t: &StateRef, d: &Drawn) -> Result<serde_json::Value, Error> {
-    let meshes = state_meshes(&d.profile, &d.centres);
+    let meshes = state_meshes(&d.profile, &d.centres, d.particle);
     let path = ctx.out.join(format!("{}.obj", t.sweep));
     let comment = format!(
         "tubewrap {}: {}, rho = {:?}, u = {} (R = 1); axis of revolution z\n\
-         objects: membrane (surface of revolution), particle_k (spheres)",
+         objects: membrane (surface of revolution), particle_k ({})",
         env!("CARGO_PKG_VERSION"),
         t.sweep,
         t.rho,
-        t.u
+        t.u,
+        match d.particle.is_sphere() {
+            true => "spheres".to_string(),
+            false => format!("prolate spheroids, a/b = {}", d.particle.aspect),
+        }
     );
     write_obj(&path, &meshes, &comment)
         .map_err(|e| Error::io(format!("cannot write {}", path.display()), e))?;
@@ -144,7 +158,7 @@ pub(crate) fn views(ctx: &Ctx, p: &PanelConfig, states: &[StateRef]) -> Result<(
         };
         let caption = format!("E = {:.3} κ{per}", d.energy).replace('-', "−");
         let title = t.title.clone().unwrap_or_else(|| t.sweep.clone());
-        scenes.push(view(&title, caption, &d.profile, &d.centres));
+        scenes.push(view(&title, caption, &d));
     }
     ctx.csv(&p.name, &csv)?;
     write_views(&ctx.out.join(&p.name), &scenes, VIEW_SIZE).map_err(plot_err)?;

@@ -117,7 +117,10 @@ pub fn tint(c: RGBColor, amount: f64) -> RGBColor {
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
-/// A plot: axes, series, and optional particles (circles) for profile panels.
+/// A particle's outline in a profile panel: centre (x, y) and half-axes along x and y.
+pub type Outline = (f64, f64, f64, f64);
+
+/// A plot: axes, series, and optional particles (outlines) for profile panels.
 #[derive(Clone, Debug, Default)]
 pub struct Plot {
     /// Axis labels in rich text.
@@ -125,7 +128,7 @@ pub struct Plot {
     pub y_label: String,
     pub series: Vec<Series>,
     /// Circles (centre x, centre y, radius) drawn filled in grey: the particles.
-    pub circles: Vec<(f64, f64, f64)>,
+    pub circles: Vec<Outline>,
     /// Same scale on both axes (profiles).
     pub equal_aspect: bool,
     pub x_range: Option<(f64, f64)>,
@@ -182,8 +185,8 @@ impl Plot {
                 pts.extend([(x, y - e), (x, y + e)]);
             }
         }
-        for &(cx, cy, r) in &self.circles {
-            pts.extend([(cx - r, cy - r), (cx + r, cy + r)]);
+        for &(cx, cy, rx, ry) in &self.circles {
+            pts.extend([(cx - rx, cy - ry), (cx + rx, cy + ry)]);
         }
         for &(x0, x1, y0, y1) in self.regions.iter().flat_map(|r| &r.rects) {
             pts.extend([(x0, y0), (x1, y1)]);
@@ -356,11 +359,11 @@ impl Plot {
         DB::ErrorType: 'static,
     {
         const SEGMENTS: usize = 200;
-        for &(cx, cy, r) in &self.circles {
+        for &(cx, cy, rx, ry) in &self.circles {
             let pts: Vec<(f64, f64)> = (0..=SEGMENTS)
                 .map(|i| {
                     let t = std::f64::consts::TAU * i as f64 / SEGMENTS as f64;
-                    (cx + r * t.cos(), cy + r * t.sin())
+                    (cx + rx * t.cos(), cy + ry * t.sin())
                 })
                 .collect();
             let fill = RGBColor(205, 205, 205).filled();

@@ -20,9 +20,13 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
         0.0 => String::new(),
         s => format!(", sigma = {s}"),
     };
+    let shape = match r.aspect {
+        1.0 => String::new(),
+        a => format!(", prolate spheroids a/b = {a}"),
+    };
     let _ = writeln!(
         w,
-        "scene {scene}{per}, rho = {}, u = {}{tension}, {} points",
+        "scene {scene}{per}, rho = {}, u = {}{tension}{shape}, {} points",
         r.rho, r.u, r.points
     );
     let (status, msg, it, t) = (r.status, &r.message, r.iterations, r.time_s);
@@ -117,8 +121,8 @@ fn held_because(active: &[Active], l: f64) -> String {
         .find(|a| a.role.is_some_and(Role::is_spacing))
         .and_then(|a| a.role)
     {
-        Some(Role::HardSphere) => "on the hard-sphere bound L = 2R: the contact force".into(),
-        Some(Role::SpacingFloor) => "on the spacing floor L = R".into(),
+        Some(Role::HardSphere) => format!("on the hard-core bound L = {l}: the contact force"),
+        Some(Role::SpacingFloor) => format!("on the spacing floor L = {l}"),
         Some(Role::PinnedSpacing) => format!("pinned at L = {l}"),
         _ => "held".into(),
     }

@@ -1,12 +1,16 @@
 //! The enveloped particle (model.md, "The end of wrapping"): the particle enclosed by a
-//! closed spherical shell at distance d from its surface, joined to the flat membrane by a
-//! neck of vanishing radius (which costs nothing). Per particle
+//! closed shell at distance d from its surface (its parallel surface), joined to the flat
+//! membrane by a neck of vanishing radius (which costs nothing). Per particle
 //!
-//! E_env(ρ, u, σ̃) = min_d 8π + 4π(1 + d)² (u V̂(d) + σ̃),  V̂(d) = e^(−2d/ρ) − 2e^(−d/ρ),
+//! E_env(ρ, u, σ̃) = min_d B(d) + A(d) (u V̂(d) + σ̃),  V̂(d) = e^(−2d/ρ) − 2e^(−d/ρ),
 //!
-//! the bending of any sphere being 8π. The minimiser is d* ≈ ρ²(1 − σ̃/u); as ρ → 0,
-//! E_env → 4π(2 − u + σ̃).
+//! with B(d) and A(d) the shell's bending energy and area. For a sphere B = 8π and
+//! A = 4π(1 + d)²: the minimiser is d* ≈ ρ²(1 − σ̃/u) and as ρ → 0, E_env → 4π(2 − u + σ̃).
+//! For a spheroid the shell's principal curvatures are k_i/(1 + d k_i) and its area element
+//! (1 + d k₁)(1 + d k₂) dA, integrated by Gauss–Legendre quadrature in cos θ (the integrand
+//! is analytic there); as ρ → 0, E_env → B(0) − (u − σ̃) A(0), the bare spheroid's integrals.
 
+use super::particle::Particle;
 use crate::scalar::Scalar;
 use num_dual::second_derivative;
 use std::f64::consts::PI;
@@ -19,6 +23,10 @@ pub const MAX_STEPS: usize = 200;
 /// The search for the far end of the bracket stops this many ranges ρ out: beyond it the
 /// potential is below e^(−60) and f' has the sign of its tension and curvature terms.
 pub const MAX_RANGES: f64 = 60.0;
+/// Gauss–Legendre nodes of a spheroid's shell integrals: the integrand in cos θ is analytic
+/// with its nearest singularity at cos θ = ±a/k, so the rule converges geometrically (at
+/// α = 3 to round-off with about 60; tested against the closed forms).
+pub const QUADRATURE_NODES: usize = 128;
 
 /// The enveloped state of one particle: its energy and parts (in κ), and the shell distance.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -32,32 +40,100 @@ pub struct Enveloped {
     pub distance: f64,
 }
 
-/// The shell energy at distance d, generic so that one formula gives f, f' and f''.
-fn shell<D: Scalar>(d: D, rho: f64, u: f64, sigma: f64) -> D {
-    let e = (-d / rho).exp();
-    let v = e * e - e * 2.0;
-    let area = (d + 1.0).powi(2) * (4.0 * PI);
-    area * (v * u + sigma) + 8.0 * PI
+/// The particle's surface as the shell integrals need it.
+enum Surface {
+    /// Closed forms.
+    Sphere,
+    /// Per quadrature node: the principal curvatures and the area weight.
+    Spheroid(Vec<(f64, f64, f64)>),
 }
 
-/// f'(d) and f''(d).
-fn slope_and_curvature(d: f64, rho: f64, u: f64, sigma: f64) -> (f64, f64) {
-    let (_, g, h) = second_derivative(|d| shell(d, rho, u, sigma), d);
-    (g, h)
+impl Surface {
+    fn of(particle: Particle) -> Self {
+        if particle.is_sphere() {
+            return Surface::Sphere;
+        }
+        let nodes = gauss_legendre(QUADRATURE_NODES)
+            .into_iter()
+            .map(|(c, w)| {
+                let (k1, k2, da) = particle.curvatures(c.acos());
+                // dθ = dc / sin θ.
+                (k1, k2, w * da / (1.0 - c * c).sqrt())
+            })
+            .collect();
+        Surface::Spheroid(nodes)
+    }
+
+    /// The shell's bending energy B(d) and area A(d).
+    fn shell<D: Scalar>(&self, d: D) -> (D, D) {
+        match self {
+            Surface::Sphere => (D::from(8.0 * PI), (d + 1.0).powi(2) * (4.0 * PI)),
+            Surface::Spheroid(nodes) => {
+                nodes
+                    .iter()
+                    .fold((D::zero(), D::zero()), |(b, a), &(k1, k2, w)| {
+                        let (s1, s2) = (d * k1 + 1.0, d * k2 + 1.0);
+                        let stretch = s1 * s2;
+                        let sum = s2 * k1 + s1 * k2;
+                        (b + sum * sum / stretch * (0.5 * w), a + stretch * w)
+                    })
+            }
+        }
+    }
+
+    /// The shell energy at distance d, generic so that one formula gives f, f' and f''.
+    fn energy<D: Scalar>(&self, d: D, rho: f64, u: f64, sigma: f64) -> D {
+        let e = (-d / rho).exp();
+        let v = e * e - e * 2.0;
+        let (bending, area) = self.shell(d);
+        area * (v * u + sigma) + bending
+    }
+
+    /// f'(d) and f''(d).
+    fn slope_and_curvature(&self, d: f64, rho: f64, u: f64, sigma: f64) -> (f64, f64) {
+        let (_, g, h) = second_derivative(|d| self.energy(d, rho, u, sigma), d);
+        (g, h)
+    }
+}
+
+/// The n-point Gauss–Legendre rule on [−1, 1]: nodes (roots of P_n, by Newton from
+/// Chebyshev-like guesses) and weights.
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut dp = 1.0;
+            for _ in 0..MAX_STEPS {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let k = k as f64;
+                    (p0, p1) = (p1, ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k);
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let step = p1 / dp;
+                x -= step;
+                if step.abs() < DISTANCE_TOLERANCE {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
 }
 
 /// The enveloped state at (ρ, u, σ̃): the minimum over d ≥ 0 of the shell energy in the
 /// potential's well (the local minimum next to the particle; a shell drifting away from an
 /// unattractive particle is not an enveloped state).
-pub fn enveloped(rho: f64, u: f64, sigma: f64) -> Enveloped {
-    let d = shell_distance(rho, u, sigma);
-    let area = 4.0 * PI * (1.0 + d).powi(2);
+pub fn enveloped(particle: Particle, rho: f64, u: f64, sigma: f64) -> Enveloped {
+    let surface = Surface::of(particle);
+    let d = shell_distance(&surface, rho, u, sigma);
+    let (bending, area) = surface.shell(d);
     let e = (-d / rho).exp();
     let adhesion = area * u * (e * e - 2.0 * e);
     let tension = area * sigma;
     Enveloped {
-        energy: 8.0 * PI + adhesion + tension,
-        bending: 8.0 * PI,
+        energy: bending + adhesion + tension,
+        bending,
         adhesion,
         tension,
         distance: d,
@@ -66,8 +142,8 @@ pub fn enveloped(rho: f64, u: f64, sigma: f64) -> Enveloped {
 
 /// d*: 0 where f'(0) ≥ 0 (no attraction beyond the tension), else the root of f' in the
 /// well, by Newton steps kept inside a bracket (bisection where Newton leaves it).
-fn shell_distance(rho: f64, u: f64, sigma: f64) -> f64 {
-    let slope = |d: f64| slope_and_curvature(d, rho, u, sigma).0;
+fn shell_distance(surface: &Surface, rho: f64, u: f64, sigma: f64) -> f64 {
+    let slope = |d: f64| surface.slope_and_curvature(d, rho, u, sigma).0;
     if slope(0.0) >= 0.0 {
         return 0.0;
     }
@@ -77,7 +153,7 @@ fn shell_distance(rho: f64, u: f64, sigma: f64) -> f64 {
     }
     let (mut lo, mut d) = (0.0, (rho * rho * (1.0 - sigma / u)).clamp(0.0, hi));
     for _ in 0..MAX_STEPS {
-        let (g, h) = slope_and_curvature(d, rho, u, sigma);
+        let (g, h) = surface.slope_and_curvature(d, rho, u, sigma);
         match g < 0.0 {
             true => lo = d,
             false => hi = d,
@@ -109,7 +185,7 @@ mod tests {
             (0.1, 10.0, -101.92068),
             (0.01, 3.0, -12.57018),
         ] {
-            let env = enveloped(rho, u, 0.0);
+            let env = enveloped(Particle::SPHERE, rho, u, 0.0);
             assert!((env.energy - e).abs() < 5e-6, "ρ = {rho}, u = {u}: {env:?}");
         }
     }
@@ -118,10 +194,11 @@ mod tests {
     #[test]
     fn the_distance_minimises_the_shell_energy() {
         for (rho, u, sigma) in [(0.1, 3.0, 0.0), (0.01, 7.0, 0.5), (0.3, 2.5, 1.0)] {
-            let env = enveloped(rho, u, sigma);
-            let (g, h) = slope_and_curvature(env.distance, rho, u, sigma);
+            let env = enveloped(Particle::SPHERE, rho, u, sigma);
+            let surface = Surface::of(Particle::SPHERE);
+            let (g, h) = surface.slope_and_curvature(env.distance, rho, u, sigma);
             assert!(g.abs() < 1e-9 * h, "f' = {g} at {env:?}");
-            let f = |d: f64| shell(d, rho, u, sigma);
+            let f = |d: f64| surface.energy(d, rho, u, sigma);
             let scan = (0..=20000).map(|k| f(k as f64 * 5.0 * rho / 20000.0));
             let least = scan.fold(f64::INFINITY, f64::min);
             assert!(env.energy <= least + 1e-12, "{env:?} vs scan {least}");
@@ -135,7 +212,7 @@ mod tests {
     fn contact_limit() {
         for (u, sigma) in [(3.0, 0.0), (5.0, 1.0)] {
             let limit = 4.0 * PI * (2.0 - u + sigma);
-            let gap = |rho: f64| (enveloped(rho, u, sigma).energy - limit).abs();
+            let gap = |rho: f64| (enveloped(Particle::SPHERE, rho, u, sigma).energy - limit).abs();
             for rho in [0.01, 0.001] {
                 let order = (gap(rho) / gap(rho / 2.0)).log2();
                 assert!((order - 2.0).abs() < 0.02, "ρ = {rho}: order {order}");
@@ -148,8 +225,46 @@ mod tests {
 
     #[test]
     fn no_attraction_leaves_the_shell_on_the_particle() {
-        let env = enveloped(0.1, 0.5, 1.0);
+        let env = enveloped(Particle::SPHERE, 0.1, 0.5, 1.0);
         assert_eq!(env.distance, 0.0);
         assert!((env.energy - 4.0 * PI * (2.0 - 0.5 + 1.0)).abs() < 1e-12);
+    }
+
+    /// The quadrature against the bare spheroid's closed forms (d = 0), and the shell of a
+    /// spheroid of aspect 1 + 1e-9 against the sphere's closed forms at d ≠ 0.
+    #[test]
+    fn spheroid_shells_match_the_closed_forms() {
+        for aspect in [1.5, 2.0, 3.0] {
+            let p = Particle::spheroid(aspect);
+            let (b, a): (f64, f64) = Surface::of(p).shell(0.0);
+            assert!((b - p.bending()).abs() < 1e-11 * b, "α = {aspect}: B {b}");
+            assert!((a - p.area()).abs() < 1e-12 * a, "α = {aspect}: A {a}");
+        }
+        let near = Surface::of(Particle::spheroid(1.0 + 1e-9));
+        for d in [0.0f64, 0.01, 0.3] {
+            let (b, a): (f64, f64) = near.shell(d);
+            let (bs, as_): (f64, f64) = Surface::Sphere.shell(d);
+            assert!((b - bs).abs() < 1e-7 && (a - as_).abs() < 1e-7, "d = {d}");
+        }
+    }
+
+    /// The enveloped spheroid in the contact limit: E_env → B(0) − (u − σ̃) A(0), the gap
+    /// closing as ρ² like the sphere's; and its distance minimises the shell energy.
+    #[test]
+    fn enveloped_spheroid_contact_limit() {
+        let p = Particle::spheroid(2.0);
+        let (u, sigma) = (6.0, 0.5);
+        let limit = p.bending() - (u - sigma) * p.area();
+        let gap = |rho: f64| enveloped(p, rho, u, sigma).energy - limit;
+        let order = (gap(0.002) / gap(0.001)).log2();
+        assert!(
+            gap(0.001) < 0.0 && (order - 2.0).abs() < 0.02,
+            "order {order}"
+        );
+        let env = enveloped(p, 0.05, u, sigma);
+        let f = |d: f64| Surface::of(p).energy(d, 0.05, u, sigma);
+        let scan = (0..=4000).map(|k| f(k as f64 * 0.25 / 4000.0));
+        let least = scan.fold(f64::INFINITY, f64::min);
+        assert!(env.energy <= least + 1e-12 && (env.energy - f(env.distance)).abs() < 1e-12);
     }
 }

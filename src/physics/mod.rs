@@ -6,6 +6,7 @@ mod density;
 mod envelope;
 mod far_field;
 mod morse;
+mod particle;
 mod repulsion;
 
 pub use density::{
@@ -14,5 +15,6 @@ pub use density::{
 };
 pub use envelope::{Enveloped, enveloped};
 pub use far_field::far_field_coefficient;
-pub use morse::{morse, surface_distance};
+pub use morse::morse;
+pub use particle::{MAX_ASPECT, Particle};
 pub use repulsion::Repulsion;

@@ -1,4 +1,4 @@
-//! The Morse adhesion potential and the distance of a membrane point from a particle.
+//! The Morse adhesion potential.
 
 use crate::scalar::Scalar;
 
@@ -7,14 +7,6 @@ use crate::scalar::Scalar;
 pub fn morse<D: Scalar>(d: D, u: f64, rho: f64) -> D {
     let e = (-d / rho).exp();
     (e * e - e * 2.0) * u
-}
-
-/// d = |x − c| − R for the membrane point (r, z) and a particle of radius `radius` centred
-/// on the axis at height `centre`.
-#[inline]
-pub fn surface_distance<D: Scalar>(r: D, z: D, centre: f64, radius: f64) -> D {
-    let dz = z - centre;
-    (r * r + dz * dz).sqrt() - radius
 }
 
 #[cfg(test)]
@@ -32,11 +24,5 @@ mod tests {
         let tail = 2.0 * (-21.0f64).exp() - (-42.0f64).exp();
         assert!((morse(d, 1.0, 0.1) + tail).abs() < 1e-15 * tail);
         assert!(morse(22.0f64 * 0.1, 1.0, 0.1).abs() < 1e-9);
-    }
-
-    #[test]
-    fn distance_from_the_surface() {
-        assert!((surface_distance(0.0f64, 0.0, 1.0, 1.0)).abs() < 1e-15);
-        assert!((surface_distance(3.0f64, 1.0, 1.0, 1.0) - 2.0).abs() < 1e-15);
     }
 }

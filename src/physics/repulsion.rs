@@ -1,6 +1,7 @@
 //! The screened repulsion between charged particles (model.md, "Repulsion between the
-//! particles"): V(s) = ε e^(−s/λ_D) on the gap s = L − 2R between two surfaces along the
-//! axis, ε in κ and λ_D in R. The hard-sphere bound L ≥ 2R stays beside it.
+//! particles"): V(s) = ε e^(−s/λ_D) on the gap s = L − 2a between two surfaces along the
+//! axis (a = R for spheres), ε in κ and λ_D in R. The hard-core bound L ≥ 2a stays beside
+//! it.
 
 use crate::scalar::Scalar;
 use serde::{Deserialize, Serialize};
@@ -24,16 +25,19 @@ impl Repulsion {
     }
 
     /// How many neighbours along a periodic row of spacing `shortest` (its least) lie within
-    /// [`CUTOFF_RANGES`] of a particle's surface on each side (at least one).
-    pub fn neighbours(&self, shortest: f64) -> usize {
-        ((2.0 + CUTOFF_RANGES * self.range) / shortest)
+    /// [`CUTOFF_RANGES`] of a particle's surface on each side (at least one), for particles
+    /// touching at the spacing `contact`.
+    pub fn neighbours(&self, shortest: f64, contact: f64) -> usize {
+        ((contact + CUTOFF_RANGES * self.range) / shortest)
             .floor()
             .max(1.0) as usize
     }
 
     /// Per particle of a periodic row of spacing L with `k` neighbours counted on each side:
-    /// Σ_{j=1..k} V(jL − 2) (each pair is shared by its two particles).
-    pub fn per_particle<D: Scalar>(&self, l: D, k: usize) -> D {
-        (1..=k).fold(D::zero(), |acc, j| acc + self.energy(l * j as f64 - 2.0))
+    /// Σ_{j=1..k} V(jL − contact) (each pair is shared by its two particles).
+    pub fn per_particle<D: Scalar>(&self, l: D, k: usize, contact: f64) -> D {
+        (1..=k).fold(D::zero(), |acc, j| {
+            acc + self.energy(l * j as f64 - contact)
+        })
     }
 }

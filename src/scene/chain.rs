@@ -1,30 +1,30 @@
 //! Scene `chain`: n particles in a membrane tube that protrudes from the flat membrane
 //! (model.md, scene 3). The membrane starts at the pole below the first particle (centre
-//! z = 1), wraps every particle and leaves the last one for the free membrane.
+//! z = a, 1 for a sphere), wraps every particle and leaves the last one for the free membrane.
 //!
 //! The layout is the single particle's wrapped [`profile`](super::profile) stretched over
 //! the chain: z(r) at the pole, one r(z) belt over all particles and the necks between them,
 //! and the z(r) flare beyond the last particle (its junction at a 45° tangent after the last
-//! particle's steepest point). Particle k + 1 sits at 1 + L_1 + … + L_k; the spacings L_k are
-//! the problem's last variables, each with the hard-sphere bound L_k ≥ 2R (or pinned). Every
+//! particle's steepest point). Particle k + 1 sits at a + L_1 + … + L_k; the spacings L_k are
+//! the problem's last variables, each with the hard-core bound L_k ≥ 2a (or pinned). Every
 //! node feels every particle; clearance rows keep the pole and belt off the first particle's
 //! core, the belt off every core, and the flare off the last one's.
 
 use super::curve::{Adhesion, NodeEnergy, Part, Src, Tension};
 use super::profile::{
-    CENTRE, FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance,
-    coarse_points, cold_angle, fit_wrapped, initial_wrapped, refit_start, wrapped_pieces,
+    FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance, coarse_points,
+    cold_angle, first_centre, fit_wrapped, initial_wrapped, refit_start, wrapped_pieces,
 };
 use super::roles::Problem;
 use super::shape::Shape;
-use super::spacing::Spacing;
+use super::spacing::{Spacing, contact};
 use super::tube::start_profile;
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
 use crate::nlp::{LocalTerm, Scalar};
 use crate::observe::{Observed, observe};
-use crate::physics::Repulsion;
+use crate::physics::{Particle, Repulsion};
 use crate::sqp::Solution;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -58,6 +58,10 @@ pub struct ChainOptions {
     /// then, so tensionless states keep theirs).
     #[serde(skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The particles' shape (a sphere: left out of the options' identity, so that spheres
+    /// keep theirs).
+    #[serde(skip_serializing_if = "Particle::is_sphere")]
+    pub particle: Particle,
     /// The pair repulsion between the particles (None: none; left out of the options'
     /// identity then).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -77,6 +81,7 @@ impl ChainOptions {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
             sigma: 0.0,
+            particle: Particle::SPHERE,
             repulsion: None,
         }
     }
@@ -106,8 +111,8 @@ pub struct ChainRecord {
     pub centres: Vec<f64>,
 }
 
-fn last_centre(spacings: &[f64]) -> f64 {
-    CENTRE + spacings.iter().sum::<f64>()
+fn last_centre(spacings: &[f64], particle: Particle) -> f64 {
+    first_centre(particle) + spacings.iter().sum::<f64>()
 }
 
 /// The flare junction of a chain's shape: the first point at a 45° tangent after the
@@ -128,7 +133,8 @@ fn no_flare() -> SceneError {
 
 /// The grid for a chain's shape: the wrapped layout's split of points, uniform.
 pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Grid, SceneError> {
-    let (_, fj) = flare_junction(shape, last_centre(spacings)).ok_or_else(no_flare)?;
+    let last = last_centre(spacings, spec.options.particle);
+    let (_, fj) = flare_junction(shape, last).ok_or_else(no_flare)?;
     fit_wrapped(spec, shape, spec.options.outer_radius, fj, |_, _| {
         Mapping::Uniform
     })
@@ -138,11 +144,12 @@ pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Gri
 /// spacings.
 fn initial(model: &Model<Chain>, shape: &Shape, spacings: &[f64]) -> Result<Vec<f64>, SceneError> {
     let mut x = vec![0.0; model.nlp.num_vars()];
-    let (lo, hi, _, _) = model.spec.options.spacing.bounds();
+    let p = model.spec.options.particle;
+    let (lo, hi, _, _) = model.spec.options.spacing.bounds(p);
     for (s, &l) in model.spacings.iter().zip(spacings) {
         x[s.var] = l.clamp(lo, hi);
     }
-    let fj = flare_junction(shape, last_centre(spacings)).ok_or_else(no_flare)?;
+    let fj = flare_junction(shape, last_centre(spacings, p)).ok_or_else(no_flare)?;
     initial_wrapped(
         &model.pieces,
         shape,
@@ -170,20 +177,27 @@ pub fn start_from(
     })
 }
 
-/// An analytic start: particle 1 wrapped from its pole to its equator; between neighbours
-/// the tube's half-period start profile (spacing 2·`half`) and its mirror image; the last
-/// particle wrapped up to the polar angle θ₀ and left along the tangent catenoid out to
-/// `outer`. Returns the shape and the spacings.
-pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<f64>) {
+/// An analytic start: particle 1 wrapped from its lower tip to its equator; between
+/// neighbours the tube's half-period start profile (spacing 2·`half`) and its mirror image;
+/// the last particle wrapped up to the parameter θ₀ and left along the tangent catenoid out
+/// to `outer`. Returns the shape and the spacings.
+pub fn chain_start(
+    n: usize,
+    half: f64,
+    theta0: f64,
+    outer: f64,
+    particle: Particle,
+) -> (Shape, Vec<f64>) {
     let m = START_SEGMENTS;
+    let first = first_centre(particle);
     let mut pts: Vec<(f64, f64)> = (0..=m)
         .map(|i| {
-            let th = 0.5 * PI * i as f64 / m as f64;
-            (th.sin(), CENTRE - th.cos())
+            let (r, dz) = particle.point(0.5 * PI * i as f64 / m as f64);
+            (r, first + dz)
         })
         .collect();
-    let prof = start_profile(half);
-    let mut c = CENTRE;
+    let prof = start_profile(half, particle);
+    let mut c = first;
     for _ in 1..n {
         for i in 1..=m {
             let t = half * i as f64 / m as f64;
@@ -195,12 +209,13 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
         }
         c += 2.0 * half;
     }
-    let exit = cap_and_catenoid(theta0.max(MIN_EXIT_ANGLE_DEG.to_radians()), outer);
+    let exit_angle = theta0.max(MIN_EXIT_ANGLE_DEG.to_radians());
+    let exit = cap_and_catenoid(exit_angle, outer, particle);
     pts.extend(
         exit.points
             .iter()
-            .filter(|p| p.1 > CENTRE)
-            .map(|&(r, z)| (r, z + c - CENTRE)),
+            .filter(|p| p.1 > first)
+            .map(|&(r, z)| (r, z + c - first)),
     );
     (Shape::new(pts), vec![2.0 * half; n - 1])
 }
@@ -209,23 +224,30 @@ pub fn chain_start(n: usize, half: f64, theta0: f64, outer: f64) -> (Shape, Vec<
 /// range (the neighbours of the shortest spacing): the spacings L_i … L_(j−1) separate
 /// them (indices into the spacings).
 fn repulsive_pairs(o: &ChainOptions, spacings: usize) -> Option<(Repulsion, Vec<(usize, usize)>)> {
-    let rep = o.repulsion?;
-    let (n, reach) = (spacings + 1, rep.neighbours(o.spacing.shortest()));
+    let (rep, p) = (o.repulsion?, o.particle);
+    let (n, reach) = (
+        spacings + 1,
+        rep.neighbours(o.spacing.shortest(p), contact(p)),
+    );
     let pairs = (0..n)
         .flat_map(|i| (i + 1..n.min(i + reach + 1)).map(move |j| (i, j)))
         .collect();
     Some((rep, pairs))
 }
 
-/// The repulsion of one pair in the spacings between them: V(Σ L − 2R).
+/// The repulsion of one pair in the spacings between them: V(Σ L − 2a), 2a the spacing
+/// at which they touch.
 #[derive(Clone)]
-struct PairRepulsion(Repulsion);
+struct PairRepulsion {
+    rep: Repulsion,
+    contact: f64,
+}
 
 impl LocalTerm for PairRepulsion {
     type Param = ();
     fn eval<D: Scalar>(&self, x: &[D], _: &()) -> D {
         let centres = x.iter().fold(D::zero(), |a, &l| a + l);
-        self.0.energy(centres - 2.0)
+        self.rep.energy(centres - self.contact)
     }
 }
 
@@ -233,13 +255,16 @@ impl Scene for Chain {
     const NAME: &'static str = "chain";
     type Grid = Grid;
     type Options = ChainOptions;
-    const SWEEP: Sweep = Sweep::OneWay;
     /// At u = 3 both cold starts reach physical states.
     const FALLBACK: Fallback = Fallback {
         u: 3.0,
         step: 0.5,
         follow_above: f64::INFINITY,
     };
+
+    fn sweep(_: &ChainOptions) -> Sweep {
+        Sweep::OneWay
+    }
 
     fn sigma(o: &ChainOptions) -> f64 {
         o.sigma
@@ -267,7 +292,12 @@ impl Scene for Chain {
         o.spacing = Spacing::of(cfg);
         o.sigma = cfg.model.sigma();
         o.repulsion = cfg.model.repulsion;
+        o.particle = cfg.model.particle();
         o
+    }
+
+    fn particle(o: &ChainOptions) -> Particle {
+        o.particle
     }
 
     fn build(spec: &ChainSpec, grid: &Grid) -> Model<Chain> {
@@ -279,9 +309,10 @@ impl Scene for Chain {
         let r_out = spec.options.outer_radius;
         let (pieces, nv) = wrapped_pieces(grid, r_out);
         let spacing_vars: Vec<usize> = (nv..nv + n - 1).collect();
+        let p = spec.options.particle;
         let centres: Vec<Vec<(Src, f64)>> = (0..n)
             .map(|j| {
-                let mut c = vec![(Src::Const(CENTRE), 1.0)];
+                let mut c = vec![(Src::Const(first_centre(p)), 1.0)];
                 c.extend(spacing_vars[..j].iter().map(|&v| (Src::Var(v), 1.0)));
                 c
             })
@@ -293,6 +324,7 @@ impl Scene for Chain {
         let adhesion = Adhesion {
             u: spec.u,
             rho: spec.rho,
+            particle: p,
             centres: Vec::new(),
             images: Vec::new(),
         };
@@ -312,7 +344,7 @@ impl Scene for Chain {
             };
             which
                 .into_iter()
-                .map(|j| (format!(".p{}", j + 1), clearance(rho, 0.0, Some(j))))
+                .map(|j| (format!(".p{}", j + 1), clearance(rho, p, 0.0, Some(j))))
                 .collect()
         };
         let terms = ProfileTerms {
@@ -328,9 +360,13 @@ impl Scene for Chain {
                 .into_iter()
                 .map(|(i, j)| (spacing_vars[i..j].to_vec(), ()))
                 .collect();
-            prob.nlp.add_local_objective(PairRepulsion(rep), pairs);
+            let term = PairRepulsion {
+                rep,
+                contact: contact(p),
+            };
+            prob.nlp.add_local_objective(term, pairs);
         }
-        let (lo, hi, role, name) = spec.options.spacing.bounds();
+        let (lo, hi, role, name) = spec.options.spacing.bounds(p);
         for (k, &v) in spacing_vars.iter().enumerate() {
             prob.bound(v, lo, hi, role);
             prob.nlp.set_name(v, format!("{name}[{}]", k + 1));
@@ -360,11 +396,13 @@ impl Scene for Chain {
         let theta0 = cold_angle(spec.u);
         let o = &spec.options;
         o.spacing
-            .starts()
+            .starts(o.particle)
             .into_iter()
             .map(|(l, label)| {
-                let (shape, ls) = chain_start(o.particles, 0.5 * l, theta0, o.outer_radius);
-                start_from(spec, &shape, &ls, label)
+                let half = 0.5 * l;
+                let (shape, ls) =
+                    chain_start(o.particles, half, theta0, o.outer_radius, o.particle);
+                start_from(spec, &shape, &ls, &label)
             })
             .collect()
     }
@@ -406,9 +444,9 @@ impl Scene for Chain {
             centres,
         };
         let mut o = Observed::of_profile(obs, m.grid.layout.charts());
-        let l = state.spacings();
+        let (l, touch) = (state.spacings(), contact(m.spec.options.particle));
         o.repulsion = repulsive_pairs(&m.spec.options, l.len()).map_or(0.0, |(rep, pairs)| {
-            let gap = |(i, j): (usize, usize)| l[i..j].iter().sum::<f64>() - 2.0;
+            let gap = |(i, j): (usize, usize)| l[i..j].iter().sum::<f64>() - touch;
             pairs.into_iter().map(|p| rep.energy(gap(p))).sum()
         });
         o.neck_radius = necks.first().copied();

@@ -14,8 +14,7 @@
 use crate::mesh::Mapping;
 use crate::nlp::{LocalTerm, Scalar};
 use crate::physics::{
-    CurvePoint, area_parametric, bending_parametric, excess_area_parametric, morse,
-    surface_distance,
+    CurvePoint, Particle, area_parametric, bending_parametric, excess_area_parametric, morse,
 };
 
 /// A quantity that is either a problem variable or a constant.
@@ -435,7 +434,9 @@ impl Piece {
 pub struct Adhesion {
     pub u: f64,
     pub rho: f64,
-    /// Particle centres on the axis (radius 1).
+    /// The particles' shape (every particle of a scene has it).
+    pub particle: Particle,
+    /// Particle centres on the axis.
     pub centres: Vec<f64>,
     /// Periodic images: particles at k·L for each k listed (L from the node's geometry).
     pub images: Vec<f64>,
@@ -453,17 +454,16 @@ impl Adhesion {
         moving: impl IntoIterator<Item = D>,
     ) -> D {
         let mut v = D::from(0.0);
+        let at = |dz: D| morse(self.particle.distance(r, dz), self.u, self.rho);
         for &c in &self.centres {
-            v += morse(surface_distance(r, z, c, 1.0), self.u, self.rho);
+            v += at(z - c);
         }
         for c in moving {
-            let dz = z - c;
-            v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
+            v += at(z - c);
         }
         if let Some(l) = spacing {
             for &k in &self.images {
-                let dz = z - l * k;
-                v += morse((r * r + dz * dz).sqrt() - 1.0, self.u, self.rho);
+                v += at(z - l * k);
             }
         }
         v
@@ -603,6 +603,7 @@ impl LocalTerm for TangentAngle {
 /// Distance of a node from a particle's surface minus a floor: d − d_min ≥ 0.
 #[derive(Clone, Copy, Debug)]
 pub struct Clearance {
+    pub particle: Particle,
     pub centre: f64,
     pub d_min: f64,
     /// For a periodic image: the particle at centre + k·L.
@@ -622,7 +623,7 @@ impl LocalTerm for Clearance {
         if let (Some(k), Some(l)) = (self.image, g.spacing(x)) {
             dz -= l * k;
         }
-        (p.r * p.r + dz * dz).sqrt() - 1.0 - self.d_min
+        self.particle.distance(p.r, dz) - self.d_min
     }
 }
 
@@ -793,6 +794,7 @@ mod tests {
             adhesion: Adhesion {
                 u: 0.0,
                 rho: 0.1,
+                particle: Particle::SPHERE,
                 centres: vec![],
                 images: vec![],
             },

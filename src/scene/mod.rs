@@ -37,6 +37,7 @@ pub use roles::{Problem, Role, Roles};
 use crate::config::Config;
 use crate::nlp::Nlp;
 use crate::observe::Observed;
+use crate::physics::Particle;
 use crate::sqp::{ConstraintRef, Settings, Solution, SolveError};
 use curve::{NodeEnergy, Piece};
 use serde::Serialize;
@@ -135,7 +136,6 @@ pub enum SceneError {
 pub trait Scene: Sized + Send + Sync + 'static {
     /// The name of the scene in configs and outputs.
     const NAME: &'static str;
-    const SWEEP: Sweep;
     const FALLBACK: Fallback;
     /// What a config sets besides (ρ, u, points).
     type Options: Clone + Debug + PartialEq + Send + Sync;
@@ -144,6 +144,8 @@ pub trait Scene: Sized + Send + Sync + 'static {
 
     /// The options a config describes.
     fn options(cfg: &Config) -> Self::Options;
+    /// How a sweep in u continues its states.
+    fn sweep(options: &Self::Options) -> Sweep;
     /// Fewest points the scene accepts.
     fn min_points(options: &Self::Options) -> usize;
     /// The particles whose energy a state's energy is (a tube's period holds one).
@@ -152,8 +154,10 @@ pub trait Scene: Sized + Send + Sync + 'static {
     }
     /// The membrane tension σ̃ of the scene's states.
     fn sigma(options: &Self::Options) -> f64;
-    /// Whether the particles, each enclosed in a shell of radius `shell`, fit the scene
-    /// (the enveloped state exists).
+    /// The particles' shape.
+    fn particle(options: &Self::Options) -> Particle;
+    /// Whether the particles, each enclosed in a shell reaching `shell` from its centre
+    /// along the axis, fit the scene (the enveloped state exists).
     fn fits_shells(_options: &Self::Options, _shell: f64) -> bool {
         true
     }

@@ -23,16 +23,20 @@ use super::shape::Shape;
 use super::{Model, Scene, SceneError, Spec, Start};
 use crate::mesh::Mapping;
 use crate::nlp::ConstraintKind;
+use crate::physics::Particle;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
-/// Radius of the junction between the pole piece and chart 1 (polar angle 30° on the
-/// particle).
+/// Radius of the junction between the pole piece and chart 1 (polar angle 30° on a
+/// sphere).
 pub const JUNCTION_RADIUS: f64 = 0.5;
 /// Tangent angle of the junction between chart 1 and the outer chart 2.
 pub const FLARE_JUNCTION_ANGLE: f64 = PI / 4.0;
-/// The centre of the first particle (the pole of the membrane is near z = 0).
-pub const CENTRE: f64 = 1.0;
+/// The centre of the first particle, its lower tip at z = 0 (the pole of the membrane is
+/// near there): z = a (1 for a sphere).
+pub fn first_centre(particle: Particle) -> f64 {
+    particle.half_length()
+}
 /// A grid is re-fitted when the solution would split its points among the pieces
 /// differently by more than this fraction (the energy at a given N then depends on the
 /// path to the state by much less than its discretisation error).
@@ -153,40 +157,45 @@ pub fn coarse_points(points: usize, particles: usize) -> Option<usize> {
     (points > 2 * floor).then(|| (points / REFINE_FACTOR).max(floor))
 }
 
-/// The analytic start: the particle's surface up to the polar angle θ₀, then the catenoid
-/// that leaves it tangentially (neck radius sin²θ₀), out to `outer` (dense polyline).
-pub fn cap_and_catenoid(theta0: f64, outer: f64) -> Shape {
+/// The analytic start: the particle's surface from its lower tip up to the parameter θ₀
+/// (the polar angle, for a sphere), then the catenoid that leaves it tangentially, out to
+/// `outer` (dense polyline).
+pub fn cap_and_catenoid(theta0: f64, outer: f64, particle: Particle) -> Shape {
     const SEGMENTS: usize = 2000;
     // The catenoid's neck radius, at least this (a cap barely bent needs a finite one).
     const MIN_NECK: f64 = 1e-3;
-    let (st, ct) = (theta0.sin(), theta0.cos());
-    let a = (st * st).max(MIN_NECK);
-    let (rc, zc) = (st, 1.0 - ct);
+    let a = particle.half_length();
+    let on_particle = |th: f64| {
+        let (r, dz) = particle.point(th);
+        (r, a + dz)
+    };
     let m = SEGMENTS;
     let mut pts: Vec<(f64, f64)> = (0..=m)
-        .map(|i| {
-            let th = theta0 * i as f64 / m as f64;
-            (th.sin(), 1.0 - th.cos())
-        })
+        .map(|i| on_particle(theta0 * i as f64 / m as f64))
         .collect();
+    let (rc, zc) = on_particle(theta0);
     // (Out to a little beyond the truncation radius, so every node can be interpolated.)
     let reach = 1.05 * outer;
+    // The surface's tangent (cos θ₀, a sin θ₀): dr/dz = cot θ₀ / a at the contact.
+    let slope = theta0.cos() / (a * theta0.sin());
+    // The neck radius n = r_c / cosh(asinh(dr/dz)) (sin²θ₀ for a sphere).
+    let n = (rc / slope.asinh().cosh()).max(MIN_NECK);
     if theta0 <= PI / 2.0 {
-        // z = z_c + a (acosh(r/a) − acosh(r_c/a)), r from r_c outwards.
-        let w0 = (rc / a).max(1.0).acosh();
+        // z = z_c + n (acosh(r/n) − acosh(r_c/n)), r from r_c outwards.
+        let w0 = (rc / n).max(1.0).acosh();
         for i in 1..=m {
             let r = rc + (reach - rc) * (i as f64 / m as f64);
-            pts.push((r, zc + a * ((r / a).acosh() - w0)));
+            pts.push((r, zc + n * ((r / n).acosh() - w0)));
         }
     } else {
-        // r = a cosh((z − z_n)/a): from the contact (w_c = asinh(cot θ₀) < 0) through the
+        // r = n cosh((z − z_n)/n): from the contact (w_c = asinh(slope) < 0) through the
         // neck (w = 0) up to r = outer.
-        let wc = (ct / st).asinh();
-        let zn = zc - a * wc;
-        let wend = (reach / a).acosh();
+        let wc = slope.asinh();
+        let zn = zc - n * wc;
+        let wend = (reach / n).acosh();
         for i in 1..=2 * m {
             let w = wc + (wend - wc) * (i as f64 / (2 * m) as f64);
-            pts.push((a * w.cosh(), zn + a * w));
+            pts.push((n * w.cosh(), zn + n * w));
         }
     }
     Shape::new(pts)
@@ -478,8 +487,9 @@ impl ProfileTerms<'_> {
 
 /// The clearance of every node from the particle centred at `centre` (or, for a chain, the
 /// moving centre `moving`), at d ≥ −[`CLEARANCE_DEPTH`]·ρ.
-pub fn clearance(rho: f64, centre: f64, moving: Option<usize>) -> Clearance {
+pub fn clearance(rho: f64, particle: Particle, centre: f64, moving: Option<usize>) -> Clearance {
     Clearance {
+        particle,
         centre,
         d_min: -CLEARANCE_DEPTH * rho,
         image: None,

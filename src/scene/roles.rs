@@ -26,7 +26,7 @@ pub enum Role {
     FoldBack,
     /// A chart piece keeps a positive length.
     ChartLength,
-    /// Hard-sphere particles: L ≥ 2R.
+    /// Hard-core particles: L ≥ 2a (2R for spheres).
     HardSphere,
     /// Without the hard-sphere bound, L ≥ R (centres stay apart).
     SpacingFloor,

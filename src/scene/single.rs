@@ -1,7 +1,8 @@
-//! Scene `single`: one particle (centre at z = 1, radius 1) wrapped by a tensionless
-//! membrane that is flat far away (model.md, scene 1). Its profile is a
-//! [`profile`](super::profile) in the cap layout (states up to about half wrapped) or the
-//! wrapped layout; a state in one layout that the other describes better is re-solved in it.
+//! Scene `single`: one particle (a sphere of radius 1, or a prolate spheroid with its lower
+//! tip at z = 0 and its centre at z = a, wrapped tip first) wrapped by a membrane that is
+//! flat far away (model.md, scene 1). Its profile is a [`profile`](super::profile) in the cap
+//! layout (states up to about half wrapped) or the wrapped layout; a state in one layout that
+//! the other describes better is re-solved in it.
 //!
 //! The far end is truncated at a fixed radius with slope and height free (the free
 //! membrane is a zero-energy catenoid; the natural boundary conditions of a free end are
@@ -10,9 +11,9 @@
 use super::curve::{Adhesion, NodeEnergy, Part, Tension};
 use super::drive::{self, better, substeps, warm};
 use super::profile::{
-    CENTRE, FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, cap_piece,
-    clearance, coarse_points, cold_angle, fit_wrapped, initial_cap, initial_wrapped, refit_start,
-    wrapped_pieces,
+    FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, cap_piece, clearance,
+    coarse_points, cold_angle, first_centre, fit_wrapped, initial_cap, initial_wrapped,
+    refit_start, wrapped_pieces,
 };
 use super::roles::Problem;
 use super::shape::Shape;
@@ -22,6 +23,7 @@ use crate::config::{
 };
 use crate::mesh::Mapping;
 use crate::observe::{Observed, observe};
+use crate::physics::Particle;
 use crate::sqp::{Settings, Solution};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -62,6 +64,10 @@ pub struct SingleOptions {
     /// then, so tensionless states keep theirs).
     #[serde(skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The particles' shape (a sphere: left out of the options' identity, so that spheres
+    /// keep theirs).
+    #[serde(skip_serializing_if = "Particle::is_sphere")]
+    pub particle: Particle,
 }
 
 impl Default for SingleOptions {
@@ -71,6 +77,7 @@ impl Default for SingleOptions {
             outer_radius: DEFAULT_OUTER_RADIUS,
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             sigma: 0.0,
+            particle: Particle::SPHERE,
         }
     }
 }
@@ -87,8 +94,9 @@ impl Spec<SingleOptions> {
 
 /// The end of the first bound stretch from the pole: the contact point (r, z), or None if
 /// the pole itself is unbound.
-pub fn contact_point(shape: &Shape, rho: f64) -> Option<(usize, (f64, f64))> {
-    let d = |p: (f64, f64)| (p.0 * p.0 + (p.1 - CENTRE).powi(2)).sqrt() - 1.0;
+pub fn contact_point(shape: &Shape, rho: f64, particle: Particle) -> Option<(usize, (f64, f64))> {
+    let centre = first_centre(particle);
+    let d = |p: (f64, f64)| particle.distance(p.0, p.1 - centre);
     let pts = &shape.points;
     if pts.is_empty() || d(pts[0]) >= rho {
         return None;
@@ -110,7 +118,7 @@ pub fn fit(spec: &SingleSpec, layout: Layout, shape: &Shape) -> Result<Grid, Sce
     let o = &spec.options;
     let gain = if o.graded { GRADING } else { 0.0 };
     let width = (CONTACT_WIDTH * spec.rho).max(MIN_CONTACT_WIDTH);
-    let contact = contact_point(shape, spec.rho).map(|(_, p)| p);
+    let contact = contact_point(shape, spec.rho, o.particle).map(|(_, p)| p);
     let r_out = o.outer_radius;
     match layout {
         Layout::Cap => {
@@ -180,7 +188,6 @@ impl Scene for Single {
     type Options = SingleOptions;
     type Grid = Grid;
     const NAME: &'static str = "single";
-    const SWEEP: Sweep = Sweep::OneWay;
     /// u = 2 is about half wrapped at every ρ: an easy state. From u = 6 on the particle is
     /// wrapped beyond x = 0.97 and the open branch ends from u ≈ 6.5 (ρ = 0.3): the
     /// continuation is the quicker way there and finds the end.
@@ -201,11 +208,26 @@ impl Scene for Single {
             outer_radius,
             membrane_thickness,
             sigma: cfg.model.sigma(),
+            particle: cfg.model.particle(),
+        }
+    }
+
+    /// One way for a sphere, whose wrapping grows continuously at finite ρ; both ways for a
+    /// spheroid, where a branch barely bound at its tip and a deeply wrapped one coexist
+    /// over a range of u (a sweep up stays on the first past where the second is lower).
+    fn sweep(o: &SingleOptions) -> Sweep {
+        match o.particle.is_sphere() {
+            true => Sweep::OneWay,
+            false => Sweep::BothWays,
         }
     }
 
     fn sigma(o: &SingleOptions) -> f64 {
         o.sigma
+    }
+
+    fn particle(o: &SingleOptions) -> Particle {
+        o.particle
     }
 
     fn min_points(_: &SingleOptions) -> usize {
@@ -225,7 +247,8 @@ impl Scene for Single {
             adhesion: Adhesion {
                 u: spec.u,
                 rho: spec.rho,
-                centres: vec![CENTRE],
+                particle: spec.options.particle,
+                centres: vec![first_centre(spec.options.particle)],
                 images: Vec::new(),
             },
             tension: Tension::of(spec.options.sigma, true),
@@ -233,7 +256,8 @@ impl Scene for Single {
         };
         let mut prob = Problem::new(nvars);
         let rho = spec.rho;
-        let clearances = |_: usize| vec![(String::new(), clearance(rho, CENTRE, None))];
+        let p = spec.options.particle;
+        let clearances = |_: usize| vec![(String::new(), clearance(rho, p, first_centre(p), None))];
         let terms = ProfileTerms {
             layout: grid.layout,
             energy: &energy,
@@ -262,7 +286,8 @@ impl Scene for Single {
 
     /// The particle's surface up to a polar angle that grows with u, joined tangentially
     /// to a catenoid; under tension also a partially wrapped cap (tension keeps wrapping
-    /// partial over a range of u, where the deep start finds a metastable state).
+    /// partial over a range of u, where the deep start finds a metastable state); for a
+    /// spheroid also a cap wrapped as far as its tip's curvature allows.
     fn cold_starts(spec: &SingleSpec) -> Vec<Result<Start<Single>, SceneError>> {
         let r_out = spec.options.outer_radius;
         let at = |th: f64| {
@@ -270,11 +295,21 @@ impl Scene for Single {
                 true => Layout::Cap,
                 false => Layout::Wrapped,
             };
-            start_in(spec, layout, &cap_and_catenoid(th, r_out))
+            start_in(
+                spec,
+                layout,
+                &cap_and_catenoid(th, r_out, spec.options.particle),
+            )
         };
         let mut starts = vec![at(cold_angle(spec.u))];
         if spec.options.sigma > 0.0 {
             starts.push(at(TENSION_COLD_ANGLE));
+        }
+        // A spheroid's tip binds from u = 2α² in the contact limit (its curvature is α): the
+        // sphere's wrapping angle at u/α² is the start of a barely wrapped tip.
+        let p = spec.options.particle;
+        if !p.is_sphere() {
+            starts.push(at(cold_angle(spec.u / (p.aspect * p.aspect))));
         }
         starts
     }

@@ -1,15 +1,16 @@
 //! How the spacings L of the particles in a tube or chain are held: free with the
-//! hard-sphere bound L ≥ 2R, free down to L = R without it, or pinned.
+//! hard-core bound L ≥ 2a (2R for spheres), free down to L = a without it, or pinned.
 
 use super::roles::Role;
 use crate::config::Config;
+use crate::physics::Particle;
 use serde::Serialize;
 
 /// How the spacing is treated.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Spacing {
-    /// L free, with L ≥ 2R if `hard_sphere` (else L ≥ R).
+    /// L free, with the hard core L ≥ 2a if `hard_sphere` (else L ≥ a; a = R for spheres).
     Free { hard_sphere: bool },
     /// L fixed.
     Pinned(f64),
@@ -26,7 +27,7 @@ impl Spacing {
     }
 
     /// The condition in words, for tables: `L ≥ 2R`, `L ≥ R`, `L = 2.2R`.
-    pub fn condition(self) -> String {
+    pub fn condition(self, particle: Particle) -> String {
         let times_r = |v: f64| {
             if v == 1.0 {
                 "R".to_string()
@@ -35,19 +36,29 @@ impl Spacing {
             }
         };
         match self {
-            Spacing::Free { hard_sphere: true } => format!("L ≥ {}", times_r(CONTACT)),
-            Spacing::Free { hard_sphere: false } => format!("L ≥ {}", times_r(FLOOR)),
+            Spacing::Free { hard_sphere: true } => format!("L ≥ {}", times_r(contact(particle))),
+            Spacing::Free { hard_sphere: false } => format!("L ≥ {}", times_r(floor(particle))),
             Spacing::Pinned(l) => format!("L = {}", times_r(l)),
         }
     }
 }
 
-/// The spacing of touching hard spheres, L = 2R.
+/// The spacing of touching spheres, L = 2R.
 pub const CONTACT: f64 = 2.0;
-/// The smallest spacing without the hard-sphere bound, L = R: centres stay apart.
-pub const FLOOR: f64 = 1.0;
-/// The spacing of the deeply wrapped start (model.md, "two tube branches": L ≈ 2.3–2.4R).
-pub const DEEP_START: f64 = 2.35;
+/// The gap of the deeply wrapped start between the particles' tips (model.md, "two tube
+/// branches": L ≈ 2.3–2.4R for spheres; the neck between two spheroids is as wide).
+pub const DEEP_START_GAP: f64 = 0.35;
+
+/// The spacing of touching particles, L = 2a (2R for spheres).
+pub fn contact(particle: Particle) -> f64 {
+    CONTACT * particle.half_length()
+}
+
+/// The smallest spacing without the hard-core bound, L = a (R for spheres): centres stay
+/// apart.
+pub fn floor(particle: Particle) -> f64 {
+    particle.half_length()
+}
 
 impl Spacing {
     /// How a config holds the spacings: pinned, or free with or without the hard-sphere
@@ -61,32 +72,39 @@ impl Spacing {
         }
     }
 
-    /// Bounds on L, the role of a bound and the name it is reported under.
-    pub fn bounds(&self) -> (f64, f64, Role, &'static str) {
+    /// Bounds on L for `particle`, the role of a bound and the name it is reported under.
+    pub fn bounds(&self, particle: Particle) -> (f64, f64, Role, &'static str) {
         match *self {
-            Spacing::Free { hard_sphere: true } => {
-                (CONTACT, f64::INFINITY, Role::HardSphere, "hard_sphere")
-            }
-            Spacing::Free { hard_sphere: false } => {
-                (FLOOR, f64::INFINITY, Role::SpacingFloor, "spacing_floor")
-            }
+            Spacing::Free { hard_sphere: true } => (
+                contact(particle),
+                f64::INFINITY,
+                Role::HardSphere,
+                "hard_sphere",
+            ),
+            Spacing::Free { hard_sphere: false } => (
+                floor(particle),
+                f64::INFINITY,
+                Role::SpacingFloor,
+                "spacing_floor",
+            ),
             Spacing::Pinned(l) => (l, l, Role::PinnedSpacing, "pinned_spacing"),
         }
     }
 
     /// The smallest L the spacing can take.
-    pub fn shortest(&self) -> f64 {
-        self.bounds().0
+    pub fn shortest(&self, particle: Particle) -> f64 {
+        self.bounds(particle).0
     }
 
     /// The spacings cold starts try, with what they are: touching particles and deeply
     /// wrapped ones (the two branches), or the pinned spacing.
-    pub fn starts(&self) -> Vec<(f64, &'static str)> {
+    pub fn starts(&self, particle: Particle) -> Vec<(f64, String)> {
+        let (touch, deep) = (contact(particle), contact(particle) + DEEP_START_GAP);
         match *self {
-            Spacing::Pinned(l) => vec![(l, "start at the pinned spacing")],
+            Spacing::Pinned(l) => vec![(l, "start at the pinned spacing".into())],
             Spacing::Free { .. } => vec![
-                (CONTACT, "shallow start, L = 2R"),
-                (DEEP_START, "deep start, L = 2.35R"),
+                (touch, format!("shallow start, L = {touch}R")),
+                (deep, format!("deep start, L = {deep}R")),
             ],
         }
     }

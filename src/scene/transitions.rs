@@ -406,8 +406,8 @@ fn enveloped_below(
     settings: &Settings,
     partial: &Branch,
 ) -> Result<Option<Bracket>, SceneError> {
-    let (rho, sigma) = (spec.rho, spec.options.sigma);
-    let env = |u: f64| crate::physics::enveloped(rho, u, sigma).energy;
+    let (rho, sigma, particle) = (spec.rho, spec.options.sigma, spec.options.particle);
+    let env = |u: f64| crate::physics::enveloped(particle, rho, u, sigma).energy;
     bracketed(
         spec,
         settings,

@@ -1,23 +1,24 @@
 //! Scene `tube`: the central particle of a long periodic tube (model.md, scene 2). Particles
-//! of radius 1 sit at z = kL; one period is symmetric about the particle, so half a period,
-//! z ∈ [0, L/2], in chart 1 describes it: r(z) with r′(0) = r′(L/2) = 0 by mirror ghosts.
-//! The spacing L is a variable (L/2 is the piece's end) with the hard-sphere bound L ≥ 2R,
-//! or free down to L = R, or pinned; the adhesion includes every image particle whose
-//! potential can reach the half period at the smallest L the bound allows. Energy per
-//! particle = energy of one period.
+//! (spheres of radius 1, or spheroids with their long axis along the tube) sit at z = kL;
+//! one period is symmetric about the particle, so half a period, z ∈ [0, L/2], in chart 1
+//! describes it: r(z) with r′(0) = r′(L/2) = 0 by mirror ghosts. The spacing L is a
+//! variable (L/2 is the piece's end) with the hard-core bound L ≥ 2a (2R for spheres), or
+//! free down to L = a, or pinned; the adhesion includes every image particle whose potential
+//! can reach the half period at the smallest L the bound allows. Energy per particle =
+//! energy of one period.
 
 use super::curve::{
     Adhesion, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy, Part, Piece,
     SlopeLimit, Src, Tension,
 };
 use super::roles::{Problem, Role};
-use super::spacing::{CONTACT, Spacing};
+use super::spacing::{Spacing, contact};
 use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
 use crate::observe::{DensitySample, Observed, wrapped_fraction};
-use crate::physics::Repulsion;
+use crate::physics::{Particle, Repulsion};
 use serde::{Deserialize, Serialize};
 
 /// The tube.
@@ -33,6 +34,10 @@ pub struct TubeOptions {
     /// then, so tensionless states keep theirs).
     #[serde(skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The particles' shape (a sphere: left out of the options' identity, so that spheres
+    /// keep theirs).
+    #[serde(skip_serializing_if = "Particle::is_sphere")]
+    pub particle: Particle,
     /// The pair repulsion between neighbouring particles (None: none; left out of the
     /// options' identity then).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -45,6 +50,7 @@ impl Default for TubeOptions {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             spacing: Spacing::Free { hard_sphere: true },
             sigma: 0.0,
+            particle: Particle::SPHERE,
             repulsion: None,
         }
     }
@@ -66,20 +72,20 @@ pub const RANGE_IN_RHO: f64 = 20.0;
 
 /// The image particles (multiples k of L, k ≠ 0, ascending) that come within
 /// [`RANGE_IN_RHO`]·ρ of the half period z ∈ [0, L/2] when L is `shortest`; the set is taken
-/// at most at the contact spacing 2R, so that spacings pinned above it keep the images of
+/// at most at the contact spacing 2a, so that spacings pinned above it keep the images of
 /// contact.
-pub fn images(rho: f64, shortest: f64) -> Vec<f64> {
-    let l = shortest.min(CONTACT);
-    let reach = RANGE_IN_RHO * rho;
-    // Nearest distance from z ∈ [0, L/2] to the surface of the particle at kL.
+pub fn images(rho: f64, shortest: f64, particle: Particle) -> Vec<f64> {
+    let l = shortest.min(contact(particle));
+    let (reach, a) = (RANGE_IN_RHO * rho, particle.half_length());
+    // Nearest distance in z from z ∈ [0, L/2] to the tip of the particle at kL.
     let distance = |k: f64| {
         if k > 0.0 {
-            (k - 0.5) * l - 1.0
+            (k - 0.5) * l - a
         } else {
-            -k * l - 1.0
+            -k * l - a
         }
     };
-    let kmax = ((reach + 1.0) / l + 1.0).ceil() as i64;
+    let kmax = ((reach + a) / l + 1.0).ceil() as i64;
     (-kmax..=kmax)
         .filter(|&k| k != 0)
         .map(|k| k as f64)
@@ -98,56 +104,62 @@ fn initial(model: &Model<Tube>, half: f64, r: impl Fn(f64) -> f64) -> Vec<f64> {
     x
 }
 
-/// The particle's surface up to height z_c, then the catenoid neck that leaves it
-/// tangentially (neck radius r_c² at z = L/2): returns L/2 and r(z).
-pub fn sphere_and_neck(zc: f64) -> (f64, impl Fn(f64) -> f64) {
-    let rc = (1.0 - zc * zc).sqrt();
-    let a = rc * rc;
-    let half = zc + a * (zc / rc).asinh();
-    let r = move |z: f64| {
-        if z <= zc {
-            (1.0 - z * z).max(0.0).sqrt()
-        } else {
-            a * ((z - half) / a).cosh()
-        }
+/// The particle's surface up to the contact at θ (past its equator, θ > π/2), then the
+/// catenoid neck that leaves it tangentially (its neck at z = L/2): returns L/2 and r(z).
+pub fn surface_and_neck(theta: f64, particle: Particle) -> (f64, impl Fn(f64) -> f64) {
+    let zc = particle.point(theta).1;
+    let n = particle.tangent_neck(theta);
+    let half = zc - n * particle.slope(theta).asinh();
+    let r = move |z: f64| match z <= zc {
+        true => particle.radius_at(z),
+        false => n * ((z - half) / n).cosh(),
     };
     (half, r)
 }
 
-/// The height of contact up to which the tangent family's L/2 rises (it falls beyond).
+/// The contact height, as a fraction of a, up to which the tangent family's L/2 rises (it
+/// falls beyond: from 0.83 for a sphere, later for spheroids).
 const TANGENT_FAMILY_PEAK: f64 = 0.82;
 /// Bisection steps for the tangent start (2⁻⁶⁰: to round-off).
 const BISECTIONS: usize = 60;
-/// Beyond the tangent family: the sphere up to this height, then a Hermite arc.
+/// Beyond the tangent family: the surface up to this height (a fraction of a), then a
+/// Hermite arc.
 const WIDE_CONTACT: f64 = 0.8;
 
-/// A start closing the period at L/2 = `half`: the tangent sphere-and-neck profile when one
-/// reaches that far (L/2 up to ≈ 1.2), else the sphere up to z_c = 0.8 joined in value to
-/// the catenoid with its neck at L/2 (a wider spacing than any tangent neck reaches).
-pub fn start_profile(half: f64) -> Box<dyn Fn(f64) -> f64> {
+/// The parameter θ of the surface point at height s·a above the centre.
+fn at_height(s: f64) -> f64 {
+    (-s).acos()
+}
+
+/// A start closing the period at L/2 = `half`: the tangent surface-and-neck profile when
+/// one reaches that far (L/2 up to ≈ 1.2 for a sphere), else the surface up to z_c = 0.8a
+/// joined in value to the catenoid with its neck at L/2 (a wider spacing than any tangent
+/// neck reaches).
+pub fn start_profile(half: f64, particle: Particle) -> Box<dyn Fn(f64) -> f64> {
+    let family = |s: f64| surface_and_neck(at_height(s), particle);
     let (mut lo, mut hi) = (0.0, TANGENT_FAMILY_PEAK);
-    if sphere_and_neck(hi).0 >= half {
+    if family(hi).0 >= half {
         for _ in 0..BISECTIONS {
             let mid = 0.5 * (lo + hi);
-            if sphere_and_neck(mid).0 < half {
+            if family(mid).0 < half {
                 lo = mid;
             } else {
                 hi = mid;
             }
         }
-        let (_, r) = sphere_and_neck(0.5 * (lo + hi));
+        let (_, r) = family(0.5 * (lo + hi));
         return Box::new(r);
     }
-    // The sphere up to z_c, then a cubic Hermite arc leaving it tangentially and arriving
+    // The surface up to z_c, then a cubic Hermite arc leaving it tangentially and arriving
     // flat at the neck (radius r_c/2) at L/2: smooth, if not a minimiser.
-    let zc = WIDE_CONTACT;
-    let rc = (1.0 - zc * zc).sqrt();
-    let slope = -zc / rc;
+    let theta = at_height(WIDE_CONTACT);
+    let (rc, zc) = particle.point(theta);
+    let slope = particle.slope(theta);
     let neck = 0.5 * rc;
     let len = half - zc;
     Box::new(move |z: f64| {
         if z <= zc {
-            (1.0 - z * z).max(0.0).sqrt()
+            particle.radius_at(z)
         } else {
             let t = ((z - zc) / len).min(1.0);
             let (t2, t3) = (t * t, t * t * t);
@@ -181,14 +193,14 @@ pub fn repeat_periods(profile: &[(f64, f64)], l: f64, periods: usize) -> Vec<(f6
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Branch {
-    /// Near L = 2R: particles in contact or nearly.
+    /// Near contact (L = 2R for spheres): particles touching or nearly.
     Shallow,
-    /// Deeply wrapped, L ≈ 2.3–2.4R.
+    /// Deeply wrapped, L ≈ 2.3–2.4R for spheres (necks between the particles).
     Deep,
 }
 
-/// Spacings below this are the shallow branch.
-pub const BRANCH_SPLIT: f64 = 2.15;
+/// Spacings less than this beyond contact (L = 2.15R for spheres) are the shallow branch.
+pub const BRANCH_GAP: f64 = 0.15;
 
 impl Branch {
     /// Its name in tables.
@@ -199,8 +211,9 @@ impl Branch {
         }
     }
 
-    pub fn of(spacing: f64) -> Self {
-        if spacing < BRANCH_SPLIT {
+    /// The branch of a spacing for particles touching at `contact`.
+    pub fn of(spacing: f64, contact: f64) -> Self {
+        if spacing < contact + BRANCH_GAP {
             Branch::Shallow
         } else {
             Branch::Deep
@@ -214,20 +227,28 @@ struct RowRepulsion {
     rep: Repulsion,
     /// Neighbours counted on each side.
     neighbours: usize,
+    /// The spacing at which the particles touch, 2a.
+    contact: f64,
 }
 
 impl LocalTerm for RowRepulsion {
     type Param = ();
     fn eval<D: Scalar>(&self, x: &[D], _: &()) -> D {
-        self.rep.per_particle(x[0] * 2.0, self.neighbours)
+        self.rep
+            .per_particle(x[0] * 2.0, self.neighbours, self.contact)
     }
 }
 
 /// The repulsion term of a tube spec: neighbours within range of the shortest spacing.
 fn row_repulsion(spec: &TubeSpec) -> Option<RowRepulsion> {
-    let rep = spec.options.repulsion?;
-    let neighbours = rep.neighbours(spec.options.spacing.shortest());
-    Some(RowRepulsion { rep, neighbours })
+    let (rep, p) = (spec.options.repulsion?, spec.options.particle);
+    let contact = contact(p);
+    let neighbours = rep.neighbours(spec.options.spacing.shortest(p), contact);
+    Some(RowRepulsion {
+        rep,
+        neighbours,
+        contact,
+    })
 }
 
 /// Add the tube's energy and constraints: both halves of the period in every node's
@@ -257,6 +278,7 @@ fn add_terms(prob: &mut Problem, spec: &TubeSpec, piece: &Piece, energy: &NodeEn
             .collect();
         let d_min = -CLEARANCE_DEPTH * spec.rho;
         let term = Clearance {
+            particle: spec.options.particle,
             centre: 0.0,
             d_min,
             image,
@@ -279,15 +301,13 @@ fn add_terms(prob: &mut Problem, spec: &TubeSpec, piece: &Piece, energy: &NodeEn
             .set_name(i, format!("r[{i}]"))
             .set_metric(i, 2.0 * piece.weight(i));
     }
-    let (lo, hi, role, name) = spec.options.spacing.bounds();
+    let (lo, hi, role, name) = spec.options.spacing.bounds(spec.options.particle);
     prob.bound(hl, lo / 2.0, hi / 2.0, role);
     prob.nlp.set_name(hl, name);
 }
 
 impl Scene for Tube {
     const NAME: &'static str = "tube";
-    /// The tube has two branches a one-way sweep can miss (model.md).
-    const SWEEP: Sweep = Sweep::BothWays;
     /// At u = 2 both branches meet the hard-sphere bound.
     const FALLBACK: Fallback = Fallback {
         u: 2.0,
@@ -297,6 +317,11 @@ impl Scene for Tube {
     type Options = TubeOptions;
     /// A uniform grid of `points` on the half period: nothing to store.
     type Grid = ();
+
+    /// The tube has two branches a one-way sweep can miss (model.md).
+    fn sweep(_: &TubeOptions) -> Sweep {
+        Sweep::BothWays
+    }
 
     fn fits_shells(o: &TubeOptions, shell: f64) -> bool {
         o.spacing.fits_shells(shell)
@@ -308,11 +333,16 @@ impl Scene for Tube {
             spacing: Spacing::of(cfg),
             sigma: cfg.model.sigma(),
             repulsion: cfg.model.repulsion,
+            particle: cfg.model.particle(),
         }
     }
 
     fn sigma(o: &TubeOptions) -> f64 {
         o.sigma
+    }
+
+    fn particle(o: &TubeOptions) -> Particle {
+        o.particle
     }
 
     fn min_points(_: &TubeOptions) -> usize {
@@ -332,11 +362,13 @@ impl Scene for Tube {
         )
         .with_ghosts(Some(Src::Var(1)), Some(Src::Var(n - 1)))
         .with_spacing(hl, 2.0);
-        let images = images(spec.rho, spec.options.spacing.shortest());
+        let p = spec.options.particle;
+        let images = images(spec.rho, spec.options.spacing.shortest(p), p);
         let energy = NodeEnergy {
             adhesion: Adhesion {
                 u: spec.u,
                 rho: spec.rho,
+                particle: p,
                 centres: vec![0.0],
                 images,
             },
@@ -355,17 +387,18 @@ impl Scene for Tube {
         Model::new(spec, &(), prob, vec![piece], energy, spacings)
     }
 
-    /// A touching state (L = 2R) and a deeply wrapped one (L ≈ 2.35R), or the pinned L.
+    /// A touching state (L = 2a) and a deeply wrapped one (L ≈ 2a + 0.35R), or the pinned L.
     fn cold_starts(spec: &TubeSpec) -> Vec<Result<Start<Tube>, SceneError>> {
-        let starts = spec.options.spacing.starts();
+        let p = spec.options.particle;
+        let starts = spec.options.spacing.starts(p);
         starts
             .into_iter()
             .map(|(l, label)| {
                 let model = Tube::build(spec, &());
                 let half = 0.5 * l;
-                let x0 = initial(&model, half, start_profile(half));
+                let x0 = initial(&model, half, start_profile(half, p));
                 Ok(Start {
-                    label: label.into(),
+                    label,
                     model,
                     x0,
                     multipliers: None,
@@ -419,20 +452,21 @@ impl Scene for Tube {
         // One period, z ∈ [−L/2, L/2], by mirroring.
         let period = mirrored(&half, |&(r, z)| (r, -z));
         let densities = mirrored(&dens, |d| DensitySample { z: -d.z, ..*d });
-        let repulsion = row_repulsion(&m.spec).map_or(0.0, |t| t.rep.per_particle(l, t.neighbours));
+        let repulsion =
+            row_repulsion(&m.spec).map_or(0.0, |t| t.rep.per_particle(l, t.neighbours, t.contact));
         Observed {
             bending: be,
             adhesion: ad,
             tension: te,
             repulsion,
-            wrapped_fraction: wrapped_fraction(&period, 0.0, m.spec.rho),
+            wrapped_fraction: wrapped_fraction(&period, 0.0, m.spec.rho, m.spec.options.particle),
             profile: period,
             contact_angle: None,
             neck_radius: half.last().map(|p| p.0),
             charts: "r(z)".into(),
             spacing: Some(l),
             contact_force: state.spacing_forces()[0],
-            branch: Some(Branch::of(l)),
+            branch: Some(Branch::of(l, contact(m.spec.options.particle))),
             chain: None,
             densities,
         }
@@ -447,9 +481,14 @@ mod tests {
     fn images_in_range_follow_the_shortest_spacing() {
         // ρ = 0.1 reaches 2R: at contact the two neighbours; at L = R also the particles two
         // and three periods up (surfaces 0.5 and 1.5 from the half period) and two down (1).
-        assert_eq!(images(0.1, 2.0), vec![-1.0, 1.0]);
-        assert_eq!(images(0.1, 1.0), vec![-2.0, -1.0, 1.0, 2.0, 3.0]);
+        let s = Particle::SPHERE;
+        assert_eq!(images(0.1, 2.0, s), vec![-1.0, 1.0]);
+        assert_eq!(images(0.1, 1.0, s), vec![-2.0, -1.0, 1.0, 2.0, 3.0]);
         // A spacing pinned wider keeps the images of contact.
-        assert_eq!(images(0.1, 3.0), images(0.1, 2.0));
+        assert_eq!(images(0.1, 3.0, s), images(0.1, 2.0, s));
+        // Spheroids touching at 2a = 4R: the tip above reaches the half period's end, the
+        // one below (at z = −2) stays 20ρ from it.
+        assert_eq!(images(0.1, 4.0, Particle::spheroid(2.0)), vec![1.0]);
+        assert_eq!(images(0.11, 4.0, Particle::spheroid(2.0)), vec![-1.0, 1.0]);
     }
 }

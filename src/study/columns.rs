@@ -176,7 +176,11 @@ fn limits_by_group(r: &StateRecord) -> String {
 /// estimates it, the error.
 /// The identity, status and energy columns (E_te where the membrane has tension, E_rep
 /// where the particles repel).
-fn leading(error_estimate: bool, (tension, repulsion): (bool, bool)) -> Vec<Column> {
+fn leading(
+    error_estimate: bool,
+    (tension, repulsion): (bool, bool),
+    spheroid: bool,
+) -> Vec<Column> {
     let solved = |f: fn(&StateRecord) -> Option<f64>| -> Number {
         Arc::new(move |r| r.values.as_ref().and(f(r)))
     };
@@ -197,6 +201,13 @@ fn leading(error_estimate: bool, (tension, repulsion): (bool, bool)) -> Vec<Colu
             "sigma",
             "membrane tension σ̃ = σR²/κ",
             Box::new(|r| r.sigma.to_string()),
+        ));
+    }
+    if spheroid {
+        c.push(Column::text(
+            "aspect",
+            "the particles' aspect α = a/b (prolate spheroids, long axis along z)",
+            Box::new(|r| r.aspect.to_string()),
         ));
     }
     c.extend([
@@ -444,7 +455,8 @@ fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
 /// The columns of a sweep's results.csv.
 pub fn columns(cfg: &Config) -> Vec<Column> {
     let parts = (cfg.model.sigma() > 0.0, cfg.model.repulsion.is_some());
-    let mut c = leading(cfg.output.error_estimate, parts);
+    let spheroid = !cfg.model.particle().is_sphere();
+    let mut c = leading(cfg.output.error_estimate, parts, spheroid);
     c.extend(match cfg.scene.kind {
         SceneKind::Single => single_columns(),
         SceneKind::Tube => tube_columns(),

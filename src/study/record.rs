@@ -135,6 +135,14 @@ pub struct LastIterate {
     pub adhesion: Option<f64>,
 }
 
+fn sphere() -> f64 {
+    1.0
+}
+
+fn is_sphere(aspect: &f64) -> bool {
+    *aspect == 1.0
+}
+
 /// One state of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StateRecord {
@@ -143,6 +151,9 @@ pub struct StateRecord {
     /// The membrane tension σ̃ the state was computed at (absent: 0).
     #[serde(default, skip_serializing_if = "crate::scene::is_zero")]
     pub sigma: f64,
+    /// The particles' aspect α = a/b the state was computed at (absent: 1, spheres).
+    #[serde(default = "sphere", skip_serializing_if = "is_sphere")]
+    pub aspect: f64,
     pub points: usize,
     pub status: RecordStatus,
     pub message: String,
@@ -191,9 +202,10 @@ impl StateRecord {
     /// physical state.
     pub fn of<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, fingerprint: &str) -> Self {
         let n = S::particles(&spec.options);
-        let env = enveloped(spec.rho, spec.u, S::sigma(&spec.options));
+        let particle = S::particle(&spec.options);
+        let env = enveloped(particle, spec.rho, spec.u, S::sigma(&spec.options));
         let ended = st.branch_end.filter(|e| e.above <= spec.u);
-        if !S::fits_shells(&spec.options, 1.0 + env.distance) {
+        if !S::fits_shells(&spec.options, particle.half_length() + env.distance) {
             return match ended {
                 Some(e) => Self::no_envelope(spec.rho, spec.u, spec.points, e, fingerprint),
                 None => Self::of_state(spec, st, fingerprint),
@@ -217,7 +229,7 @@ impl StateRecord {
     /// pinned spacing below the shells' diameter): no physical state.
     fn no_envelope(rho: f64, u: f64, points: usize, end: BranchEnd, fingerprint: &str) -> Self {
         let why = format!(
-            "{}, and the enveloped particles do not fit the pinned spacing (L < 2(1 + d*)): \
+            "{}, and the enveloped particles do not fit the pinned spacing (L < 2(a + d*)): \
              no physical state",
             end.describe()
         );
@@ -229,15 +241,17 @@ impl StateRecord {
     /// The enveloped record of `spec` past a branch end a sweep found below it (no solve).
     pub fn past_end<S: Scene>(spec: &Spec<S::Options>, end: BranchEnd, fingerprint: &str) -> Self {
         let (rho, u, points) = (spec.rho, spec.u, spec.points);
+        let particle = S::particle(&spec.options);
         let (env, particles) = (
-            enveloped(rho, u, S::sigma(&spec.options)),
+            enveloped(particle, rho, u, S::sigma(&spec.options)),
             S::particles(&spec.options),
         );
-        if !S::fits_shells(&spec.options, 1.0 + env.distance) {
+        if !S::fits_shells(&spec.options, particle.half_length() + env.distance) {
             return Self::no_envelope(rho, u, points, end, fingerprint);
         }
         let mut rec = Self::failed(rho, u, points, String::new(), fingerprint);
         rec.sigma = S::sigma(&spec.options);
+        rec.aspect = particle.aspect;
         rec.energy_enveloped = Some(particles as f64 * env.energy);
         rec.branch_end = Some(end);
         rec.path = vec![format!("{} (found by the sweep below)", end.describe())];
@@ -289,6 +303,7 @@ impl StateRecord {
             rho: spec.rho,
             u: spec.u,
             sigma: S::sigma(&spec.options),
+            aspect: S::particle(&spec.options).aspect,
             points: spec.points,
             status,
             message: sol.message.clone(),
@@ -318,6 +333,7 @@ impl StateRecord {
             rho,
             u,
             sigma: 0.0,
+            aspect: 1.0,
             points,
             status: RecordStatus::Failed,
             message,

@@ -29,7 +29,7 @@ pub(crate) struct Branch<'a> {
 
 impl Branch<'_> {
     pub fn run<S: Scene>(&self) -> Vec<StateRecord> {
-        match S::SWEEP {
+        match S::sweep(&S::options(self.cfg)) {
             Sweep::OneWay => self.one_way::<S>(),
             Sweep::BothWays => self.both_ways::<S>(),
         }
@@ -48,6 +48,7 @@ impl Branch<'_> {
                 let (points, msg) = (self.cfg.grid.points, e.to_string());
                 let mut rec = StateRecord::failed(self.rho, u, points, msg, self.fingerprint);
                 rec.sigma = self.cfg.model.sigma();
+                rec.aspect = self.cfg.model.particle().aspect;
                 (None, rec)
             }
         }

@@ -66,3 +66,11 @@ pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     let head = rows.next().unwrap();
     (head, rows.collect())
 }
+
+/// `tubewrap solve <args>` is refused as bad input (exit 2) with a message containing `said`.
+pub fn refused(args: &[&str], said: &str) {
+    let out = tubewrap().arg("solve").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(said), "{args:?}: {err}");
+}
