@@ -62,21 +62,37 @@ impl Evaluation {
     }
 }
 
-/// Sorted unique (col, row) pairs → CSC; returns colptr, rowval.
-pub(crate) fn csc_from_pairs(
-    ncols: usize,
-    mut pairs: Vec<(usize, usize)>,
-) -> (Vec<usize>, Vec<usize>) {
-    pairs.sort_unstable();
-    pairs.dedup();
-    let mut colptr = vec![0usize; ncols + 1];
+/// (col, row) pairs, in any order and with repeats → CSC (rows sorted and unique in each
+/// column); returns colptr, rowval. Bucketed by column first (a counting sort), so only the
+/// few rows of each column are sorted: sorting all pairs at once took a sixth of a warm
+/// solve at 1000 points.
+pub(crate) fn csc_from_pairs(ncols: usize, pairs: Vec<(usize, usize)>) -> (Vec<usize>, Vec<usize>) {
+    let mut start = vec![0usize; ncols + 1];
     for &(c, _) in &pairs {
-        colptr[c + 1] += 1;
+        start[c + 1] += 1;
     }
     for j in 0..ncols {
-        colptr[j + 1] += colptr[j];
+        start[j + 1] += start[j];
     }
-    let rowval = pairs.into_iter().map(|(_, r)| r).collect();
+    let mut next = start.clone();
+    let mut rows = vec![0usize; pairs.len()];
+    for &(c, r) in &pairs {
+        rows[next[c]] = r;
+        next[c] += 1;
+    }
+    let mut colptr = vec![0usize; ncols + 1];
+    let mut rowval = Vec::with_capacity(pairs.len());
+    for j in 0..ncols {
+        let col = &mut rows[start[j]..start[j + 1]];
+        col.sort_unstable();
+        let before = rowval.len();
+        for &r in col.iter() {
+            if rowval.len() == before || rowval.last() != Some(&r) {
+                rowval.push(r);
+            }
+        }
+        colptr[j + 1] = rowval.len();
+    }
     (colptr, rowval)
 }
 

@@ -319,13 +319,13 @@ fn single_columns() -> Vec<Column> {
     vec![
         obs(
             "wrapped_fraction",
-            "wrapped fraction x of the particle (first order in h)",
+            "wrapped fraction x of the particle's area (first order in h)",
             Unit::Dimensionless,
             |o| Some(o.wrapped_fraction),
         ),
         obs(
             "contact_angle_deg",
-            "polar angle where the membrane leaves the particle",
+            "polar angle where the membrane leaves the particle (a spheroid: the parameter θ of its surface point (sin θ, −a cos θ))",
             Unit::Degrees,
             |o| o.contact_angle,
         ),
@@ -415,7 +415,7 @@ fn chain_columns(n: usize) -> Vec<Column> {
     }
     c.push(obs(
         "contact_angle_deg",
-        "polar angle where the membrane leaves the first particle",
+        "polar angle where the membrane leaves the first particle (a spheroid: the parameter θ of its surface point)",
         Unit::Degrees,
         |o| o.contact_angle,
     ));
