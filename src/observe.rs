@@ -202,11 +202,17 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
     }
 }
 
-/// The distance of a profile point from the particle centred at c, and the parameter of
-/// its closest surface point.
-fn distance_and_parameter(p: (f64, f64), c: f64, particle: Particle) -> (f64, f64) {
-    let dz = p.1 - c;
-    (particle.distance(p.0, dz), particle.closest(p.0, dz))
+/// The distance of every profile point from the particle centred at c.
+fn distances(profile: &[(f64, f64)], c: f64, particle: Particle) -> Vec<f64> {
+    profile
+        .iter()
+        .map(|&(r, z)| particle.distance(r, z - c))
+        .collect()
+}
+
+/// The parameter of the surface point closest to p (the particle centred at c).
+fn parameter(p: (f64, f64), c: f64, particle: Particle) -> f64 {
+    particle.closest(p.0, p.1 - c)
 }
 
 fn lerp(a: (f64, f64), b: (f64, f64), t: f64) -> (f64, f64) {
@@ -217,11 +223,11 @@ fn lerp(a: (f64, f64), b: (f64, f64), t: f64) -> (f64, f64) {
 /// distance ρ of its surface, projected onto its closest points (crossings interpolated
 /// linearly).
 pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64, particle: Particle) -> f64 {
-    let d = |p| distance_and_parameter(p, c, particle).0;
-    let theta = |p| distance_and_parameter(p, c, particle).1;
+    let d = distances(profile, c, particle);
+    let theta = |p| parameter(p, c, particle);
     let mut intervals: Vec<(f64, f64)> = Vec::new();
-    for w in profile.windows(2) {
-        let (d0, d1) = (d(w[0]), d(w[1]));
+    for (w, dw) in profile.windows(2).zip(d.windows(2)) {
+        let (d0, d1) = (dw[0], dw[1]);
         let (a, b) = match (d0 < rho, d1 < rho) {
             (true, true) => (w[0], w[1]),
             (true, false) => (w[0], lerp(w[0], w[1], (rho - d0) / (d1 - d0))),
@@ -253,18 +259,18 @@ pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64, particle: Part
 /// Polar angle (degrees; a spheroid's parameter θ) where the first bound stretch from the
 /// start of the profile ends.
 pub fn contact_angle(profile: &[(f64, f64)], c: f64, rho: f64, particle: Particle) -> Option<f64> {
-    let at = |p| distance_and_parameter(p, c, particle);
-    if profile.is_empty() || at(profile[0]).0 >= rho {
+    let d = distances(profile, c, particle);
+    let degrees = |p| parameter(p, c, particle).to_degrees();
+    if d.first().is_none_or(|&d0| d0 >= rho) {
         return None;
     }
-    for w in profile.windows(2) {
-        let (d0, d1) = (at(w[0]).0, at(w[1]).0);
+    for (w, dw) in profile.windows(2).zip(d.windows(2)) {
+        let (d0, d1) = (dw[0], dw[1]);
         if d1 >= rho {
-            let p = lerp(w[0], w[1], (rho - d0) / (d1 - d0));
-            return Some(at(p).1.to_degrees());
+            return Some(degrees(lerp(w[0], w[1], (rho - d0) / (d1 - d0))));
         }
     }
-    profile.last().map(|&p| at(p).1.to_degrees())
+    profile.last().map(|&p| degrees(p))
 }
 
 #[cfg(test)]

@@ -52,6 +52,24 @@ fn fd_mismatch_with(nlp: &Nlp, x: &[f64], lambda: &[f64], step: f64) -> f64 {
     worst
 }
 
+/// Exact derivatives of a scene's problem: no step makes central differences agree to
+/// better than ~1e-6 there (third derivatives ~ 1/h_grid⁵ and u/ρ³; below 1e-7 round-off
+/// takes over), but their disagreement falls like h² between steps 3e-6 and 3e-7, clear of
+/// round-off (ε|f|/h ≈ 1.5e-8): a ratio of 100 (measured 99.8 … 100.2 for every scene,
+/// layout, tension and aspect below), where a wrong derivative leaves a floor (a ratio near
+/// 1). Asked: 90 to 110, and the finer disagreement below 3e-5 (measured ≤ 1.6e-5).
+fn assert_exact(nlp: &Nlp, x: &[f64], lambda: &[f64], what: &str) {
+    let (coarse, fine) = (
+        fd_mismatch_with(nlp, x, lambda, 3e-6),
+        fd_mismatch_with(nlp, x, lambda, 3e-7),
+    );
+    let ratio = coarse / fine;
+    assert!(
+        fine < 3e-5 && (90.0..110.0).contains(&ratio),
+        "{what}: {coarse:e} → {fine:e}, ratio {ratio}"
+    );
+}
+
 stencil!(F<4>, |x| x[0] * x[3] * (x[0] + x[1] + x[2])
     + x[2]
     + (x[1] * x[2]).sin());
@@ -126,13 +144,8 @@ fn single_particle_derivatives_match_differences() {
         }
         let m = model.nlp.num_constraints();
         let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
-        // Third derivatives are large here (bending ~ 1/h_grid⁵, Morse ~ u/ρ³): a step of
-        // 1e-7 keeps the truncation error h²f‴/6 near 1e-7; round-off ε|f|/h ≈ 4e-8.
-        let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
-        assert!(
-            worst < 1e-6,
-            "{layout:?}, σ̃ = {sigma}, α = {aspect}: {worst:e}"
-        );
+        let what = format!("{layout:?}, σ̃ = {sigma}, α = {aspect}");
+        assert_exact(&model.nlp, &x, &lambda, &what);
     }
 }
 
@@ -167,9 +180,7 @@ fn chain_derivatives_at(aspect: f64) {
     }
     let m = model.nlp.num_constraints();
     let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
-    // As for the single particle: step 1e-7 against third derivatives ~ 1/h⁵ and u/ρ³.
-    let worst = fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7);
-    assert!(worst < 1e-6, "α = {aspect}: {worst:e}");
+    assert_exact(&model.nlp, &x, &lambda, &format!("chain, α = {aspect}"));
 }
 
 /// The tube under tension (σ̃ A of the period, with the spacing variable in every node) and
@@ -200,20 +211,7 @@ fn tube_derivatives_at(aspect: f64) {
     }
     let m = model.nlp.num_constraints();
     let lambda: Vec<f64> = (0..m).map(|r| 0.5 + (r as f64 * 1.3).cos()).collect();
-    // The half period's length is a variable every node's z scales with, so third
-    // derivatives are large and no step makes the differences agree to 1e-6 (below 1e-7
-    // round-off takes over). Exact derivatives show as a disagreement that falls like h²
-    // (measured 1.75e-4 at h = 1e-6 and 1.75e-6 at 1e-7, alike with σ̃ = 0); a wrong
-    // derivative would leave a floor (a ratio near 1). Where the truncation error is small
-    // the round-off ε|f|/h ≈ 4e-8 at 1e-7 lowers the ratio below h²'s 100 (α = 2: 6.4e-6
-    // and 9.6e-8, a ratio of 67).
-    let (coarse, fine) = (
-        fd_mismatch_with(&model.nlp, &x, &lambda, 1e-6),
-        fd_mismatch_with(&model.nlp, &x, &lambda, 1e-7),
-    );
-    let ratio = coarse / fine;
-    assert!(
-        fine < 5e-6 && (50.0..125.0).contains(&ratio),
-        "α = {aspect}: {coarse:e} {fine:e}"
-    );
+    // (The half period's length is a variable every node's z scales with: third
+    // derivatives are largest here.)
+    assert_exact(&model.nlp, &x, &lambda, &format!("tube, α = {aspect}"));
 }

@@ -9,6 +9,8 @@
 
 mod common;
 
+use common::num;
+
 use tubewrap::physics::Particle;
 use tubewrap::scene::chain::{Chain, ChainSpec};
 use tubewrap::scene::single::{Single, SingleSpec};
@@ -27,9 +29,9 @@ fn energy<S: Scene>(spec: &Spec<S::Options>) -> f64 {
     st.solution.objective
 }
 
-/// α = 1 reproduces the sphere's energies to 1e-10 relative in every scene, through the
-/// spheroid's distance at α = 1 + 1e-12 (measured 1.5e-12 to 1.7e-12: the aspect's own
-/// effect).
+/// α = 1 reproduces the sphere's energies in every scene, through the spheroid's distance
+/// at α = 1 + 1e-12: the issue asks 1e-10 relative; held to 1e-11, five times the aspect's
+/// own effect (measured 1.5e-12 to 1.7e-12).
 #[test]
 fn an_aspect_of_one_reproduces_the_sphere() {
     let near = Particle::spheroid(NEAR_SPHERE);
@@ -49,12 +51,8 @@ fn an_aspect_of_one_reproduces_the_sphere() {
     ];
     for (sphere, spheroid) in pairs {
         let rel = (sphere - spheroid).abs() / sphere.abs();
-        assert!(rel < 1e-10, "{sphere} vs {spheroid}: {rel:e}");
+        assert!(rel < 1e-11, "{sphere} vs {spheroid}: {rel:e}");
     }
-}
-
-fn num(v: &serde_json::Value, k: &str) -> f64 {
-    v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
 }
 
 /// A tube of spheroids (α = 2, ρ = 0.1, u = 3) touches at L = 2a = 4R on the hard-core
@@ -93,23 +91,15 @@ fn spheroids_touch_at_their_length_and_repulsion_acts_on_their_gap() {
 #[test]
 fn bad_aspects_are_refused() {
     for a in ["0.5", "3.5", "NaN"] {
-        common::refused(
-            &[
-                "--scene", "single", "--rho", "0.1", "--u", "2", "--aspect", a,
-            ],
-            "--aspect",
-        );
+        let args = [
+            "solve", "--scene", "single", "--rho", "0.1", "--u", "2", "--aspect", a,
+        ];
+        common::refused(&args, &["--aspect"]);
     }
     let cfg =
         common::config("[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = 2.0\naspect = 0.9\n");
-    let out = common::tubewrap()
-        .arg("run")
-        .arg(cfg.path())
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("model.aspect"), "{err}");
+    let path = cfg.path().to_string_lossy().into_owned();
+    common::refused(&["run", &path], &["model.aspect"]);
 }
 
 /// The bending energy per unit z of membrane lying on the spheroid at height z (lower tip at
@@ -126,9 +116,9 @@ fn bound_bending_density(a: f64, z: f64) -> f64 {
 /// (2M² = 2α² per area: in the contact limit binding there pays from u = 2α²) along the
 /// flanks. The membrane lies at d ≈ ρ² = 1e-4 off the surface, varying with the curvature,
 /// so its curvature differs from the surface's by O(d k + d″) ~ 1e-3 relative at the tip
-/// (measured 7.9e-4 on z ∈ [0.02, 0.15], the pole piece; the same at 2000 points, so not
-/// discretisation) and less on the flanks (1.4e-4 on [0.3, 2.25], past the pole junction at
-/// z = 0.2); tolerances 1.5e-3 and 5e-4.
+/// (measured 7.9e-4 on z ∈ [0.02, 0.15], the pole piece; 6.7e-4 at 2000 points, so not
+/// discretisation) and by about d k ≈ 1.5e-4 on the flanks (measured 1.4e-4 on
+/// [0.3, 2.25], past the pole junction at z = 0.2); tolerances 1.2e-3 and 2.5e-4.
 #[test]
 fn bound_membrane_has_the_spheroid_bending_density_from_the_tip() {
     let a = 1.5;
@@ -138,7 +128,7 @@ fn bound_membrane_has_the_spheroid_bending_density_from_the_tip() {
     assert!(st.is_physical());
     let obs = Single::observe(&st);
     assert!(obs.wrapped_fraction > 0.99, "{}", obs.wrapped_fraction);
-    for ((lo, hi), tol) in [((0.02, 0.15), 1.5e-3), ((0.3, 2.25), 5e-4)] {
+    for ((lo, hi), tol) in [((0.02, 0.15), 1.2e-3), ((0.3, 2.25), 2.5e-4)] {
         let devs: Vec<f64> = obs
             .densities
             .iter()

@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::num;
+
 /// A tube solve at ρ = 0.1, u = 2 (L = 2R held without repulsion) with `extra` flags.
 fn tube(extra: &[&str]) -> serde_json::Value {
     let mut args = vec!["--scene", "tube", "--rho", "0.1", "--u", "2"];
@@ -12,10 +14,6 @@ fn tube(extra: &[&str]) -> serde_json::Value {
     let (code, v) = common::solve_json(&args);
     assert_eq!(code, 0, "solve {args:?} exited {code}");
     v
-}
-
-fn num(v: &serde_json::Value, k: &str) -> f64 {
-    v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
 }
 
 /// λ_D = 0.1: the second neighbours add e^(−20) of the contact value, so the row's force at
@@ -84,15 +82,10 @@ fn a_repulsion_outside_a_tube_or_out_of_range_is_refused() {
         ),
     ];
     for (args, said) in cases {
-        let out = common::tubewrap()
-            .arg("solve")
-            .args(args)
-            .args(["--rho", "0.1", "--u", "2"])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-        assert!(err.contains(said), "{args:?}: {err}");
+        let mut all = vec!["solve"];
+        all.extend_from_slice(&args);
+        all.extend_from_slice(&["--rho", "0.1", "--u", "2"]);
+        common::refused(&all, &[said]);
     }
 }
 

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::tubewrap;
+use common::{num, tubewrap};
 use std::f64::consts::PI;
 
 /// A solve that must succeed (exit 0), as JSON.
@@ -12,10 +12,6 @@ fn solve(args: &[&str]) -> serde_json::Value {
     let (code, v) = common::solve_json(args);
     assert_eq!(code, 0, "solve {args:?} exited {code}");
     v
-}
-
-fn num(v: &serde_json::Value, k: &str) -> f64 {
-    v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
 }
 
 /// Without adhesion a tube is a cylinder of radius √(1/2σ̃) (outside the particles for
@@ -110,18 +106,10 @@ fn the_enveloped_energy_carries_the_tension() {
 
 #[test]
 fn a_negative_tension_is_refused_naming_the_flag() {
-    let out = tubewrap()
-        .args([
-            "solve", "--scene", "single", "--rho", "0.1", "--u", "3", "--sigma", "-1",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("--sigma") && err.contains("between 0 and"),
-        "{err}"
-    );
+    let args = [
+        "solve", "--scene", "single", "--rho", "0.1", "--u", "3", "--sigma", "-1",
+    ];
+    common::refused(&args, &["--sigma", "between 0 and"]);
 }
 
 /// A study sweep given σ in mN/m with [units]: σ̃ = σR²/κ (R = 20 nm, κ = 20 k_BT at 300 K,

@@ -76,16 +76,27 @@ pub fn potential(ctx: &Ctx, p: &PanelConfig) -> Result<(), Error> {
     ctx.plot(&p.name, &plot)
 }
 
-/// One ρ's points (u, value, bar) as rows of `csv` and a curve with error bars.
-fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)]) -> Series {
-    for &(u, v, e) in pts {
-        csv.row(&[rho.to_string(), u.to_string(), num(Some(v)), num(e)]);
+/// One curve of `pts` (x, value, bar): rows of `csv` led by `key`, and a series with error
+/// bars in colour k.
+fn curve(
+    csv: &mut Csv,
+    k: usize,
+    (key, label): (&str, &str),
+    pts: &[(f64, f64, Option<f64>)],
+) -> Series {
+    for &(x, v, e) in pts {
+        csv.row(&[key.to_string(), x.to_string(), num(Some(v)), num(e)]);
     }
     let errors = pts.iter().map(|p| p.2.unwrap_or(0.0)).collect();
     let xy = pts.iter().map(|p| (p.0, p.1)).collect();
-    Series::computed(rho_label(rho), xy)
+    Series::computed(label, xy)
         .with_errors(errors)
         .with_color(k)
+}
+
+/// One ρ's curve: rows led by ρ, labelled by it.
+fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)]) -> Series {
+    curve(csv, k, (&rho.to_string(), &rho_label(rho)), pts)
 }
 
 /// Write a panel of curves: its data, then the plot with its reference lines (axis labels
@@ -168,19 +179,6 @@ pub fn derived(
     write_curves(ctx, p, &csv, series, lines, ("u", &y))
 }
 
-/// One labelled curve of `pts` (u, value, bar) as rows of `csv` (with its label) and a
-/// curve with error bars in colour k.
-fn labelled_curve(csv: &mut Csv, k: usize, label: &str, pts: &[(f64, f64, Option<f64>)]) -> Series {
-    for &(u, v, e) in pts {
-        csv.row(&[label.to_string(), u.to_string(), num(Some(v)), num(e)]);
-    }
-    let errors = pts.iter().map(|p| p.2.unwrap_or(0.0)).collect();
-    let xy = pts.iter().map(|p| (p.0, p.1)).collect();
-    Series::computed(label, xy)
-        .with_errors(errors)
-        .with_color(k)
-}
-
 /// A quantity of several sweeps against u at one ρ, a curve per sweep.
 pub fn compare(
     ctx: &Ctx,
@@ -199,7 +197,7 @@ pub fn compare(
             .iter()
             .filter_map(|s| Some((s.u, y.of(s)?, y.error(s))))
             .collect();
-        series.push(labelled_curve(&mut csv, k, label, &pts));
+        series.push(curve(&mut csv, k, (label, label), &pts));
     }
     let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
     let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));
@@ -224,7 +222,7 @@ pub fn compare_derived(
             .filter(|r| r.rho == rho)
             .filter_map(|r| Some((r.u, r.value?, r.error_bar)))
             .collect();
-        series.push(labelled_curve(&mut csv, k, label, &pts));
+        series.push(curve(&mut csv, k, (label, label), &pts));
     }
     let y = derived
         .first()

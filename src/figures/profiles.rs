@@ -9,6 +9,7 @@ use crate::config::SceneKind;
 use crate::error::Error;
 use crate::output::plot::{Outline, Plot, Series};
 use crate::output::{Csv, num};
+use crate::scene::profile::first_centre;
 use crate::scene::spacing::contact;
 use crate::scene::tube::repeat_periods;
 use std::f64::consts::PI;
@@ -51,7 +52,7 @@ fn layout(scene: SceneKind, states: &[Solved], r_max: f64) -> (Vec<Series>, Vec<
             SceneKind::Single => {
                 let pts = prof.iter().filter(|p| p.0 <= r_max).copied().collect();
                 series.push(Series::line(label_u(s), pts).with_color(k));
-                circles = vec![(0.0, a, 1.0, a)];
+                circles = vec![(0.0, first_centre(s.particle()), 1.0, a)];
             }
             SceneKind::Tube => {
                 let off = TUBE_OFFSET * k as f64;

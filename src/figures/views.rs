@@ -9,6 +9,7 @@ use crate::error::Error;
 use crate::output::view3d::{Body, Scene3d, write_views};
 use crate::output::{Csv, num, write_atomic};
 use crate::physics::Particle;
+use crate::scene::profile::first_centre;
 use crate::surface::{PolyMesh, is_closed, particle_mesh, resample, revolve, write_obj};
 use std::f64::consts::PI;
 
@@ -95,7 +96,7 @@ fn drawn(s: &Solved) -> Drawn {
             let (pts, l) = three_periods(s);
             (pts, vec![-l, 0.0, l], 1.0)
         }
-        (None, None) => (o.profile.clone(), vec![s.particle().half_length()], 1.0),
+        (None, None) => (o.profile.clone(), vec![first_centre(s.particle())], 1.0),
     };
     Drawn {
         profile,

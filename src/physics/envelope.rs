@@ -53,9 +53,12 @@ impl Surface {
         if particle.is_sphere() {
             return Surface::Sphere;
         }
-        let nodes = gauss_legendre(QUADRATURE_NODES)
-            .into_iter()
-            .map(|(c, w)| {
+        // The rule is the same for every spheroid: computed once.
+        static RULE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
+        let nodes = RULE
+            .get_or_init(|| gauss_legendre(QUADRATURE_NODES))
+            .iter()
+            .map(|&(c, w)| {
                 let (k1, k2, da) = particle.curvatures(c.acos());
                 // dθ = dc / sin θ.
                 (k1, k2, w * da / (1.0 - c * c).sqrt())
@@ -231,7 +234,9 @@ mod tests {
     }
 
     /// The quadrature against the bare spheroid's closed forms (d = 0), and the shell of a
-    /// spheroid of aspect 1 + 1e-9 against the sphere's closed forms at d ≠ 0.
+    /// spheroid of aspect 1 + 1e-9 against the sphere's closed forms at d ≠ 0: its bending
+    /// to round-off (measured 1.6e-13), its area to the aspect's own effect
+    /// (dA/dα · 1e-9 = 8π/3 · 1e-9 ≈ 8.4e-9 at d = 0; measured ≤ 1.1e-8 up to d = 0.3).
     #[test]
     fn spheroid_shells_match_the_closed_forms() {
         for aspect in [1.5, 2.0, 3.0] {
@@ -244,7 +249,7 @@ mod tests {
         for d in [0.0f64, 0.01, 0.3] {
             let (b, a): (f64, f64) = near.shell(d);
             let (bs, as_): (f64, f64) = Surface::Sphere.shell(d);
-            assert!((b - bs).abs() < 1e-7 && (a - as_).abs() < 1e-7, "d = {d}");
+            assert!((b - bs).abs() < 1e-12 && (a - as_).abs() < 2e-8, "d = {d}");
         }
     }
 

@@ -71,6 +71,12 @@ impl Particle {
         (1.0 - t * t).max(0.0).sqrt()
     }
 
+    /// |q′(θ)| = √(cos²θ + a² sin²θ) from sin θ and cos θ.
+    #[inline]
+    fn speed<D: Scalar>(&self, s: D, c: D) -> D {
+        (c * c + s * s * (self.aspect * self.aspect)).sqrt()
+    }
+
     /// The slope dr/dz of the surface at θ: cot θ / a.
     pub fn slope(&self, theta: f64) -> f64 {
         theta.cos() / (self.aspect * theta.sin())
@@ -79,9 +85,8 @@ impl Particle {
     /// The neck radius of the catenoid that leaves the surface tangentially at θ:
     /// r / √(1 + (dr/dz)²) = a sin²θ / |q′(θ)| (sin²θ for a sphere).
     pub fn tangent_neck(&self, theta: f64) -> f64 {
-        let a = self.aspect;
         let (s, c) = theta.sin_cos();
-        a * s * s / (c * c + a * a * s * s).sqrt()
+        self.aspect * s * s / self.speed(s, c)
     }
 
     /// The closest-point condition f(θ) = (p − q(θ))·q′(θ) and its derivative in θ.
@@ -138,8 +143,7 @@ impl Particle {
         let t = t0 - f / df;
         let a = self.aspect;
         let (s, c) = (t.sin(), t.cos());
-        let g = (c * c + s * s * (a * a)).sqrt();
-        (r * s * a - dz * c - a) / g
+        (r * s * a - dz * c - a) / self.speed(s, c)
     }
 
     /// k = √(a² − 1) (the eccentricity times a).
@@ -187,9 +191,8 @@ impl Particle {
     /// The principal curvatures (meridional, azimuthal) and the area per unit θ, 2πr|q′|,
     /// at θ (outward normal; both curvatures positive).
     pub fn curvatures(&self, theta: f64) -> (f64, f64, f64) {
-        let a = self.aspect;
-        let (s, c) = theta.sin_cos();
-        let g = (c * c + a * a * s * s).sqrt();
+        let (a, (s, c)) = (self.aspect, theta.sin_cos());
+        let g = self.speed(s, c);
         (a / (g * g * g), a / g, 2.0 * PI * s * g)
     }
 }
@@ -267,8 +270,9 @@ mod tests {
     }
 
     /// Points in the shell |d| ≤ 0.5 around spheroids of aspect 1.3, 2 and 3 (where a
-    /// membrane can be), against the brute-force closest point: agreement to 1e-9 asked
-    /// (the golden-section search brackets to 1e-15, so round-off sets the difference).
+    /// membrane can be), against the brute-force closest point: the issue asks 1e-9; held
+    /// to 1e-13 here, since the golden-section search brackets θ to round-off and the
+    /// distance is stationary in θ (measured 7.8e-16).
     #[test]
     fn the_distance_is_that_of_the_closest_point() {
         let mut seed: u64 = 0x9E3779B97F4A7C15;
@@ -297,7 +301,7 @@ mod tests {
                 );
             }
         }
-        assert!(worst < 1e-9, "worst {worst}");
+        assert!(worst < 1e-13, "worst {worst}");
     }
 
     /// First and second derivatives through num-dual against central differences of the

@@ -176,10 +176,10 @@ pub fn cap_and_catenoid(theta0: f64, outer: f64, particle: Particle) -> Shape {
     let (rc, zc) = on_particle(theta0);
     // (Out to a little beyond the truncation radius, so every node can be interpolated.)
     let reach = 1.05 * outer;
-    // The surface's tangent (cos θ₀, a sin θ₀): dr/dz = cot θ₀ / a at the contact.
-    let slope = theta0.cos() / (a * theta0.sin());
-    // The neck radius n = r_c / cosh(asinh(dr/dz)) (sin²θ₀ for a sphere).
-    let n = (rc / slope.asinh().cosh()).max(MIN_NECK);
+    let (slope, n) = (
+        particle.slope(theta0),
+        particle.tangent_neck(theta0).max(MIN_NECK),
+    );
     if theta0 <= PI / 2.0 {
         // z = z_c + n (acosh(r/n) − acosh(r_c/n)), r from r_c outwards.
         let w0 = (rc / n).max(1.0).acosh();

@@ -67,10 +67,16 @@ pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     (head, rows.collect())
 }
 
-/// `tubewrap solve <args>` is refused as bad input (exit 2) with a message containing `said`.
-pub fn refused(args: &[&str], said: &str) {
-    let out = tubewrap().arg("solve").args(args).output().unwrap();
+/// `tubewrap <args>` is refused as bad input (exit 2) with a message containing each of
+/// `said`.
+pub fn refused(args: &[&str], said: &[&str]) {
+    let out = tubewrap().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(said), "{args:?}: {err}");
+    assert!(said.iter().all(|s| err.contains(s)), "{args:?}: {err}");
+}
+
+/// The number at key `k` of a JSON object (a test failure naming it if absent).
+pub fn num(v: &serde_json::Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
 }
