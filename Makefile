@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures convergence phases tension particles bench lint clean-results $(FIGURES)
+.PHONY: all build test figures convergence phases tension particles bench speed lint clean-results $(FIGURES)
 
 all: build
 
@@ -53,6 +53,11 @@ particles: build
 
 bench:
 	$(CARGO) bench --locked
+
+# The README's speed table: each row of it as a criterion benchmark, then the table printed
+# beside its baseline, and a single state's cost against the number of points (≈ 4 min).
+speed:
+	$(CARGO) bench --locked --bench speed
 
 lint:
 	$(CARGO) fmt --all -- --check

@@ -87,7 +87,7 @@ fn solver() -> Vec<Key> {
         key("solver.second_order_correction", "false", &d.second_order_correction.to_string(), "true, false", "all", "second-order correction when a full step is rejected"),
         key("solver.max_penalty", "1e10", &f(d.max_penalty), "> 0", "all", "largest l1 penalty of the elastic QP"),
         key("solver.polish", "false", &d.polish.to_string(), "true, false", "all", "refine QP answers by the active-set solve"),
-        key("solver.near_feasibility", "1e-3", &f(d.near_feasibility), "> 0", "all", "l1 violation below which the active-set QP is tried first and damping acts"),
+        key("solver.near_feasibility", "1e-3", &f(d.near_feasibility), "> 0", "all", "l1 violation below which steps cut short by the line search raise a damping"),
         key("solver.active_set_max_rows", "50", &d.active_set_max_rows.to_string(), "≥ 0", "all", "largest working set of the active-set QP"),
         key("solver.verbose", "true", &d.verbose.to_string(), "true, false", "all", "one line per SQP iteration on stderr"),
     ]

@@ -17,6 +17,18 @@ pub trait LocalTerm: Clone + Send + Sync + 'static {
     fn is_linear(&self) -> bool {
         false
     }
+    /// The value, with the gradient into `g` and the row-major Hessian into `h` (every
+    /// entry written), by a route cheaper than one dual number over all of `x`; None (the
+    /// default) takes that route.
+    fn derivatives(
+        &self,
+        _x: &[f64],
+        _p: &Self::Param,
+        _g: &mut [f64],
+        _h: &mut [f64],
+    ) -> Option<f64> {
+        None
+    }
 }
 
 /// A [`LocalTerm`] seen as a fixed-arity [`Stencil`].
@@ -30,6 +42,10 @@ impl<T: LocalTerm, const K: usize> Stencil<K> for Fixed<T, K> {
     }
     fn is_linear(&self) -> bool {
         self.0.is_linear()
+    }
+    #[inline]
+    fn derivatives(&self, x: &[f64; K], p: &T::Param, g: &mut [f64], h: &mut [f64]) -> Option<f64> {
+        self.0.derivatives(x, p, g, h)
     }
 }
 

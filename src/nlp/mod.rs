@@ -8,5 +8,5 @@ mod stencil;
 
 pub(crate) use assembly::{Assembly, Evaluation, csc_from_pairs, rows_of, slot};
 pub use local::{LocalTerm, MAX_LOCAL_ARITY};
-pub use problem::{ConstraintKind, DenseDerivatives, GroupId, Nlp};
+pub use problem::{ConstraintKind, DenseDerivatives, GroupId, Nlp, Signature};
 pub use stencil::{Scalar, Stencil};

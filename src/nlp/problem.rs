@@ -27,6 +27,12 @@ pub(crate) struct ConstraintGroup {
     pub row_of: Vec<usize>,
 }
 
+/// Everything a solver's sparsity structures are built from, flattened: the variables' bound
+/// kinds (finite, fixed), and each group's kind, rows, arity, linearity and variable lists.
+/// Two problems with equal signatures share patterns, QP layout and symbolic factorisation.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Signature(Vec<usize>);
+
 /// A nonlinear program: min Σ objective terms s.t. constraint groups, lower ≤ x ≤ upper.
 ///
 /// Order variables so that those coupled to many others (a spacing, a junction height) come
@@ -173,6 +179,39 @@ impl Nlp {
             vars,
             params,
         }
+    }
+
+    /// The problem's [`Signature`].
+    pub fn signature(&self) -> Signature {
+        let mut s = vec![
+            self.num_vars(),
+            self.objective.len(),
+            self.constraints.len(),
+        ];
+        for (l, u) in self.lower.iter().zip(&self.upper) {
+            let bits = [l.is_finite(), u.is_finite(), l == u];
+            s.push(
+                bits.iter()
+                    .enumerate()
+                    .map(|(k, &b)| usize::from(b) << k)
+                    .sum(),
+            );
+        }
+        let terms = |s: &mut Vec<usize>, t: &dyn TermGroup| {
+            s.extend([t.len(), t.arity(), usize::from(t.is_linear())]);
+            for k in 0..t.len() {
+                s.extend_from_slice(t.vars(k));
+            }
+        };
+        for t in &self.objective {
+            terms(&mut s, t.as_ref());
+        }
+        for g in &self.constraints {
+            s.extend([usize::from(g.kind == ConstraintKind::Equality), g.rows]);
+            s.extend_from_slice(&g.row_of);
+            terms(&mut s, g.terms.as_ref());
+        }
+        Signature(s)
     }
 
     /// The objective at `x` (plain `f64` evaluation).

@@ -20,6 +20,19 @@ pub trait Stencil<const K: usize>: Send + Sync + 'static {
     fn is_linear(&self) -> bool {
         false
     }
+
+    /// The value, with the gradient into `g[..K]` and the row-major Hessian into
+    /// `h[..K*K]` (every entry written), by a route cheaper than one dual number over all K
+    /// variables; None (the default) takes that route.
+    fn derivatives(
+        &self,
+        _x: &[f64; K],
+        _p: &Self::Param,
+        _g: &mut [f64],
+        _h: &mut [f64],
+    ) -> Option<f64> {
+        None
+    }
 }
 
 /// Many instances of one stencil, each on its own variables, behind an object-safe face.
@@ -62,8 +75,12 @@ impl<S: Stencil<K>, const K: usize> TermGroup for Terms<S, K> {
     #[inline]
     fn derivatives(&self, k: usize, x: &[f64], g: &mut [f64], h: &mut [f64]) -> f64 {
         let idx = &self.vars[k];
+        let values: [f64; K] = std::array::from_fn(|a| x[idx[a]]);
+        if let Some(v) = self.stencil.derivatives(&values, &self.params[k], g, h) {
+            return v;
+        }
         let local: [Dual2SVec64<K>; K] =
-            std::array::from_fn(|a| Dual2SVec64::<K>::from_re(x[idx[a]]).derivative(a));
+            std::array::from_fn(|a| Dual2SVec64::<K>::from_re(values[a]).derivative(a));
         let r = self.stencil.eval(local, &self.params[k]);
         match &r.v1.0 {
             Some(m) => {

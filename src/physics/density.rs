@@ -64,9 +64,27 @@ pub struct CurvePoint<D> {
 /// π N² / (r |x_s|⁵), N = r (r_s z_ss − z_s r_ss) + z_s |x_s|².
 #[inline]
 pub fn bending_parametric<D: Scalar>(p: CurvePoint<D>) -> D {
-    let l2 = p.rs * p.rs + p.zs * p.zs;
-    let num = p.r * (p.rs * p.zss - p.zs * p.rss) + p.zs * l2;
-    num * num * PI / (p.r * l2 * l2 * l2.sqrt())
+    let l2 = speed_squared(p);
+    bending_from(bending_numerator(p, l2), p.r, l2)
+}
+
+/// |x_s|² = r_s² + z_s².
+#[inline]
+pub fn speed_squared<D: Scalar>(p: CurvePoint<D>) -> D {
+    p.rs * p.rs + p.zs * p.zs
+}
+
+/// N = r (r_s z_ss − z_s r_ss) + z_s |x_s|² (`l2` = |x_s|²) of [`bending_parametric`].
+#[inline]
+pub fn bending_numerator<D: Scalar>(p: CurvePoint<D>, l2: D) -> D {
+    p.r * (p.rs * p.zss - p.zs * p.rss) + p.zs * l2
+}
+
+/// The bending density π N² / (r |x_s|⁵) from N, r and |x_s|² (apart so that its
+/// derivatives can be taken over these three alone).
+#[inline]
+pub fn bending_from<D: Scalar>(num: D, r: D, l2: D) -> D {
+    num * num * PI / (r * l2 * l2 * l2.sqrt())
 }
 
 /// Area per unit parameter, 2π r |x_s|.

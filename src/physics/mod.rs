@@ -10,8 +10,9 @@ mod particle;
 mod repulsion;
 
 pub use density::{
-    ChartPoint, CurvePoint, area_parametric, area_r_of_z, area_z_of_r, bending_parametric,
-    bending_r_of_z, bending_z_of_r, excess_area_parametric, meridional_curvature,
+    ChartPoint, CurvePoint, area_parametric, area_r_of_z, area_z_of_r, bending_from,
+    bending_numerator, bending_parametric, bending_r_of_z, bending_z_of_r, excess_area_parametric,
+    meridional_curvature, speed_squared,
 };
 pub use envelope::{Enveloped, enveloped};
 pub use far_field::far_field_coefficient;

@@ -16,6 +16,7 @@ use crate::nlp::{LocalTerm, Scalar};
 use crate::physics::{
     CurvePoint, Particle, area_parametric, bending_parametric, excess_area_parametric, morse,
 };
+use smallvec::SmallVec;
 
 /// A quantity that is either a problem variable or a constant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,11 +45,13 @@ pub enum Chart {
     ZofR,
 }
 
-/// c + Σ w_k x_k over a term's local variables.
+/// c + Σ w_k x_k over a term's local variables. A node's geometry holds six or more of
+/// these, nearly all of at most four entries: kept inline, building a 1000-point model
+/// spent a tenth of a warm solve in their allocations.
 #[derive(Clone, Debug, Default)]
 pub struct Lin {
     pub c: f64,
-    pub w: Vec<(u8, f64)>,
+    pub w: SmallVec<[(u8, f64); 4]>,
 }
 
 impl Lin {
@@ -149,6 +152,29 @@ impl NodeGeom {
     #[inline]
     pub fn moving<'a, D: Scalar>(&'a self, x: &'a [D]) -> impl Iterator<Item = D> + 'a {
         self.centres.iter().map(move |l| l.eval(x))
+    }
+
+    /// The affine forms of the point and its s-derivatives.
+    pub fn lins(&self) -> CurvePoint<&Lin> {
+        let ([f, fs, fss], [p, ps, pss]) = (&self.f, &self.p);
+        match self.chart {
+            Chart::RofZ => CurvePoint {
+                r: f,
+                rs: fs,
+                rss: fss,
+                z: p,
+                zs: ps,
+                zss: pss,
+            },
+            Chart::ZofR => CurvePoint {
+                r: p,
+                rs: ps,
+                rss: pss,
+                z: f,
+                zs: fs,
+                zss: fss,
+            },
+        }
     }
 
     #[inline]
@@ -442,9 +468,55 @@ pub struct Adhesion {
     pub images: Vec<f64>,
 }
 
+/// Where a particle of an [`Adhesion`] sits on the axis, with `T` the number type (or the
+/// affine form) of a position that moves with the variables.
+#[derive(Clone, Copy, Debug)]
+pub enum Centre<T> {
+    /// A fixed position.
+    Fixed(f64),
+    /// The periodic image k·L (k, L).
+    Image(f64, T),
+    /// A centre that moves with the variables.
+    Moving(T),
+}
+
+impl<D: Scalar> Centre<D> {
+    /// The position.
+    #[inline]
+    pub fn at(self) -> D {
+        match self {
+            Centre::Fixed(c) => D::from(c),
+            Centre::Image(k, l) => l * k,
+            Centre::Moving(c) => c,
+        }
+    }
+}
+
 impl Adhesion {
-    /// ΣV at a point (`spacing`: L for the images; `moving`: the centres that move with the
-    /// variables).
+    /// Every particle that acts at a node (`spacing`: L for the images; `moving`: the
+    /// centres that move with the variables), in a fixed order.
+    #[inline]
+    pub fn centres<T: Copy>(
+        &self,
+        spacing: Option<T>,
+        moving: impl IntoIterator<Item = T>,
+    ) -> impl Iterator<Item = Centre<T>> {
+        let fixed = self.centres.iter().map(|&c| Centre::Fixed(c));
+        let images = spacing
+            .into_iter()
+            .flat_map(|l| self.images.iter().map(move |&k| Centre::Image(k, l)));
+        fixed
+            .chain(moving.into_iter().map(Centre::Moving))
+            .chain(images)
+    }
+
+    /// The Morse potential of one particle at axial offset `dz` from its centre.
+    #[inline]
+    pub fn one<D: Scalar>(&self, r: D, dz: D) -> D {
+        morse(self.particle.distance(r, dz), self.u, self.rho)
+    }
+
+    /// ΣV at a point (`spacing`, `moving`: as for [`Adhesion::centres`]).
     #[inline]
     pub fn potential<D: Scalar>(
         &self,
@@ -454,17 +526,8 @@ impl Adhesion {
         moving: impl IntoIterator<Item = D>,
     ) -> D {
         let mut v = D::from(0.0);
-        let at = |dz: D| morse(self.particle.distance(r, dz), self.u, self.rho);
-        for &c in &self.centres {
-            v += at(z - c);
-        }
-        for c in moving {
-            v += at(z - c);
-        }
-        if let Some(l) = spacing {
-            for &k in &self.images {
-                v += at(z - l * k);
-            }
+        for c in self.centres(spacing, moving) {
+            v += self.one(r, z - c.at());
         }
         v
     }
@@ -534,6 +597,16 @@ impl NodeEnergy {
 
 impl LocalTerm for NodeEnergy {
     type Param = (NodeGeom, f64);
+    #[inline]
+    fn derivatives(
+        &self,
+        x: &[f64],
+        (g, w): &Self::Param,
+        gr: &mut [f64],
+        h: &mut [f64],
+    ) -> Option<f64> {
+        super::node_derivatives::derivatives(self, x, g, *w, gr, h)
+    }
     #[inline]
     fn eval<D: Scalar>(&self, x: &[D], (g, w): &Self::Param) -> D {
         let p = g.eval(x);

@@ -16,6 +16,7 @@ pub mod chain;
 pub mod curve;
 pub mod drive;
 pub mod follow;
+mod node_derivatives;
 pub mod profile;
 pub mod roles;
 pub mod shape;

@@ -12,7 +12,7 @@ use super::settings::Settings;
 use nalgebra_sparse::factorization::{CscCholesky, CscSymbolicCholesky};
 
 pub(crate) struct Convexifier {
-    symbolic: CscSymbolicCholesky,
+    symbolic: std::sync::Arc<CscSymbolicCholesky>,
     last_delta: f64,
 }
 
@@ -56,16 +56,17 @@ fn expected_active(inp: &ModelInput) -> Vec<usize> {
 }
 
 impl Convexifier {
-    pub fn new(pattern: &nalgebra_sparse::pattern::SparsityPattern) -> Self {
+    pub fn new(symbolic: std::sync::Arc<CscSymbolicCholesky>) -> Self {
         Self {
-            symbolic: CscSymbolicCholesky::factor(pattern.clone()),
+            symbolic,
             last_delta: 0.0,
         }
     }
 
     /// Factorise `h` as it is, if it is positive definite.
     pub fn try_factor(&mut self, h: &[f64]) -> Option<Convexified> {
-        let factor = CscCholesky::factor_numerical(self.symbolic.clone(), h).ok()?;
+        let factor =
+            CscCholesky::factor_numerical(CscSymbolicCholesky::clone(&self.symbolic), h).ok()?;
         self.last_delta /= SHIFT_DECAY;
         Some(Convexified { delta: 0.0, factor })
     }
@@ -132,7 +133,9 @@ impl Convexifier {
             set(h, delta);
             // A failed numerical factorisation leaves its workspace dirty: start each
             // attempt from a fresh copy of the symbolic factorisation.
-            if let Ok(factor) = CscCholesky::factor_numerical(self.symbolic.clone(), h) {
+            if let Ok(factor) =
+                CscCholesky::factor_numerical(CscSymbolicCholesky::clone(&self.symbolic), h)
+            {
                 self.last_delta = delta;
                 return Some(Convexified { delta, factor });
             }

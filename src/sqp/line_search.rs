@@ -58,7 +58,7 @@ impl Run<'_> {
         }
         if s.second_order_correction
             && !self.layout.rows.is_empty()
-            && let Some(xs) = self.second_order_correction(x, &xt, m, p)
+            && let Some(xs) = self.second_order_correction(x, &xt, m, step)
             && accept(self.merit(&xs, mu), 1.0)
         {
             return Some((xs, 1.0));
@@ -85,25 +85,32 @@ impl Run<'_> {
     }
 
     /// x + p̃ with p̃ the QP step for the constraints linearised about the trial point,
-    /// c(x+p) − J p in place of c(x) (bound rows depend on x alone and stay as they were).
+    /// c(x+p) − J p in place of c(x) (bound rows depend on x alone and stay as they were):
+    /// by the active-set solve from the step's duals (the same Hessian factor, a shifted
+    /// right-hand side), else by Clarabel (whose correction QPs were a third of fig5's time).
     fn second_order_correction(
         &mut self,
         x: &[f64],
         xt: &[f64],
         m: &Model,
-        p: &[f64],
+        step: &Step,
     ) -> Option<Vec<f64>> {
         let c_trial = self.nlp.constraint_values(xt);
         let mut ap = vec![0.0; self.layout.rows.len()];
-        self.layout.a_mul(&m.values.a, p, &mut ap);
+        self.layout.a_mul(&m.values.a, &step.qp.p, &mut ap);
         let c_soc = self.layout.corrected(&c_trial, &ap);
         let b2 = self.layout.rhs(x, &self.nlp.lower, &self.nlp.upper, &c_soc);
-        let inp = qp_input(&self.layout, self.settings, m, &b2);
-        let outcome = self.stats.clarabel(&inp, Elastic::Off);
-        let QpOutcome::Solved(q) = outcome else {
-            return None;
+        let p2 = match self.active_set_step(m, &b2, &step.qp.z) {
+            Some(s) => s.qp.p,
+            None => {
+                let inp = qp_input(&self.layout, self.settings, m, &b2);
+                let QpOutcome::Solved(q) = self.stats.clarabel(&inp, Elastic::Off) else {
+                    return None;
+                };
+                q.p
+            }
         };
-        let mut xs: Vec<f64> = x.iter().zip(&q.p).map(|(a, b)| a + b).collect();
+        let mut xs: Vec<f64> = x.iter().zip(&p2).map(|(a, b)| a + b).collect();
         self.project(&mut xs);
         Some(xs)
     }

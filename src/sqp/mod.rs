@@ -32,10 +32,13 @@ pub use solution::{
     ActiveConstraint, ActiveKind, ConstraintRef, IterationRecord, Kkt, Solution, Status, Timing,
 };
 
-use crate::nlp::{Assembly, ConstraintKind, Evaluation, Nlp};
+use crate::nlp::{Assembly, ConstraintKind, Evaluation, Nlp, Signature};
 use convexify::Convexifier;
 use iteration::{Iterate, Stop};
+use nalgebra_sparse::factorization::CscSymbolicCholesky;
 use qp::{QpLayout, Row};
+use std::cell::RefCell;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The solver: settings plus the algorithm.
@@ -63,10 +66,52 @@ pub(crate) struct Stats {
 pub(crate) struct Run<'a> {
     pub nlp: &'a Nlp,
     pub settings: &'a Settings,
-    pub asm: Assembly,
-    pub layout: QpLayout,
+    pub asm: Arc<Assembly>,
+    pub layout: Arc<QpLayout>,
     pub convexifier: Convexifier,
     pub stats: Stats,
+}
+
+/// What a solve builds from the problem's structure alone: the sparsity patterns, the QP's
+/// layout and the Hessian's symbolic factorisation.
+#[derive(Clone)]
+struct Structure {
+    signature: Arc<Signature>,
+    asm: Arc<Assembly>,
+    layout: Arc<QpLayout>,
+    symbolic: Arc<CscSymbolicCholesky>,
+}
+
+thread_local! {
+    /// The structure of the last problem solved on this thread. A continuation solves
+    /// problems of one structure again and again (every step of a sweep in u on one grid),
+    /// and building it was a quarter of a warm solve at 1000 points; the signature is
+    /// compared in full, so a problem of another structure never meets a stale one.
+    static LAST_STRUCTURE: RefCell<Option<Structure>> = const { RefCell::new(None) };
+}
+
+impl Structure {
+    /// The structure of `nlp`: the last one built on this thread if the signatures agree.
+    fn of(nlp: &Nlp) -> Self {
+        let signature = nlp.signature();
+        LAST_STRUCTURE.with(|last| {
+            let mut last = last.borrow_mut();
+            if let Some(s) = last.as_ref().filter(|s| *s.signature == signature) {
+                return s.clone();
+            }
+            let asm = Assembly::new(nlp);
+            let layout = QpLayout::new(nlp, &asm);
+            let symbolic = CscSymbolicCholesky::factor(asm.h_pattern.clone());
+            let s = Structure {
+                signature: Arc::new(signature),
+                asm: Arc::new(asm),
+                layout: Arc::new(layout),
+                symbolic: Arc::new(symbolic),
+            };
+            *last = Some(s.clone());
+            s
+        })
+    }
 }
 
 /// An inequality or bound within this of holding is reported active (iterates are feasible
@@ -106,15 +151,13 @@ impl Sqp {
     ) -> Result<Solution, SolveError> {
         check_input(nlp, x0, lambda0)?;
         let start = Instant::now();
-        let asm = Assembly::new(nlp);
-        let layout = QpLayout::new(nlp, &asm);
-        let convexifier = Convexifier::new(&asm.h_pattern);
+        let structure = Structure::of(nlp);
         let mut run = Run {
             nlp,
             settings: &self.settings,
-            asm,
-            layout,
-            convexifier,
+            asm: structure.asm,
+            layout: structure.layout,
+            convexifier: Convexifier::new(structure.symbolic),
             stats: Stats::default(),
         };
         let mut it = run.start(x0, lambda0);

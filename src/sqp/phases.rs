@@ -32,7 +32,9 @@ impl<'a> Phases<'a> {
         asm.evaluate(nlp, x, lambda, &mut ev);
         let mut a = Vec::new();
         layout.matrix(&ev.jac, &mut a);
-        let convexifier = Convexifier::new(&asm.h_pattern);
+        let symbolic =
+            nalgebra_sparse::factorization::CscSymbolicCholesky::factor(asm.h_pattern.clone());
+        let convexifier = Convexifier::new(std::sync::Arc::new(symbolic));
         Self {
             nlp,
             asm,

@@ -38,10 +38,8 @@ pub struct Settings {
     /// where the interior point runs out of accuracy on fine grids).
     pub polish: bool,
     /// Largest l1 constraint violation (in the units of the constraint values) at which an
-    /// iterate counts as near feasibility: there the QP is first tried as an active-set
-    /// solve warm-started from the last duals, and steps cut short by the line search raise
-    /// a Levenberg–Marquardt damping. Farther out the linearised constraints may be nearly
-    /// inconsistent, which the interior point detects better.
+    /// iterate counts as near feasibility: there steps cut short by the line search raise a
+    /// Levenberg–Marquardt damping (farther out a short step is the constraints' doing).
     pub near_feasibility: f64,
     /// Largest working set of the active-set QP solve: its Schur complement is dense
     /// (O(m²n) to form, O(m³) to factor), so larger active sets go to Clarabel's sparse

@@ -36,6 +36,12 @@ const STEERING_FRACTION: f64 = 0.1;
 /// A reachable reduction of the violation below this fraction of (1 + violation) is none.
 const NO_REACHABLE_REDUCTION: f64 = 1e-9;
 
+/// Largest l1 violation at which the QP is first tried by the active-set solve. A cold
+/// membrane start violates its junction rows by at most ~1e-2 and its first iterations
+/// took half of a cold solve in Clarabel; far out (HS015 from its start, violation 4) a
+/// guessed working set can hold nearly dependent rows and give a wild step.
+pub(super) const ACTIVE_SET_FIRST_VIOLATION: f64 = 0.1;
+
 /// The QP model at one iterate.
 pub(crate) struct Model<'a> {
     pub h: &'a [f64],
@@ -79,15 +85,31 @@ impl Stats {
 }
 
 impl Run<'_> {
-    fn active_set_qp<'b>(&'b self, m: &Model<'b>) -> ActiveSetQp<'b> {
+    fn active_set_qp<'b>(&'b self, m: &Model<'b>, b: &'b [f64]) -> ActiveSetQp<'b> {
         ActiveSetQp {
             layout: &self.layout,
             factor: &m.cx.factor,
             g: m.g,
             a: &m.values.a,
-            b: m.b,
+            b,
             max_rows: self.settings.active_set_max_rows,
         }
+    }
+
+    /// The QP of model `m` with right-hand side `b` by the active-set solve warm-started
+    /// from the duals `z` (timed as a QP): step and duals, if the working set settles and
+    /// the iterate is near enough to feasibility for a guessed set to be trusted.
+    pub(crate) fn active_set_step(&mut self, m: &Model, b: &[f64], z: &[f64]) -> Option<Step> {
+        if !self.settings.polish || m.violation > ACTIVE_SET_FIRST_VIOLATION {
+            return None;
+        }
+        let t = Instant::now();
+        let solved = self.active_set_qp(m, b).solve(ActiveGuess::Previous { z });
+        self.stats.timing.qp += t.elapsed().as_secs_f64();
+        let (p, z) = solved?;
+        let mut s = Step::plain(p, z);
+        s.note = Some(" (active set)".into());
+        Some(s)
     }
 
     /// The step at this iterate; `mu` is the merit penalty (raised by an elastic step).
@@ -106,17 +128,8 @@ impl Run<'_> {
         }
         // On these problems the active set rarely changes between iterations, and then one
         // solve with the Hessian's factor is the exact QP answer.
-        if self.settings.polish && m.violation <= self.settings.near_feasibility {
-            let t = Instant::now();
-            let warm = self
-                .active_set_qp(m)
-                .solve(ActiveGuess::Previous { z: z_prev });
-            self.stats.timing.qp += t.elapsed().as_secs_f64();
-            if let Some((p, z)) = warm {
-                let mut s = Step::plain(p, z);
-                s.note = Some(" (active set)".into());
-                return Ok(s);
-            }
+        if let Some(s) = self.active_set_step(m, m.b, z_prev) {
+            return Ok(s);
         }
         let inp = qp_input(&self.layout, self.settings, m, m.b);
         match self.stats.clarabel(&inp, Elastic::Off) {
@@ -132,7 +145,7 @@ impl Run<'_> {
         if self.settings.polish && q.status != SolverStatus::Solved {
             let t = Instant::now();
             let guess = ActiveGuess::Interior { p: &q.p, z: &q.z };
-            let polish = self.active_set_qp(m).solve(guess);
+            let polish = self.active_set_qp(m, m.b).solve(guess);
             self.stats.timing.qp += t.elapsed().as_secs_f64();
             match polish {
                 Some((p, z)) => {
