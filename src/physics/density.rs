@@ -59,6 +59,21 @@ pub struct CurvePoint<D> {
     pub zss: D,
 }
 
+impl<T> CurvePoint<T> {
+    /// Each component through `f`.
+    #[inline]
+    pub fn map<U>(self, f: impl Fn(T) -> U) -> CurvePoint<U> {
+        CurvePoint {
+            r: f(self.r),
+            z: f(self.z),
+            rs: f(self.rs),
+            zs: f(self.zs),
+            rss: f(self.rss),
+            zss: f(self.zss),
+        }
+    }
+}
+
 /// Bending energy per unit parameter, π (κ₁ + κ₂)² r |x_s| with the meridional curvature
 /// κ₁ = (r_s z_ss − z_s r_ss)/|x_s|³ and the parallel curvature κ₂ = z_s/(r |x_s|):
 /// π N² / (r |x_s|⁵), N = r (r_s z_ss − z_s r_ss) + z_s |x_s|².

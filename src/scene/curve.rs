@@ -179,26 +179,7 @@ impl NodeGeom {
 
     #[inline]
     pub fn eval<D: Scalar>(&self, x: &[D]) -> CurvePoint<D> {
-        let [f, fs, fss] = [self.f[0].eval(x), self.f[1].eval(x), self.f[2].eval(x)];
-        let [p, ps, pss] = [self.p[0].eval(x), self.p[1].eval(x), self.p[2].eval(x)];
-        match self.chart {
-            Chart::RofZ => CurvePoint {
-                r: f,
-                rs: fs,
-                rss: fss,
-                z: p,
-                zs: ps,
-                zss: pss,
-            },
-            Chart::ZofR => CurvePoint {
-                r: p,
-                rs: ps,
-                rss: pss,
-                z: f,
-                zs: fs,
-                zss: fss,
-            },
-        }
+        self.lins().map(|l| l.eval(x))
     }
 }
 

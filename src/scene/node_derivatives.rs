@@ -213,22 +213,7 @@ fn potential<const K: usize>(
 /// The node's density per unit s (as [`NodeEnergy`]'s `eval` sums it) over K variables.
 fn parts<const K: usize>(e: &NodeEnergy, x: &[f64], geom: &NodeGeom) -> Local<K> {
     let l = geom.lins();
-    let q = CurvePoint {
-        r: l.r.eval(x),
-        z: l.z.eval(x),
-        rs: l.rs.eval(x),
-        zs: l.zs.eval(x),
-        rss: l.rss.eval(x),
-        zss: l.zss.eval(x),
-    };
-    let rows = CurvePoint {
-        r: row(l.r),
-        z: row(l.z),
-        rs: row(l.rs),
-        zs: row(l.zs),
-        rss: row(l.rss),
-        zss: row(l.zss),
-    };
+    let (q, rows) = (l.map(|l| l.eval(x)), l.map(row::<K>));
     let p1 = first_order(&q);
     let adhesion = || Local::pulled(&area_parametric(p1), &[rows.r, rows.rs, rows.zs]);
     let adhesion = || adhesion().times(&potential(e, x, geom, &q, &rows));
