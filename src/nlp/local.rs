@@ -75,11 +75,17 @@ macro_rules! dispatch {
 /// Split instances into runs of equal arity, keeping their order.
 fn by_arity<P>(instances: Instances<P>) -> Vec<(usize, Instances<P>)> {
     let mut out: Vec<(usize, Instances<P>)> = Vec::new();
+    let total = instances.len();
     for (v, p) in instances {
         let k = v.len();
         match out.iter_mut().find(|(kk, _)| *kk == k) {
             Some((_, list)) => list.push((v, p)),
-            None => out.push((k, vec![(v, p)])),
+            None => {
+                // Most instances share one arity: room for all avoids regrowing big items.
+                let mut list = Vec::with_capacity(total);
+                list.push((v, p));
+                out.push((k, list));
+            }
         }
     }
     out

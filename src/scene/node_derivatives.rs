@@ -11,7 +11,7 @@
 
 use super::curve::{Centre, Lin, NodeEnergy, NodeGeom, Part};
 use crate::physics::{CurvePoint, area_parametric, bending_from, bending_numerator, speed_squared};
-use num_dual::Dual2SVec64;
+use num_dual::{Derivative, Dual2SVec64};
 
 /// Value, gradient and Hessian over K local variables.
 #[derive(Clone, Copy)]
@@ -59,6 +59,19 @@ impl<const K: usize> Local<K> {
                     }
                 }
             }
+        }
+        out
+    }
+
+    /// A dual number over the K local variables themselves.
+    fn of(f: &Dual2SVec64<K>) -> Self {
+        let mut out = Self::ZERO;
+        out.v = f.re;
+        if let Some(d) = &f.v1.0 {
+            out.g = std::array::from_fn(|a| d[(0, a)]);
+        }
+        if let Some(d2) = &f.v2.0 {
+            out.h = std::array::from_fn(|a| std::array::from_fn(|b| d2[(a, b)]));
         }
         out
     }
@@ -145,10 +158,51 @@ fn seeded<const N: usize>(values: [f64; N]) -> [Dual2SVec64<N>; N] {
     std::array::from_fn(|n| Dual2SVec64::from_re(values[n]).derivative(n))
 }
 
-/// The bending density π N²/(r |x_s|⁵): N and |x_s|² over (r, r_s, z_s, r_ss, z_ss), the
-/// density over (N, r, |x_s|²), composed (eight dual operations over five variables where
-/// the whole density took sixteen).
+/// The bending density π N²/(r |x_s|⁵): N and |x_s|² over what they read, the density
+/// over (N, r, |x_s|²), composed (eight dual operations where the whole density took
+/// sixteen).
 fn bending<const K: usize>(q: &CurvePoint<f64>, rows: &CurvePoint<[f64; K]>) -> Local<K> {
+    let [num, l2] = match K <= BENDING_INPUTS {
+        true => numerator_local(q, rows),
+        false => numerator_pulled(q, rows),
+    };
+    let inner = [num, Local::affine(q.r, rows.r), l2];
+    let [n, r, l2] = seeded([inner[0].v, inner[1].v, inner[2].v]);
+    Local::composed(&bending_from(n, r, l2), &inner)
+}
+
+/// The inputs of the bending's numerator: r, r_s, z_s, r_ss, z_ss. A node of at most as
+/// many local variables takes N's derivatives over its own variables directly (smaller
+/// dual numbers, no pull-back); a node of more over these five, pulled back.
+const BENDING_INPUTS: usize = 5;
+
+/// N and |x_s|² as dual numbers over the node's K local variables (each input affine in
+/// them: its row as gradient, no curvature).
+fn numerator_local<const K: usize>(
+    q: &CurvePoint<f64>,
+    rows: &CurvePoint<[f64; K]>,
+) -> [Local<K>; 2] {
+    let lift = |v: f64, row: &[f64; K]| {
+        let g = nalgebra::SMatrix::<f64, 1, K>::from_row_slice(row);
+        Dual2SVec64::new(v, Derivative::some(g), Derivative::none())
+    };
+    let p = CurvePoint {
+        r: lift(q.r, &rows.r),
+        z: Dual2SVec64::from_re(q.z),
+        rs: lift(q.rs, &rows.rs),
+        zs: lift(q.zs, &rows.zs),
+        rss: lift(q.rss, &rows.rss),
+        zss: lift(q.zss, &rows.zss),
+    };
+    let l2 = speed_squared(p);
+    [Local::of(&bending_numerator(p, l2)), Local::of(&l2)]
+}
+
+/// N and |x_s|² over (r, r_s, z_s, r_ss, z_ss), pulled back to the K local variables.
+fn numerator_pulled<const K: usize>(
+    q: &CurvePoint<f64>,
+    rows: &CurvePoint<[f64; K]>,
+) -> [Local<K>; 2] {
     let [r, rs, zs, rss, zss] = seeded([q.r, q.rs, q.zs, q.rss, q.zss]);
     let z = Dual2SVec64::from_re(q.z);
     let p = CurvePoint {
@@ -162,13 +216,7 @@ fn bending<const K: usize>(q: &CurvePoint<f64>, rows: &CurvePoint<[f64; K]>) -> 
     let l2 = speed_squared(p);
     let num = bending_numerator(p, l2);
     let j = [rows.r, rows.rs, rows.zs, rows.rss, rows.zss];
-    let inner = [
-        Local::pulled(&num, &j),
-        Local::affine(q.r, rows.r),
-        Local::pulled(&l2, &j),
-    ];
-    let [n, r, l2] = seeded([inner[0].v, inner[1].v, inner[2].v]);
-    Local::composed(&bending_from(n, r, l2), &inner)
+    [Local::pulled(&num, &j), Local::pulled(&l2, &j)]
 }
 
 /// The point as dual numbers over (r, r_s, z_s), what the area element and the tension read.

@@ -351,7 +351,7 @@ impl ProfileTerms<'_> {
     /// Piece k: every node's energy, the clearance rows, the slope limit, and each free
     /// value's metric (the node's quadrature weight in its chart coordinate) and name.
     fn add_piece(&self, prob: &mut Problem, k: usize, pc: &Piece, name: &str) {
-        let mut inst = Vec::new();
+        let mut inst = Vec::with_capacity(pc.n() + 1);
         for i in (0..=pc.n()).filter(|&i| !pc.is_pole(i)) {
             let mut loc = Locals::default();
             let g = pc.geom(i, &mut loc);
@@ -405,7 +405,7 @@ impl ProfileTerms<'_> {
             Src::Var(_) => other,
         };
         let (r0, r1) = (fixed(pc.start, 0.0), fixed(pc.end, self.r_out));
-        let mut rows = Vec::new();
+        let mut rows = Vec::with_capacity(pc.n() + 1);
         for i in 0..=pc.n() {
             if pc.chart == Chart::ZofR && r0 + pc.map_at(i).0 * (r1 - r0) > CLEARANCE_RADIUS {
                 continue;

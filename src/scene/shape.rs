@@ -2,6 +2,33 @@
 //! (Catmull–Rom) interpolation: the start of a solve is a shape, whether it comes from an
 //! analytic guess or from a neighbouring solution on another grid or in other charts.
 
+/// One segment's cubic Hermite curve: its end points, chord length and unit tangents.
+struct Segment {
+    a: (f64, f64),
+    b: (f64, f64),
+    d: f64,
+    ta: (f64, f64),
+    tb: (f64, f64),
+}
+
+impl Segment {
+    /// The point at parameter t ∈ [0, 1].
+    fn at(&self, t: f64) -> (f64, f64) {
+        let (a, b, d, ta, tb) = (self.a, self.b, self.d, self.ta, self.tb);
+        let (t2, t3) = (t * t, t * t * t);
+        let (h00, h10, h01, h11) = (
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            t3 - 2.0 * t2 + t,
+            -2.0 * t3 + 3.0 * t2,
+            t3 - t2,
+        );
+        (
+            h00 * a.0 + h10 * d * ta.0 + h01 * b.0 + h11 * d * tb.0,
+            h00 * a.1 + h10 * d * ta.1 + h01 * b.1 + h11 * d * tb.1,
+        )
+    }
+}
+
 /// An ordered polyline with cubic interpolation.
 #[derive(Clone, Debug, Default)]
 pub struct Shape {
@@ -66,26 +93,21 @@ impl Shape {
     /// Hermite curve with arc-length tangents, which stays well behaved on unevenly spaced
     /// points (a graded grid's nodes).
     pub fn eval(&self, k: usize, t: f64) -> (f64, f64) {
-        let (a, b) = (
-            self.points[k],
-            self.points[(k + 1).min(self.points.len() - 1)],
-        );
-        let d = (b.0 - a.0).hypot(b.1 - a.1);
-        let (ta, tb) = (
-            self.tangent(k),
-            self.tangent((k + 1).min(self.points.len() - 1)),
-        );
-        let (t2, t3) = (t * t, t * t * t);
-        let (h00, h10, h01, h11) = (
-            2.0 * t3 - 3.0 * t2 + 1.0,
-            t3 - 2.0 * t2 + t,
-            -2.0 * t3 + 3.0 * t2,
-            t3 - t2,
-        );
-        (
-            h00 * a.0 + h10 * d * ta.0 + h01 * b.0 + h11 * d * tb.0,
-            h00 * a.1 + h10 * d * ta.1 + h01 * b.1 + h11 * d * tb.1,
-        )
+        self.segment(k).at(t)
+    }
+
+    /// Segment k's cubic, its ends and tangents computed once (a crossing evaluates it
+    /// sixty times).
+    fn segment(&self, k: usize) -> Segment {
+        let last = self.points.len() - 1;
+        let (a, b) = (self.points[k], self.points[(k + 1).min(last)]);
+        Segment {
+            a,
+            b,
+            d: (b.0 - a.0).hypot(b.1 - a.1),
+            ta: self.tangent(k),
+            tb: self.tangent((k + 1).min(last)),
+        }
     }
 
     /// Tangent angle of segment k with the r axis (radians, in (−π, π]).
@@ -107,10 +129,10 @@ impl Shape {
             if (a - value) * (b - value) <= 0.0 && a != b {
                 // Bisection on the cubic segment (monotone between its end values here).
                 let (mut lo, mut hi) = (0.0, 1.0);
-                let up = b > a;
+                let (up, seg) = (b > a, self.segment(k));
                 for _ in 0..60 {
                     let mid = 0.5 * (lo + hi);
-                    let v = c(self.eval(k, mid));
+                    let v = c(seg.at(mid));
                     if (v < value) == up {
                         lo = mid;
                     } else {
@@ -118,7 +140,7 @@ impl Shape {
                     }
                 }
                 let t = 0.5 * (lo + hi);
-                let p = self.eval(k, t);
+                let p = seg.at(t);
                 return Some((k, t, if which == 0 { p.1 } else { p.0 }));
             }
         }
