@@ -206,6 +206,9 @@ pub struct Piece {
 }
 
 // Difference weights in s (times 1/h and 1/h²): central, and second order one-sided.
+/// A difference stencil's sources and weights, inline (at most four).
+type Difference = SmallVec<[(Src, f64); 4]>;
+
 const D1_CENTRAL: [(isize, f64); 2] = [(-1, -0.5), (1, 0.5)];
 const D2_CENTRAL: [(isize, f64); 3] = [(-1, 1.0), (0, -2.0), (1, 1.0)];
 const D1_FORWARD: [(isize, f64); 3] = [(0, -1.5), (1, 2.0), (2, -0.5)];
@@ -340,7 +343,7 @@ impl Piece {
         let n = self.n() as isize;
         let h = self.h();
         let ii = i as isize;
-        let pick = |st: &[(isize, f64)], scale: f64, mirror: bool| -> Vec<(Src, f64)> {
+        let pick = |st: &[(isize, f64)], scale: f64, mirror: bool| -> Difference {
             st.iter()
                 .map(|&(o, w)| {
                     let j = if mirror { ii - o } else { ii + o };
@@ -427,6 +430,16 @@ impl Piece {
         let g = self.geom(i, &mut loc);
         let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
         g.eval(&local)
+    }
+
+    /// Node i's (r, z) alone, the same values as [`Piece::point`]'s without its differences
+    /// (a start shape or a refit reads every node's position).
+    pub fn position(&self, x: &[f64], i: usize) -> (f64, f64) {
+        let mut loc = Locals::default();
+        let g = self.geom_value(i, &mut loc);
+        let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+        let p = g.eval(&local);
+        (p.r, p.z)
     }
 
     /// Whether the node's energy density is defined: chart 2 at r = 0 (a pole) is not; its
@@ -812,6 +825,21 @@ mod tests {
             Piece::new(Chart::ZofR, free, Src::Const(r0), Src::Const(r1), m),
             x,
         )
+    }
+
+    #[test]
+    fn position_is_the_point_without_its_differences() {
+        // A range that moves with the variables (its ends are variables n + 1 and n + 2).
+        let (n, m) = (30, Mapping::bump(0.4, 0.1, 3.0));
+        let (_, mut x) = piece_z_of_r(f64::sin, 0.2, 1.4, n, m);
+        x.extend([0.2, 1.4]);
+        let free = (0..=n).map(Src::Var).collect();
+        let (start, end) = (Src::Var(n + 1), Src::Var(n + 2));
+        let pc = Piece::new(Chart::ZofR, free, start, end, m);
+        for i in 0..=n {
+            let p = pc.point(&x, i);
+            assert_eq!(pc.position(&x, i), (p.r, p.z), "node {i}");
+        }
     }
 
     #[test]

@@ -358,16 +358,18 @@ impl ProfileTerms<'_> {
             inst.push((loc.vars, (g, pc.weight(i))));
         }
         prob.nlp.add_local_objective(self.energy.clone(), inst);
-        let rows = self.clearance_rows(pc);
-        for (label, term) in (self.clearances)(k) {
+        let mut rows = Some(self.clearance_rows(pc));
+        let clearances = (self.clearances)(k);
+        let last = clearances.len().saturating_sub(1);
+        for (j, (label, term)) in clearances.into_iter().enumerate() {
             let group = format!("clearance.{name}{label}");
-            prob.constrain(
-                Role::Clearance,
-                &group,
-                ConstraintKind::Inequality,
-                term,
-                rows.clone(),
-            );
+            // The last group takes the rows, the others a copy.
+            let these = match j == last {
+                true => rows.take().unwrap_or_default(),
+                false => rows.clone().unwrap_or_default(),
+            };
+            let kind = ConstraintKind::Inequality;
+            prob.constrain(Role::Clearance, &group, kind, term, these);
         }
         // No chart runs near-perpendicular to its axis: a jump between two nodes would gain
         // adhesion area for little bending (a spurious mode).

@@ -41,8 +41,7 @@ impl Shape {
         let mut pts = Vec::new();
         for pc in pieces {
             for i in 0..=pc.n() {
-                let p = pc.point(x, i);
-                pts.push((p.r, p.z));
+                pts.push(pc.position(x, i));
             }
         }
         Shape::new(pts)
@@ -167,9 +166,16 @@ impl Shape {
 
     /// Index of the segment with the largest tangent angle.
     pub fn steepest(&self) -> usize {
-        (0..self.segments())
-            .max_by(|&a, &b| self.angle(a).total_cmp(&self.angle(b)))
-            .unwrap_or(0)
+        self.steepest_from(0).unwrap_or(0)
+    }
+
+    /// The segment at or after `from` with the largest tangent angle (the last of equals),
+    /// each angle computed once.
+    fn steepest_from(&self, from: usize) -> Option<usize> {
+        (from..self.segments())
+            .map(|k| (k, self.angle(k)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
     }
 
     /// The largest tangent angle (radians).
@@ -195,9 +201,7 @@ impl Shape {
         if from >= self.segments() {
             return None;
         }
-        let k0 = (from..self.segments())
-            .max_by(|&a, &b| self.angle(a).total_cmp(&self.angle(b)))
-            .unwrap_or(from);
+        let k0 = self.steepest_from(from).unwrap_or(from);
         for k in k0..self.segments() {
             if self.angle(k) <= alpha {
                 // Interpolate between segment midpoints k − 1 and k.
