@@ -205,10 +205,10 @@ pub struct Piece {
     ghost_map: [(f64, f64, f64); 2],
 }
 
-// Difference weights in s (times 1/h and 1/h²): central, and second order one-sided.
 /// A difference stencil's sources and weights, inline (at most four).
 type Difference = SmallVec<[(Src, f64); 4]>;
 
+// Difference weights in s (times 1/h and 1/h²): central, and second order one-sided.
 const D1_CENTRAL: [(isize, f64); 2] = [(-1, -0.5), (1, 0.5)];
 const D2_CENTRAL: [(isize, f64); 3] = [(-1, 1.0), (0, -2.0), (1, 1.0)];
 const D1_FORWARD: [(isize, f64); 3] = [(0, -1.5), (1, 2.0), (2, -0.5)];
@@ -426,20 +426,22 @@ impl Piece {
 
     /// The point and derivatives of node i at the solution x.
     pub fn point(&self, x: &[f64], i: usize) -> CurvePoint<f64> {
-        let mut loc = Locals::default();
-        let g = self.geom(i, &mut loc);
-        let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
-        g.eval(&local)
+        Self::at(x, |loc| self.geom(i, loc))
     }
 
     /// Node i's (r, z) alone, the same values as [`Piece::point`]'s without its differences
     /// (a start shape or a refit reads every node's position).
     pub fn position(&self, x: &[f64], i: usize) -> (f64, f64) {
-        let mut loc = Locals::default();
-        let g = self.geom_value(i, &mut loc);
-        let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
-        let p = g.eval(&local);
+        let p = Self::at(x, |loc| self.geom_value(i, loc));
         (p.r, p.z)
+    }
+
+    /// A node geometry built by `geom` evaluated at the solution x.
+    fn at(x: &[f64], geom: impl FnOnce(&mut Locals) -> NodeGeom) -> CurvePoint<f64> {
+        let mut loc = Locals::default();
+        let g = geom(&mut loc);
+        let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+        g.eval(&local)
     }
 
     /// Whether the node's energy density is defined: chart 2 at r = 0 (a pole) is not; its

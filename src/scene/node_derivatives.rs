@@ -244,14 +244,14 @@ fn potential<const K: usize>(
     rows: &CurvePoint<[f64; K]>,
 ) -> Local<K> {
     let mut v = Local::ZERO;
-    for c in e
-        .adhesion
-        .centres(geom.spacing.as_ref(), geom.centres.iter())
-    {
+    // Each affine position once, with its row (the spacing serves every image).
+    let affine = |l: &Lin| (l.eval(x), row::<K>(l));
+    let spacing = geom.spacing.as_ref().map(affine);
+    for c in e.adhesion.centres(spacing, geom.centres.iter().map(affine)) {
         let (at, shift): (f64, [f64; K]) = match c {
             Centre::Fixed(c) => (c, [0.0; K]),
-            Centre::Image(k, l) => (l.eval(x) * k, row::<K>(l).map(|w| w * k)),
-            Centre::Moving(l) => (l.eval(x), row(l)),
+            Centre::Image(k, (l, row)) => (l * k, row.map(|w| w * k)),
+            Centre::Moving(moving) => moving,
         };
         let [r, dz] = seeded([q.r, q.z - at]);
         let dz_row = std::array::from_fn(|a| rows.z[a] - shift[a]);
@@ -265,8 +265,8 @@ fn parts<const K: usize>(e: &NodeEnergy, x: &[f64], geom: &NodeGeom) -> Local<K>
     let l = geom.lins();
     let (q, rows) = (l.map(|l| l.eval(x)), l.map(row::<K>));
     let p1 = first_order(&q);
-    let adhesion = || Local::pulled(&area_parametric(p1), &[rows.r, rows.rs, rows.zs]);
-    let adhesion = || adhesion().times(&potential(e, x, geom, &q, &rows));
+    let area = || Local::pulled(&area_parametric(p1), &[rows.r, rows.rs, rows.zs]);
+    let adhesion = || area().times(&potential(e, x, geom, &q, &rows));
     match e.part {
         Part::Bending => bending(&q, &rows),
         Part::Adhesion => adhesion(),

@@ -358,18 +358,13 @@ impl ProfileTerms<'_> {
             inst.push((loc.vars, (g, pc.weight(i))));
         }
         prob.nlp.add_local_objective(self.energy.clone(), inst);
-        let mut rows = Some(self.clearance_rows(pc));
         let clearances = (self.clearances)(k);
-        let last = clearances.len().saturating_sub(1);
-        for (j, (label, term)) in clearances.into_iter().enumerate() {
+        // One set of rows per group: copies, the last group the rows themselves.
+        let rows = std::iter::repeat_n(self.clearance_rows(pc), clearances.len());
+        for ((label, term), rows) in clearances.into_iter().zip(rows) {
             let group = format!("clearance.{name}{label}");
-            // The last group takes the rows, the others a copy.
-            let these = match j == last {
-                true => rows.take().unwrap_or_default(),
-                false => rows.clone().unwrap_or_default(),
-            };
             let kind = ConstraintKind::Inequality;
-            prob.constrain(Role::Clearance, &group, kind, term, these);
+            prob.constrain(Role::Clearance, &group, kind, term, rows);
         }
         // No chart runs near-perpendicular to its axis: a jump between two nodes would gain
         // adhesion area for little bending (a spurious mode).

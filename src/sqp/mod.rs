@@ -75,11 +75,11 @@ pub(crate) struct Run<'a> {
 /// What a solve builds from the problem's structure alone: the sparsity patterns, the QP's
 /// layout and the Hessian's symbolic factorisation.
 #[derive(Clone)]
-struct Structure {
+pub(crate) struct Structure {
     signature: Arc<Signature>,
-    asm: Arc<Assembly>,
-    layout: Arc<QpLayout>,
-    symbolic: Arc<CscSymbolicCholesky>,
+    pub(crate) asm: Arc<Assembly>,
+    pub(crate) layout: Arc<QpLayout>,
+    pub(crate) symbolic: Arc<CscSymbolicCholesky>,
 }
 
 thread_local! {
@@ -99,18 +99,23 @@ impl Structure {
             if let Some(s) = last.as_ref().filter(|s| *s.signature == signature) {
                 return s.clone();
             }
-            let asm = Assembly::new(nlp);
-            let layout = QpLayout::new(nlp, &asm);
-            let symbolic = CscSymbolicCholesky::factor(asm.h_pattern.clone());
-            let s = Structure {
-                signature: Arc::new(signature),
-                asm: Arc::new(asm),
-                layout: Arc::new(layout),
-                symbolic: Arc::new(symbolic),
-            };
+            let s = Self::build(nlp, signature);
             *last = Some(s.clone());
             s
         })
+    }
+
+    /// The structure of `nlp` built anew (`signature`: its own).
+    pub(crate) fn build(nlp: &Nlp, signature: Signature) -> Self {
+        let asm = Assembly::new(nlp);
+        let layout = QpLayout::new(nlp, &asm);
+        let symbolic = CscSymbolicCholesky::factor(asm.h_pattern.clone());
+        Structure {
+            signature: Arc::new(signature),
+            asm: Arc::new(asm),
+            layout: Arc::new(layout),
+            symbolic: Arc::new(symbolic),
+        }
     }
 }
 

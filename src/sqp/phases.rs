@@ -3,17 +3,18 @@
 //! factorisation, the QP in Clarabel and by the active-set solve) as a function of N.
 //! Not part of the stable interface.
 
-use super::Settings;
 use super::active_set::{ActiveGuess, ActiveSetQp};
 use super::convexify::{Convexified, Convexifier};
 use super::qp::{self, Elastic, QpInput, QpLayout, QpOutcome};
+use super::{Settings, Structure};
 use crate::nlp::{Assembly, Evaluation, Nlp};
+use std::sync::Arc;
 
 /// An iterate with its assembled derivatives.
 pub struct Phases<'a> {
     nlp: &'a Nlp,
-    asm: Assembly,
-    layout: QpLayout,
+    asm: Arc<Assembly>,
+    layout: Arc<QpLayout>,
     x: Vec<f64>,
     lambda: Vec<f64>,
     ev: Evaluation,
@@ -26,15 +27,17 @@ pub struct Phases<'a> {
 impl<'a> Phases<'a> {
     /// Set up at (x, λ): sparsity patterns, symbolic factorisation, one evaluation.
     pub fn new(nlp: &'a Nlp, x: &[f64], lambda: &[f64]) -> Self {
-        let asm = Assembly::new(nlp);
-        let layout = QpLayout::new(nlp, &asm);
+        let Structure {
+            asm,
+            layout,
+            symbolic,
+            ..
+        } = Structure::build(nlp, nlp.signature());
         let mut ev = Evaluation::default();
         asm.evaluate(nlp, x, lambda, &mut ev);
         let mut a = Vec::new();
         layout.matrix(&ev.jac, &mut a);
-        let symbolic =
-            nalgebra_sparse::factorization::CscSymbolicCholesky::factor(asm.h_pattern.clone());
-        let convexifier = Convexifier::new(std::sync::Arc::new(symbolic));
+        let convexifier = Convexifier::new(symbolic);
         Self {
             nlp,
             asm,
