@@ -3,8 +3,7 @@
 //! against the Maratos effect.
 
 use super::kkt::violation;
-use super::qp::{Elastic, QpOutcome};
-use super::step::{Model, Step, qp_input};
+use super::step::{Model, Step};
 use super::{Run, dot};
 
 /// Round-off allowance of the merit comparison: ten times 1e-14 (about 50 ulps) of
@@ -63,6 +62,12 @@ impl Run<'_> {
         {
             return Some((xs, 1.0));
         }
+        // Along a direction that does not descend, a shorter step gains nothing: backtracking
+        // would only find a length short enough for the change to hide in the round-off
+        // allowance, a null step that resets the failure count while the iteration stalls.
+        if slope >= 0.0 {
+            return None;
+        }
         let (mut alpha, mut phi_a) = (1.0, phi1);
         loop {
             // Safeguarded quadratic interpolation of φ along p.
@@ -85,9 +90,11 @@ impl Run<'_> {
     }
 
     /// x + p̃ with p̃ the QP step for the constraints linearised about the trial point,
-    /// c(x+p) − J p in place of c(x) (bound rows depend on x alone and stay as they were):
+    /// c(x+p) − J p in place of c(x) (bound rows depend on x alone and stay as they were),
     /// by the active-set solve from the step's duals (the same Hessian factor, a shifted
-    /// right-hand side), else by Clarabel (whose correction QPs were a third of fig5's time).
+    /// right-hand side); None where that does not settle, and the backtracking goes on. (A
+    /// Clarabel QP in its place had cost a fifth of fig5's time, 96 QPs there, and changed
+    /// no committed number: every table came out identical without it.)
     fn second_order_correction(
         &mut self,
         x: &[f64],
@@ -100,18 +107,93 @@ impl Run<'_> {
         self.layout.a_mul(&m.values.a, &step.qp.p, &mut ap);
         let c_soc = self.layout.corrected(&c_trial, &ap);
         let b2 = self.layout.rhs(x, &self.nlp.lower, &self.nlp.upper, &c_soc);
-        let p2 = match self.active_set_step(m, &b2, &step.qp.z) {
-            Some(s) => s.qp.p,
-            None => {
-                let inp = qp_input(&self.layout, self.settings, m, &b2);
-                let QpOutcome::Solved(q) = self.stats.clarabel(&inp, Elastic::Off) else {
-                    return None;
-                };
-                q.p
-            }
-        };
+        let p2 = self.active_set_step(m, &b2, &step.qp.z)?.qp.p;
         let mut xs: Vec<f64> = x.iter().zip(&p2).map(|(a, b)| a + b).collect();
         self.project(&mut xs);
         Some(xs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The line search on f(x) = (x − 1)², unconstrained, from x = 0 (f′ = −2, f = 1).
+    use super::*;
+    use crate::nlp::{Nlp, Scalar, Stencil};
+    use crate::sqp::convexify::{Convexified, Convexifier};
+    use crate::sqp::qp::QpSolution;
+    use crate::sqp::{Settings, Stats, Structure, Values};
+    use clarabel::solver::SolverStatus;
+    use nalgebra_sparse::CscMatrix;
+    use nalgebra_sparse::factorization::CscCholesky;
+
+    struct Square;
+    impl Stencil<1> for Square {
+        type Param = ();
+        fn eval<D: Scalar>(&self, x: [D; 1], _: &()) -> D {
+            (x[0] - 1.0) * (x[0] - 1.0)
+        }
+    }
+
+    /// The point and step length the line search accepts along `p` from x = 0.
+    fn search(p: f64) -> Option<(Vec<f64>, f64)> {
+        let mut nlp = Nlp::new(1);
+        nlp.add_objective(Square, vec![([0], ())]);
+        let settings = Settings::default();
+        let s = Structure::build(&nlp, nlp.signature());
+        let mut run = Run {
+            nlp: &nlp,
+            settings: &settings,
+            asm: s.asm,
+            layout: s.layout,
+            convexifier: Convexifier::new(s.symbolic),
+            stats: Stats::default(),
+        };
+        let mut values = Values::default();
+        run.evaluate(&[0.0], &[], &mut values);
+        let factor = CscCholesky::factor(&CscMatrix::identity(1)).expect("identity factorises");
+        let cx = Convexified { delta: 0.0, factor };
+        let (h, g) = (values.ev.h.clone(), values.ev.g.clone());
+        let model = Model {
+            h: &h,
+            g: &g,
+            cx: &cx,
+            values: &values,
+            b: &[],
+            violation: 0.0,
+        };
+        let qp = QpSolution {
+            p: vec![p],
+            z: Vec::new(),
+            elastic_violation: 0.0,
+            iterations: 0,
+            status: SolverStatus::Solved,
+        };
+        let step = Step {
+            qp,
+            elastic: false,
+            note: None,
+        };
+        run.line_search(&[0.0], &model, &step, 1.0)
+    }
+
+    #[test]
+    fn a_newton_step_is_taken_whole() {
+        let (x, alpha) = search(1.0).expect("descent");
+        assert_eq!((x[0], alpha), (1.0, 1.0));
+    }
+
+    #[test]
+    fn an_overlong_descent_step_is_cut_to_a_decrease() {
+        // f(4) = 9 > f(0) = 1: the step is shortened until f falls (Armijo, 1e-4 of the slope).
+        let (x, alpha) = search(4.0).expect("descent");
+        assert!(alpha < 1.0);
+        assert!((x[0] - 1.0).powi(2) < 1.0 - 1e-4 * alpha * 8.0);
+    }
+
+    #[test]
+    fn an_ascent_direction_fails_instead_of_a_null_step() {
+        // Backtracking along p = −1e-3 (slope +2e-3) could only reach a length whose rise
+        // hides in the round-off allowance (~1e-13): a null step. It must fail instead.
+        assert!(search(-1e-3).is_none());
     }
 }
