@@ -4,7 +4,7 @@
 //! [`Nlp::add_local_objective`] groups the instances by arity and evaluates each group with
 //! fixed-size dual numbers, so no derivative is computed on padding.
 
-use super::problem::{ConstraintKind, GroupId, Nlp};
+use super::problem::{ConstraintKind, GroupId, Nlp, Split};
 use super::stencil::{Scalar, Stencil};
 
 /// A scalar function of a few local variables, generic over the number type.
@@ -54,13 +54,14 @@ pub const MAX_LOCAL_ARITY: usize = 16;
 
 type Instances<P> = Vec<(Vec<usize>, P)>;
 
-fn to_fixed<P, const K: usize>(inst: Instances<P>) -> Vec<([usize; K], P)> {
+/// Instances of one arity split as the problem keeps them (each parameter moved once).
+fn to_fixed<P, const K: usize>(inst: Instances<P>) -> Split<P, K> {
     inst.into_iter()
         .map(|(v, p)| {
             let a: [usize; K] = v.try_into().expect("instances grouped by arity");
             (a, p)
         })
-        .collect()
+        .unzip()
 }
 
 macro_rules! dispatch {
@@ -74,6 +75,11 @@ macro_rules! dispatch {
 
 /// Split instances into runs of equal arity, keeping their order.
 fn by_arity<P>(instances: Instances<P>) -> Vec<(usize, Instances<P>)> {
+    let arity = instances.first().map(|(v, _)| v.len());
+    if let Some(k) = arity.filter(|&k| instances.iter().all(|(v, _)| v.len() == k)) {
+        // (One arity, the common case: the list as it is, no item moved.)
+        return vec![(k, instances)];
+    }
     let mut out: Vec<(usize, Instances<P>)> = Vec::new();
     let total = instances.len();
     for (v, p) in instances {
@@ -103,7 +109,7 @@ impl Nlp {
                 k,
                 inst,
                 |K, fixed| {
-                    self.add_objective(Fixed::<T, K>(term.clone()), fixed);
+                    self.add_objective_split(Fixed::<T, K>(term.clone()), fixed);
                 },
                 [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
             );
@@ -130,7 +136,7 @@ impl Nlp {
         let id = dispatch!(
             k,
             instances,
-            |K, fixed| self.add_constraints(name, kind, Fixed::<T, K>(term), fixed),
+            |K, fixed| self.add_constraints_split(name, kind, Fixed::<T, K>(term), fixed),
             [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16]
         );
         Some(id)

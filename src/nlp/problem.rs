@@ -3,6 +3,7 @@
 //! the variables mean.
 
 use super::stencil::{Stencil, TermGroup, Terms};
+use std::sync::Arc;
 
 /// Equality `c(x) = 0` or inequality `c(x) ≥ 0`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -33,6 +34,18 @@ pub(crate) struct ConstraintGroup {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Signature(Vec<usize>);
 
+/// Instances split into their variable lists and their parameters, as [`Terms`] keeps them.
+pub(crate) type Split<P, const K: usize> = (Vec<[usize; K]>, Vec<P>);
+
+/// A variable's display name: its own text, or a member `family[index]` of an indexed family
+/// (a profile's node values), formatted only when asked for: a model of 1000 nodes is built
+/// for every warm step, and formatting their names had been a seventh of the build.
+#[derive(Clone, Debug)]
+pub(crate) enum VarName {
+    Text(String),
+    Indexed(Arc<str>, usize),
+}
+
 /// A nonlinear program: min Σ objective terms s.t. constraint groups, lower ≤ x ≤ upper.
 ///
 /// Order variables so that those coupled to many others (a spacing, a junction height) come
@@ -41,7 +54,7 @@ pub struct Nlp {
     pub(crate) lower: Vec<f64>,
     pub(crate) upper: Vec<f64>,
     pub(crate) metric: Vec<f64>,
-    pub(crate) names: Vec<Option<String>>,
+    pub(crate) names: Vec<Option<VarName>>,
     pub(crate) objective: Vec<Box<dyn TermGroup>>,
     pub(crate) constraints: Vec<ConstraintGroup>,
 }
@@ -83,7 +96,13 @@ impl Nlp {
 
     /// Name variable `i` (used when its bound is reported active).
     pub fn set_name(&mut self, i: usize, name: impl Into<String>) -> &mut Self {
-        self.names[i] = Some(name.into());
+        self.names[i] = Some(VarName::Text(name.into()));
+        self
+    }
+
+    /// Name variable `i` `family[index]` (the family's text shared, not copied).
+    pub fn set_indexed_name(&mut self, i: usize, family: &Arc<str>, index: usize) -> &mut Self {
+        self.names[i] = Some(VarName::Indexed(Arc::clone(family), index));
         self
     }
 
@@ -101,7 +120,17 @@ impl Nlp {
         stencil: S,
         instances: Vec<([usize; K], S::Param)>,
     ) -> &mut Self {
-        let terms = self.terms(stencil, instances);
+        self.add_objective_split(stencil, instances.into_iter().unzip())
+    }
+
+    /// [`Nlp::add_objective`] from instances already split as [`Terms`] keeps them (a
+    /// node's parameters are large: each move of them is a copy).
+    pub(crate) fn add_objective_split<S: Stencil<K>, const K: usize>(
+        &mut self,
+        stencil: S,
+        split: Split<S::Param, K>,
+    ) -> &mut Self {
+        let terms = self.terms(stencil, split);
         self.objective.push(Box::new(terms));
         self
     }
@@ -114,7 +143,18 @@ impl Nlp {
         stencil: S,
         instances: Vec<([usize; K], S::Param)>,
     ) -> GroupId {
-        let terms = self.terms(stencil, instances);
+        self.add_constraints_split(name, kind, stencil, instances.into_iter().unzip())
+    }
+
+    /// [`Nlp::add_constraints`] from instances already split as [`Terms`] keeps them.
+    pub(crate) fn add_constraints_split<S: Stencil<K>, const K: usize>(
+        &mut self,
+        name: impl Into<String>,
+        kind: ConstraintKind,
+        stencil: S,
+        split: Split<S::Param, K>,
+    ) -> GroupId {
+        let terms = self.terms(stencil, split);
         let rows = terms.vars.len();
         self.push_group(
             name.into(),
@@ -134,7 +174,7 @@ impl Nlp {
         stencil: S,
         instances: Vec<([usize; K], S::Param)>,
     ) -> GroupId {
-        let terms = self.terms(stencil, instances);
+        let terms = self.terms(stencil, instances.into_iter().unzip());
         let len = terms.vars.len();
         self.push_group(name.into(), kind, Box::new(terms), 1, vec![0; len])
     }
@@ -160,7 +200,7 @@ impl Nlp {
     fn terms<S: Stencil<K>, const K: usize>(
         &self,
         stencil: S,
-        instances: Vec<([usize; K], S::Param)>,
+        (vars, params): Split<S::Param, K>,
     ) -> Terms<S, K> {
         let n = self.num_vars();
         assert!(
@@ -168,7 +208,6 @@ impl Nlp {
             "a stencil has at most {} variables",
             super::local::MAX_LOCAL_ARITY
         );
-        let (vars, params): (Vec<_>, Vec<_>) = instances.into_iter().unzip();
         for v in &vars {
             for &i in v {
                 assert!(i < n, "stencil refers to variable {i}, problem has {n}");
@@ -245,7 +284,11 @@ impl Nlp {
 
     /// Variable `i`'s display name.
     pub fn var_name(&self, i: usize) -> String {
-        self.names[i].clone().unwrap_or_else(|| format!("x[{i}]"))
+        match &self.names[i] {
+            Some(VarName::Text(t)) => t.clone(),
+            Some(VarName::Indexed(family, k)) => format!("{family}[{k}]"),
+            None => format!("x[{i}]"),
+        }
     }
 }
 

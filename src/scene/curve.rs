@@ -89,9 +89,22 @@ pub const CLEARANCE_DEPTH: f64 = 3.0;
 pub const MAX_CHART_SLOPE: f64 = 20.0;
 
 /// The local variables of one term, collected while its affine pieces are built.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Locals {
     pub vars: Vec<usize>,
+}
+
+/// Room for a node's local variables at once: five in a piece whose range moves, more only
+/// where moving centres or a spacing join (growing the list one by one had been a tenth of
+/// building a model).
+const LOCALS_ROOM: usize = 8;
+
+impl Default for Locals {
+    fn default() -> Self {
+        Self {
+            vars: Vec::with_capacity(LOCALS_ROOM),
+        }
+    }
 }
 
 impl Locals {

@@ -26,6 +26,7 @@ use crate::nlp::ConstraintKind;
 use crate::physics::Particle;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Radius of the junction between the pole piece and chart 1 (polar angle 30° on a
 /// sphere).
@@ -384,12 +385,13 @@ impl ProfileTerms<'_> {
             Layout::Wrapped => 1.0,
         };
         let coordinate = if pc.chart == Chart::RofZ { "r" } else { "z" };
+        let family: Arc<str> = format!("{name}.{coordinate}").into();
         for i in 0..=pc.n() {
             if let Src::Var(v) = pc.free[i] {
                 let (_, dphi, _) = pc.map_at(i);
                 prob.nlp
                     .set_metric(v, (pc.weight(i) * dphi * span).max(MIN_METRIC))
-                    .set_name(v, format!("{name}.{coordinate}[{i}]"));
+                    .set_indexed_name(v, &family, i);
             }
         }
     }

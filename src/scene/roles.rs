@@ -121,9 +121,10 @@ impl Problem {
         name: &str,
         kind: ConstraintKind,
         term: T,
-        rows: Vec<(Vec<usize>, T::Param)>,
+        mut rows: Vec<(Vec<usize>, T::Param)>,
     ) {
-        let rows = rows.into_iter().filter(|r| !r.0.is_empty()).collect();
+        // (In place: a row's parameters are large, and most rows stay.)
+        rows.retain(|r| !r.0.is_empty());
         for g in self.nlp.add_local_constraint_groups(name, kind, term, rows) {
             self.register(g, role);
         }

@@ -20,6 +20,7 @@ use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
 use crate::observe::{DensitySample, Observed, wrapped_fraction};
 use crate::physics::{Particle, Repulsion};
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// The tube.
 pub struct Tube;
@@ -290,6 +291,7 @@ fn add_terms(prob: &mut Problem, spec: &TubeSpec, piece: &Piece, energy: &NodeEn
         max_slope: MAX_CHART_SLOPE,
     };
     prob.constrain(Role::SlopeLimit, "slope", ineq, lim, piece.slope_rows());
+    let family: Arc<str> = "r".into();
     for i in 0..=n {
         prob.bound(
             i,
@@ -298,7 +300,7 @@ fn add_terms(prob: &mut Problem, spec: &TubeSpec, piece: &Piece, energy: &NodeEn
             Role::NeckFloor,
         );
         prob.nlp
-            .set_name(i, format!("r[{i}]"))
+            .set_indexed_name(i, &family, i)
             .set_metric(i, 2.0 * piece.weight(i));
     }
     let (lo, hi, role, name) = spec.options.spacing.bounds(spec.options.particle);
