@@ -63,9 +63,10 @@ impl Evaluation {
 }
 
 /// (col, row) pairs, in any order and with repeats → CSC (rows sorted and unique in each
-/// column); returns colptr, rowval. Bucketed by column first (a counting sort), so only the
-/// few rows of each column are sorted: sorting all pairs at once took a sixth of a warm
-/// solve at 1000 points.
+/// column); returns colptr, rowval. Bucketed by column first (a counting sort), each
+/// column's repeats dropped by a marker per row, so only its few distinct rows are sorted:
+/// sorting all pairs at once took a sixth of a warm solve at 1000 points, and a column of a
+/// node's Hessian repeats each of its rows about five times.
 pub(crate) fn csc_from_pairs(ncols: usize, pairs: Vec<(usize, usize)>) -> (Vec<usize>, Vec<usize>) {
     let mut start = vec![0usize; ncols + 1];
     for &(c, _) in &pairs {
@@ -80,17 +81,20 @@ pub(crate) fn csc_from_pairs(ncols: usize, pairs: Vec<(usize, usize)>) -> (Vec<u
         rows[next[c]] = r;
         next[c] += 1;
     }
+    let nrows = rows.iter().max().map_or(0, |&r| r + 1);
+    // The last column each row was seen in.
+    let mut seen = vec![usize::MAX; nrows];
     let mut colptr = vec![0usize; ncols + 1];
     let mut rowval = Vec::with_capacity(pairs.len());
     for j in 0..ncols {
-        let col = &mut rows[start[j]..start[j + 1]];
-        col.sort_unstable();
         let before = rowval.len();
-        for &r in col.iter() {
-            if rowval.len() == before || rowval.last() != Some(&r) {
+        for &r in &rows[start[j]..start[j + 1]] {
+            if seen[r] != j {
+                seen[r] = j;
                 rowval.push(r);
             }
         }
+        rowval[before..].sort_unstable();
         colptr[j + 1] = rowval.len();
     }
     (colptr, rowval)
@@ -318,5 +322,36 @@ impl Assembly {
                 y[idx[s]] += h[s] * p[j];
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csc_from_pairs;
+    use std::collections::BTreeSet;
+
+    /// Pairs with many repeats, in a scrambled order, against the set of distinct pairs.
+    #[test]
+    fn csc_from_pairs_sorts_and_drops_repeats() {
+        let (ncols, nrows) = (7, 11);
+        let mut seed: u64 = 3;
+        let mut pairs = Vec::new();
+        for _ in 0..400 {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            let (c, r) = ((seed >> 33) as usize % ncols, (seed >> 13) as usize % nrows);
+            pairs.push((c, r));
+        }
+        let want: BTreeSet<(usize, usize)> = pairs.iter().copied().collect();
+        let (colptr, rowval) = csc_from_pairs(ncols, pairs);
+        let mut got = Vec::new();
+        for c in 0..ncols {
+            let col = &rowval[colptr[c]..colptr[c + 1]];
+            assert!(
+                col.windows(2).all(|w| w[0] < w[1]),
+                "column {c} sorted, unique"
+            );
+            got.extend(col.iter().map(|&r| (c, r)));
+        }
+        assert_eq!(got, want.into_iter().collect::<Vec<_>>());
     }
 }
