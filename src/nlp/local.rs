@@ -77,7 +77,7 @@ macro_rules! dispatch {
 fn by_arity<P>(instances: Instances<P>) -> Vec<(usize, Instances<P>)> {
     let arity = instances.first().map(|(v, _)| v.len());
     if let Some(k) = arity.filter(|&k| instances.iter().all(|(v, _)| v.len() == k)) {
-        // (One arity, the common case: the list as it is, no item moved.)
+        // (One arity: the list as it is, no item moved.)
         return vec![(k, instances)];
     }
     let mut out: Vec<(usize, Instances<P>)> = Vec::new();

@@ -360,7 +360,7 @@ mod tests {
     }
 
     /// Nodes of both charts near a particle, with images, moving centres, tension and a
-    /// spheroid; every entry within 1e-12 of the largest (round-off of sums of ~30 terms;
+    /// spheroid; every entry within 1e-13 of the largest (round-off of sums of ~30 terms;
     /// the worst measured over these 2400 nodes is 3.2e-14).
     fn check<const K: usize>(seed: &mut u64, part: Part, aspect: f64) {
         let tension = [None, Some(Tension::Excess(0.3)), Some(Tension::Area(0.2))];
@@ -412,10 +412,10 @@ mod tests {
             .fold(want.v.abs(), |m, c| m.max(c.abs()));
         assert_eq!(v, want.v, "values identical bit for bit");
         for a in 0..K {
-            assert!((g[a] - want.g[a]).abs() <= 1e-12 * scale, "g[{a}]");
+            assert!((g[a] - want.g[a]).abs() <= 1e-13 * scale, "g[{a}]");
             for b in 0..K {
                 assert!(
-                    (h[a * K + b] - want.h[a][b]).abs() <= 1e-12 * scale,
+                    (h[a * K + b] - want.h[a][b]).abs() <= 1e-13 * scale,
                     "h[{a}][{b}]"
                 );
             }

@@ -72,7 +72,7 @@ impl Run<'_> {
         loop {
             // Safeguarded quadratic interpolation of φ along p.
             let denom = 2.0 * (phi_a - phi0 - slope * alpha);
-            let next = if phi_a.is_finite() && denom > 0.0 && slope < 0.0 {
+            let next = if phi_a.is_finite() && denom > 0.0 {
                 -slope * alpha * alpha / denom
             } else {
                 BACKTRACK_MAX * alpha
@@ -108,9 +108,7 @@ impl Run<'_> {
         let c_soc = self.layout.corrected(&c_trial, &ap);
         let b2 = self.layout.rhs(x, &self.nlp.lower, &self.nlp.upper, &c_soc);
         let p2 = self.active_set_step(m, &b2, &step.qp.z)?.qp.p;
-        let mut xs: Vec<f64> = x.iter().zip(&p2).map(|(a, b)| a + b).collect();
-        self.project(&mut xs);
-        Some(xs)
+        Some(self.trial(x, &p2, 1.0))
     }
 }
 
@@ -119,9 +117,9 @@ mod tests {
     //! The line search on f(x) = (x − 1)², unconstrained, from x = 0 (f′ = −2, f = 1).
     use super::*;
     use crate::nlp::{Nlp, Scalar, Stencil};
-    use crate::sqp::convexify::{Convexified, Convexifier};
+    use crate::sqp::convexify::Convexified;
     use crate::sqp::qp::QpSolution;
-    use crate::sqp::{Settings, Stats, Structure, Values};
+    use crate::sqp::{Settings, Structure, Values};
     use clarabel::solver::SolverStatus;
     use nalgebra_sparse::CscMatrix;
     use nalgebra_sparse::factorization::CscCholesky;
@@ -139,15 +137,7 @@ mod tests {
         let mut nlp = Nlp::new(1);
         nlp.add_objective(Square, vec![([0], ())]);
         let settings = Settings::default();
-        let s = Structure::build(&nlp, nlp.signature());
-        let mut run = Run {
-            nlp: &nlp,
-            settings: &settings,
-            asm: s.asm,
-            layout: s.layout,
-            convexifier: Convexifier::new(s.symbolic),
-            stats: Stats::default(),
-        };
+        let mut run = Run::new(&nlp, &settings, Structure::build(&nlp, nlp.signature()));
         let mut values = Values::default();
         run.evaluate(&[0.0], &[], &mut values);
         let factor = CscCholesky::factor(&CscMatrix::identity(1)).expect("identity factorises");

@@ -156,15 +156,7 @@ impl Sqp {
     ) -> Result<Solution, SolveError> {
         check_input(nlp, x0, lambda0)?;
         let start = Instant::now();
-        let structure = Structure::of(nlp);
-        let mut run = Run {
-            nlp,
-            settings: &self.settings,
-            asm: structure.asm,
-            layout: structure.layout,
-            convexifier: Convexifier::new(structure.symbolic),
-            stats: Stats::default(),
-        };
+        let mut run = Run::new(nlp, &self.settings, Structure::of(nlp));
         let mut it = run.start(x0, lambda0);
         let stop = run.iterate(&mut it);
         let mut sol = run.solution(it, stop);
@@ -210,7 +202,19 @@ fn check_input(nlp: &Nlp, x0: &[f64], lambda0: Option<&[f64]>) -> Result<(), Sol
     Ok(())
 }
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    /// A solve of `nlp` on its structure, nothing counted yet.
+    pub(crate) fn new(nlp: &'a Nlp, settings: &'a Settings, structure: Structure) -> Self {
+        Run {
+            nlp,
+            settings,
+            asm: structure.asm,
+            layout: structure.layout,
+            convexifier: Convexifier::new(structure.symbolic),
+            stats: Stats::default(),
+        }
+    }
+
     /// Evaluate the problem at x (with multipliers λ) into `v`.
     pub(crate) fn evaluate(&mut self, x: &[f64], lambda: &[f64], v: &mut Values) {
         let t = Instant::now();
