@@ -408,3 +408,38 @@ fn superlinear_local_convergence() {
         "ratios {q:?} of {r:?}"
     );
 }
+
+/// A solve whose last iterate passes the convergence test before its Hessian is evaluated
+/// (the multipliers of the step that led there, no QP) ends where the full test would:
+/// min x₀ + x₁ on the circle x₀² + x₁² = 2 has x* = (−1, −1) and λ* = −1/2 (∇f = λ∇c).
+/// The last record is that test's (no QP, no step), and the stationarity recomputed from
+/// the exact derivatives at the answer is within the solver's tolerance (1e-8).
+#[test]
+fn last_iterate_settled_without_its_hessian() {
+    stencil!(linear F<2>, |x| x[0] + x[1]);
+    stencil!(C<2>, |x| x[0] * x[0] + x[1] * x[1] - 2.0);
+    let mut nlp = Nlp::new(2);
+    nlp.add_objective(F, vec![([0, 1], ())]);
+    nlp.add_constraints("circle", Equality, C, vec![([0, 1], ())]);
+    let sol = solve(&nlp, &[-1.3, -0.6]);
+    let last = sol.history.last().expect("a history");
+    assert!(
+        last.qp_iterations == 0 && last.step_norm == 0.0 && sol.history.len() > 1,
+        "ended by the first-order test: {:?}",
+        sol.history
+    );
+    for x in &sol.x {
+        assert!((x + 1.0).abs() < 1e-8, "x = {:?}", sol.x);
+    }
+    assert!(
+        (sol.multipliers[0] + 0.5).abs() < 1e-8,
+        "λ = {:?}",
+        sol.multipliers
+    );
+    let d = nlp.dense_derivatives(&sol.x, &sol.multipliers);
+    let l = sol.multipliers[0];
+    for j in 0..2 {
+        let r = d.gradient[j] - l * d.jacobian[0][j];
+        assert!(r.abs() < 1e-8, "stationarity {r:e} in x[{j}]");
+    }
+}

@@ -12,6 +12,7 @@ use crate::scene::spacing::Spacing;
 use crate::scene::tube::{Tube, TubeSpec, TubeState};
 use crate::scene::{Scene, cold, from_neighbour};
 use crate::sqp::Settings;
+use rayon::prelude::*;
 
 /// The tube optima of every sweep at every (ρ, u) of the first, one row per sweep.
 pub fn table(ctx: &Ctx, p: &PanelConfig, sweeps: &[String]) -> Result<(), Error> {
@@ -91,9 +92,13 @@ fn scan_both_ways(
     points: usize,
     s: &Settings,
 ) -> Result<Vec<(f64, TubeState)>, Error> {
-    let up = scan(rho, u, ls, points, s)?;
     let reversed: Vec<f64> = ls.iter().rev().copied().collect();
-    let mut down = scan(rho, u, &reversed, points, s)?;
+    // (The scans share nothing: each on its own thread where one is free.)
+    let (up, down) = rayon::join(
+        || scan(rho, u, ls, points, s),
+        || scan(rho, u, &reversed, points, s),
+    );
+    let (up, mut down) = (up?, down?);
     let mut out = Vec::new();
     for (l, a) in up {
         let other = down
@@ -124,9 +129,14 @@ pub fn interaction(
     let settings = Settings::default();
     let mut csv = Csv::new(&["rho", "u", "L", "E", "dE_dL"]);
     let mut series = Vec::new();
-    for (k, &rho) in rhos.iter().enumerate() {
+    let ls = spacing.values();
+    let scans: Result<Vec<_>, Error> = rhos
+        .par_iter()
+        .map(|&rho| scan_both_ways(rho, u, &ls, points, &settings))
+        .collect();
+    for (k, (&rho, scan)) in rhos.iter().zip(scans?).enumerate() {
         let mut pts = Vec::new();
-        for (l, st) in scan_both_ways(rho, u, &spacing.values(), points, &settings)? {
+        for (l, st) in scan {
             let e = st.solution.objective;
             let f = Tube::observe(&st).contact_force;
             csv.row(&[

@@ -265,12 +265,24 @@ impl Assembly {
     /// Evaluate f, ∇f, c, the Jacobian and the Hessian of the Lagrangian
     /// ∇²f − Σ λ_r ∇²c_r at `x`.
     pub fn evaluate(&self, nlp: &Nlp, x: &[f64], lambda: &[f64], out: &mut Evaluation) {
+        self.fill(nlp, x, Some(lambda), out);
+    }
+
+    /// Evaluate f, ∇f, c and the Jacobian at `x`, not the Hessian (first-order dual
+    /// numbers): what a convergence test needs. `out.h` is left empty.
+    pub fn evaluate_first_order(&self, nlp: &Nlp, x: &[f64], out: &mut Evaluation) {
+        self.fill(nlp, x, None, out);
+    }
+
+    /// [`Self::evaluate`] with `lambda`, [`Self::evaluate_first_order`] without.
+    fn fill(&self, nlp: &Nlp, x: &[f64], lambda: Option<&[f64]>, out: &mut Evaluation) {
         out.f = 0.0;
+        let hnnz = lambda.map_or(0, |_| self.h_pattern.nnz());
         for (v, len) in [
             (&mut out.g, self.n),
             (&mut out.g_abs, self.n),
             (&mut out.c, self.m),
-            (&mut out.h, self.h_pattern.nnz()),
+            (&mut out.h, hnnz),
             (&mut out.jac, self.j_rowval.len()),
         ] {
             v.clear();
@@ -278,16 +290,22 @@ impl Assembly {
         }
         let mut g = [0.0; MAX_ARITY];
         let mut h = [0.0; MAX_ARITY * MAX_ARITY];
+        let local = |t: &dyn TermGroup, k: usize, g: &mut [f64], h: &mut [f64]| match lambda {
+            Some(_) => t.derivatives(k, x, g, h),
+            None => t.gradient(k, x, g),
+        };
         for (t, slots) in nlp.objective.iter().zip(&self.obj_slots) {
             let k2 = t.arity() * t.arity();
             for k in 0..t.len() {
-                out.f += t.derivatives(k, x, &mut g, &mut h);
+                out.f += local(t.as_ref(), k, &mut g, &mut h);
                 for (a, &i) in t.vars(k).iter().enumerate() {
                     out.g[i] += g[a];
                     out.g_abs[i] += g[a].abs();
                 }
-                for (s, hv) in slots[k * k2..(k + 1) * k2].iter().zip(&h[..k2]) {
-                    out.h[*s] += hv;
+                if lambda.is_some() {
+                    for (s, hv) in slots[k * k2..(k + 1) * k2].iter().zip(&h[..k2]) {
+                        out.h[*s] += hv;
+                    }
                 }
             }
         }
@@ -298,11 +316,11 @@ impl Assembly {
             let (jslots, hslots) = (&self.con_jslots[gi], &self.con_slots[gi]);
             for k in 0..t.len() {
                 let r = self.con_first[gi] + grp.row_of[k];
-                out.c[r] += t.derivatives(k, x, &mut g, &mut h);
+                out.c[r] += local(t.as_ref(), k, &mut g, &mut h);
                 for (s, gv) in jslots[k * ka..(k + 1) * ka].iter().zip(&g[..ka]) {
                     out.jac[*s] += gv;
                 }
-                let l = lambda.get(r).copied().unwrap_or(0.0);
+                let l = lambda.and_then(|l| l.get(r)).copied().unwrap_or(0.0);
                 if !hslots.is_empty() && l != 0.0 {
                     for (s, hv) in hslots[k * k2..(k + 1) * k2].iter().zip(&h[..k2]) {
                         out.h[*s] -= l * hv;
@@ -327,8 +345,76 @@ impl Assembly {
 
 #[cfg(test)]
 mod tests {
-    use super::csc_from_pairs;
+    use super::{Assembly, Evaluation, csc_from_pairs};
+    use crate::nlp::Nlp;
     use std::collections::BTreeSet;
+
+    /// The largest difference between the first-order evaluation's f, ∇f, c and Jacobian
+    /// and the full one's, relative to the largest entry of each.
+    fn first_order_mismatch(nlp: &Nlp, x: &[f64]) -> f64 {
+        let asm = Assembly::new(nlp);
+        let (mut full, mut first) = (Evaluation::default(), Evaluation::default());
+        let lambda = vec![0.7; asm.m];
+        asm.evaluate(nlp, x, &lambda, &mut full);
+        asm.evaluate_first_order(nlp, x, &mut first);
+        assert!(first.h.is_empty(), "no Hessian in a first-order evaluation");
+        let rel = |a: &[f64], b: &[f64]| {
+            let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let d = a
+                .iter()
+                .zip(b)
+                .fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            d / scale
+        };
+        [
+            rel(&[full.f], &[first.f]),
+            rel(&full.g, &first.g),
+            rel(&full.c, &first.c),
+            rel(&full.jac, &first.jac),
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
+
+    /// Allowed relative mismatch: three times the worst measured.
+    const FIRST_ORDER_TOL: f64 = 5e-15;
+
+    /// First-order dual numbers give the value, gradient, constraints and Jacobian of the
+    /// full evaluation (whose node energy takes its own route, by parts) to round-off: the
+    /// two differ only in the order of sums of ~30 terms (worst measured 1.4e-15).
+    /// Scenes at perturbed starts: the single particle in both layouts, a chain (moving
+    /// centres), a tube (the period in every node).
+    #[test]
+    fn first_order_evaluation_matches_the_full_one() {
+        use crate::scene::chain::{ChainSpec, chain_start, start_from};
+        use crate::scene::profile::{Layout, cap_and_catenoid};
+        use crate::scene::single::{SingleSpec, start_in};
+        use crate::scene::{Scene, tube::Tube, tube::TubeSpec};
+        let perturbed = |mut x: Vec<f64>| {
+            for (i, v) in x.iter_mut().enumerate() {
+                *v += 1e-3 * (i as f64 * 0.7).sin();
+            }
+            x
+        };
+        let mut worst = 0.0f64;
+        for (layout, theta) in [(Layout::Wrapped, 2.4), (Layout::Cap, 0.9)] {
+            let spec = SingleSpec::new(0.1, 3.0, 150);
+            let p = spec.options.particle;
+            let shape = cap_and_catenoid(theta, spec.options.outer_radius, p);
+            let start = start_in(&spec, layout, &shape).expect("single start");
+            worst = worst.max(first_order_mismatch(&start.model.nlp, &perturbed(start.x0)));
+        }
+        let spec = ChainSpec::new(0.1, 3.0, 3, 330);
+        let p = spec.options.particle;
+        let (shape, l) = chain_start(3, 1.1, 2.4, spec.options.outer_radius, p);
+        let start = start_from(&spec, &shape, &l, "perturbed").expect("chain start");
+        worst = worst.max(first_order_mismatch(&start.model.nlp, &perturbed(start.x0)));
+        let start = Tube::cold_starts(&TubeSpec::new(0.1, 3.0, 120)).remove(0);
+        let start = start.expect("tube start");
+        worst = worst.max(first_order_mismatch(&start.model.nlp, &perturbed(start.x0)));
+        eprintln!("first-order mismatch {worst:e}");
+        assert!(worst < FIRST_ORDER_TOL, "mismatch {worst:e}");
+    }
 
     /// Pairs with many repeats, in a scrambled order, against the set of distinct pairs.
     #[test]

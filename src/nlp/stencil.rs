@@ -3,12 +3,13 @@
 //! and Hessian (with num-dual's second-order dual vectors).
 
 pub use crate::scalar::Scalar;
-use num_dual::Dual2SVec64;
+use num_dual::{Dual2SVec64, DualSVec64};
 
 /// A scalar function of `K` variables with per-instance constant data `Param`.
 ///
-/// Implement `eval` once, generically; the problem evaluates it with `f64` in line searches
-/// and with `Dual2SVec64<K>` (value, gradient and Hessian in one pass) at iterates.
+/// Implement `eval` once, generically; the problem evaluates it with `f64` in line searches,
+/// with `DualSVec64<K>` (value and gradient) where a first-order test may end the solve, and
+/// with `Dual2SVec64<K>` (value, gradient and Hessian in one pass) at iterates.
 pub trait Stencil<const K: usize>: Send + Sync + 'static {
     /// Constant data of one instance (a grid coordinate, a quadrature weight, a target).
     type Param: Send + Sync + 'static;
@@ -45,6 +46,8 @@ pub(crate) trait TermGroup: Send + Sync {
     fn value(&self, k: usize, x: &[f64]) -> f64;
     /// Value; gradient into `g[..K]`; Hessian (row-major) into `h[..K*K]`.
     fn derivatives(&self, k: usize, x: &[f64], g: &mut [f64], h: &mut [f64]) -> f64;
+    /// Value; gradient into `g[..K]` (first-order dual numbers: no Hessian paid for).
+    fn gradient(&self, k: usize, x: &[f64], g: &mut [f64]) -> f64;
 }
 
 pub(crate) struct Terms<S: Stencil<K>, const K: usize> {
@@ -99,6 +102,22 @@ impl<S: Stencil<K>, const K: usize> TermGroup for Terms<S, K> {
                 }
             }
             None => h[..K * K].fill(0.0),
+        }
+        r.re
+    }
+    #[inline]
+    fn gradient(&self, k: usize, x: &[f64], g: &mut [f64]) -> f64 {
+        let idx = &self.vars[k];
+        let local: [DualSVec64<K>; K] =
+            std::array::from_fn(|a| DualSVec64::<K>::from_re(x[idx[a]]).derivative(a));
+        let r = self.stencil.eval(local, &self.params[k]);
+        match &r.eps.0 {
+            Some(m) => {
+                for a in 0..K {
+                    g[a] = m[a];
+                }
+            }
+            None => g[..K].fill(0.0),
         }
         r.re
     }

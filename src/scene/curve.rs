@@ -12,10 +12,11 @@
 //! kinks the join.
 
 use crate::mesh::Mapping;
-use crate::nlp::{LocalTerm, Scalar};
+use crate::nlp::{LocalTerm, MAX_LOCAL_ARITY, Scalar};
 use crate::physics::{
     CurvePoint, Particle, area_parametric, bending_parametric, excess_area_parametric, morse,
 };
+use num_dual::Dual2SVec64;
 use smallvec::SmallVec;
 
 /// A quantity that is either a problem variable or a constant.
@@ -694,19 +695,95 @@ pub struct Clearance {
     pub moving: Option<usize>,
 }
 
+impl Clearance {
+    /// The node's r and its axial offset from the particle's centre at x, each with its
+    /// row over the local variables (both affine in them): the only inputs of the distance.
+    fn inputs(&self, x: &[f64], g: &NodeGeom) -> [Row; 2] {
+        let l = g.lins();
+        let mut dz = affine_row(x, l.z, 1.0);
+        dz.0 -= self.centre;
+        if let Some(j) = self.moving {
+            dz = add_row(dz, affine_row(x, &g.centres[j], -1.0));
+        }
+        if let (Some(k), Some(sp)) = (self.image, &g.spacing) {
+            dz = add_row(dz, affine_row(x, sp, -k));
+        }
+        [affine_row(x, l.r, 1.0), dz]
+    }
+}
+
+/// A value affine in the local variables, with its dense row over them.
+type Row = (f64, [f64; MAX_LOCAL_ARITY]);
+
+/// c·l at x, with its row.
+fn affine_row(x: &[f64], l: &Lin, c: f64) -> Row {
+    let mut out = (c * l.eval(x), [0.0; MAX_LOCAL_ARITY]);
+    for &(i, w) in &l.w {
+        out.1[i as usize] += c * w;
+    }
+    out
+}
+
+/// The sum of two affine values.
+fn add_row(a: Row, b: Row) -> Row {
+    (a.0 + b.0, std::array::from_fn(|i| a.1[i] + b.1[i]))
+}
+
 impl LocalTerm for Clearance {
     type Param = NodeGeom;
     fn eval<D: Scalar>(&self, x: &[D], g: &NodeGeom) -> D {
-        let p = g.eval(x);
-        let mut dz = p.z - self.centre;
+        let l = g.lins();
+        let mut dz = l.z.eval(x) - self.centre;
         if let Some(j) = self.moving {
             dz -= g.centres[j].eval(x);
         }
-        if let (Some(k), Some(l)) = (self.image, g.spacing(x)) {
-            dz -= l * k;
+        if let (Some(k), Some(sp)) = (self.image, g.spacing(x)) {
+            dz -= sp * k;
         }
-        self.particle.distance(p.r, dz) - self.d_min
+        self.particle.distance(l.r.eval(x), dz) - self.d_min
     }
+
+    /// The distance over its two inputs, pulled back ([`through_affine`]): in a chain a
+    /// node's clearance rows see its own variables and several moving centres, and one dual
+    /// number over all of them had been a sixth of an evaluation.
+    fn derivatives(&self, x: &[f64], g: &NodeGeom, grad: &mut [f64], h: &mut [f64]) -> Option<f64> {
+        let distance = |[r, dz]: [Dual2SVec64<2>; 2]| self.particle.distance(r, dz) - self.d_min;
+        Some(through_affine(
+            self.inputs(x, g),
+            x.len(),
+            grad,
+            h,
+            distance,
+        ))
+    }
+}
+
+/// f(y) at N inputs y affine in the k local variables (values and rows), with its
+/// gradient into `g` and its row-major Hessian into `h` over them: f as a dual number over
+/// the N inputs alone, pulled back (∇ = Jᵀ∇f, ∇² = Jᵀ∇²f J; affine inputs add no curvature
+/// of their own).
+fn through_affine<const N: usize>(
+    inputs: [Row; N],
+    k: usize,
+    g: &mut [f64],
+    h: &mut [f64],
+    f: impl Fn([Dual2SVec64<N>; N]) -> Dual2SVec64<N>,
+) -> f64 {
+    let y = f(std::array::from_fn(|n| {
+        Dual2SVec64::from_re(inputs[n].0).derivative(n)
+    }));
+    let rows: [&[f64; MAX_LOCAL_ARITY]; N] = std::array::from_fn(|n| &inputs[n].1);
+    let d1 = y.v1.0.unwrap_or(nalgebra::SMatrix::zeros());
+    let d2 = y.v2.0.unwrap_or(nalgebra::SMatrix::zeros());
+    for a in 0..k {
+        g[a] = (0..N).map(|n| d1[(0, n)] * rows[n][a]).sum();
+        // (∇²f J) column a.
+        let t: [f64; N] = std::array::from_fn(|n| (0..N).map(|m| d2[(n, m)] * rows[m][a]).sum());
+        for b in 0..k {
+            h[a * k + b] = (0..N).map(|n| t[n] * rows[n][b]).sum();
+        }
+    }
+    y.re
 }
 
 /// A ghost point lies on the neighbouring piece's curve: the cubic through four of its
@@ -795,12 +872,31 @@ pub struct SlopeLimit {
     pub max_slope: f64,
 }
 
+impl SlopeLimit {
+    fn row<D: Scalar>(&self, df: D, dp: D) -> D {
+        let sp = dp * self.max_slope;
+        sp - df * df / sp
+    }
+}
+
 impl LocalTerm for SlopeLimit {
     type Param = (Lin, Lin);
     fn eval<D: Scalar>(&self, x: &[D], (df, dp): &(Lin, Lin)) -> D {
-        let sp = dp.eval(x) * self.max_slope;
-        let f = df.eval(x);
-        sp - f * f / sp
+        self.row(df.eval(x), dp.eval(x))
+    }
+
+    /// The row over its two inputs, pulled back ([`through_affine`]).
+    fn derivatives(
+        &self,
+        x: &[f64],
+        (df, dp): &(Lin, Lin),
+        g: &mut [f64],
+        h: &mut [f64],
+    ) -> Option<f64> {
+        let inputs = [affine_row(x, df, 1.0), affine_row(x, dp, 1.0)];
+        Some(through_affine(inputs, x.len(), g, h, |[f, p]| {
+            self.row(f, p)
+        }))
     }
 }
 

@@ -422,6 +422,81 @@ mod tests {
         }
     }
 
+    /// The largest difference between a term's own route and one dual number over all K
+    /// variables, relative to the largest entry.
+    fn own_route_mismatch<T: LocalTerm, const K: usize>(t: &T, p: &T::Param, x: &[f64; K]) -> f64 {
+        let d: [Dual2SVec64<K>; K] =
+            std::array::from_fn(|a| Dual2SVec64::from_re(x[a]).derivative(a));
+        let want = t.eval(&d, p);
+        let wg = want.v1.0.unwrap_or(nalgebra::SMatrix::zeros());
+        let wh = want.v2.0.unwrap_or(nalgebra::SMatrix::zeros());
+        let (mut g, mut h) = ([0.0; K], vec![0.0; K * K]);
+        let v = t.derivatives(x, p, &mut g, &mut h).expect("own route");
+        let scale = wh
+            .iter()
+            .chain(wg.iter())
+            .fold(want.re.abs(), |m, c| m.max(c.abs()));
+        let mut worst = (v - want.re).abs();
+        for a in 0..K {
+            worst = worst.max((g[a] - wg[(0, a)]).abs());
+            for b in 0..K {
+                worst = worst.max((h[a * K + b] - wh[(a, b)]).abs());
+            }
+        }
+        worst / scale
+    }
+
+    /// A clearance row (a sphere or a spheroid, a moving centre, a periodic image) and a
+    /// slope limit at random points.
+    fn rows_mismatch<const K: usize>(seed: &mut u64, aspect: f64) -> f64 {
+        use crate::scene::curve::{Clearance, SlopeLimit};
+        let c = Clearance {
+            particle: Particle::spheroid(aspect),
+            centre: 0.2,
+            d_min: -0.3,
+            image: (uniform(seed) < 0.5).then_some(1.0),
+            moving: (uniform(seed) < 0.5).then_some(0),
+        };
+        let lins = |seed: &mut u64, c0: f64| {
+            [
+                lin(seed, K, c0, 0.4),
+                lin(seed, K, 0.5, 3.0),
+                lin(seed, K, 0.0, 30.0),
+            ]
+        };
+        let geom = NodeGeom {
+            chart: Chart::RofZ,
+            f: lins(seed, 1.0),
+            p: lins(seed, 0.3),
+            spacing: Some(lin(seed, K, 2.2, 0.1)),
+            centres: vec![lin(seed, K, 0.1, 0.1)],
+        };
+        let x: [f64; K] = std::array::from_fn(|_| uniform(seed) - 0.5);
+        let slope = SlopeLimit { max_slope: 4.0 };
+        let steps = (lin(seed, K, 0.1, 0.2), lin(seed, K, 1.0, 0.2));
+        own_route_mismatch(&c, &geom, &x).max(own_route_mismatch(&slope, &steps, &x))
+    }
+
+    /// Round-off of the two routes' sums (worst measured over these 1200 cases: 1.4e-15).
+    const ROWS_TOL: f64 = 4e-15;
+
+    /// The clearance and slope rows' own routes (a dual number over their two affine
+    /// inputs, pulled back) against one dual number over all variables.
+    #[test]
+    fn rows_through_their_inputs_equal_one_dual_number_over_all_variables() {
+        let mut seed = 11;
+        let mut worst = 0.0f64;
+        for _ in 0..200 {
+            for aspect in [1.0, 1.7] {
+                worst = worst.max(rows_mismatch::<3>(&mut seed, aspect));
+                worst = worst.max(rows_mismatch::<8>(&mut seed, aspect));
+                worst = worst.max(rows_mismatch::<13>(&mut seed, aspect));
+            }
+        }
+        eprintln!("rows: worst mismatch {worst:e}");
+        assert!(worst <= ROWS_TOL, "worst mismatch {worst:e}");
+    }
+
     #[test]
     fn parts_equal_one_dual_number_over_all_variables() {
         let mut seed = 7;

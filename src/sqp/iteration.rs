@@ -333,23 +333,64 @@ impl Run<'_> {
             qp_iterations: step.qp.iterations,
             elastic: step.elastic,
         };
+        self.log(record, floor, step.note.as_deref().unwrap_or(""));
+    }
+
+    /// Keep `record` in the history, and print it if verbose.
+    fn log(&mut self, record: IterationRecord, floor: f64, note: &str) {
         if self.settings.verbose {
+            let r = &record.kkt;
             eprintln!(
                 "sqp {:4} f {:+.12e} stat {:.2e} (floor {floor:.1e}) feas {:.2e} comp {:.2e} \
-                 |p| {:.2e} delta {:.1e} qp {}{}{}",
-                it.k,
-                it.values.ev.f,
+                 |p| {:.2e} delta {:.1e} qp {}{}{note}",
+                record.iteration,
+                record.objective,
                 r.stationarity,
                 r.feasibility,
                 r.complementarity,
                 record.step_norm,
-                m.cx.delta,
-                step.qp.iterations,
-                if step.elastic { " elastic" } else { "" },
-                step.note.as_deref().unwrap_or("")
+                record.delta,
+                record.qp_iterations,
+                if record.elastic { " elastic" } else { "" },
             );
         }
         self.stats.history.push(record);
+    }
+
+    /// The convergence test at a new point before its Hessian is evaluated: the KKT
+    /// residuals with the multipliers of the step that led here. Near a solution Newton's
+    /// steps are so short that these pass about where the next QP's would (measured: the
+    /// two stationarity residuals agree to three digits at the last iterate of a warm
+    /// solve), so the last iterate costs first-order derivatives and no QP. Passing is a
+    /// KKT certificate whichever multipliers pass it.
+    fn settled(&mut self, it: &Iterate) -> Option<Stop> {
+        let s = self.settings;
+        let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, &it.lambda);
+        if r.feasibility > s.tol || r.complementarity > s.tol {
+            return None;
+        }
+        let floor = match r.stationarity > s.tol {
+            true => stationarity_floor(self.nlp, &self.layout, &it.values, &it.z),
+            false => 0.0,
+        };
+        if r.stationarity.is_nan() || r.stationarity > s.tol.max(floor) {
+            return None;
+        }
+        let record = IterationRecord {
+            iteration: it.k,
+            objective: it.values.ev.f,
+            kkt: r,
+            step_norm: 0.0,
+            step_length: 0.0,
+            delta: 0.0,
+            qp_iterations: 0,
+            elastic: false,
+        };
+        self.log(record, floor, " (no QP: the last step's multipliers)");
+        Some(Stop::new(
+            Status::Converged,
+            "KKT residuals below tolerance (with the last step's multipliers)".into(),
+        ))
     }
 
     /// The damping after a step of length `alpha`. Only near feasibility: there a cut step
@@ -372,7 +413,9 @@ impl Run<'_> {
         }
     }
 
-    /// Move to the accepted point and evaluate there.
+    /// Move to the accepted point and evaluate there: where the step came from close to a
+    /// solution ([`Self::near_solution`]), first-order derivatives, then the Hessian unless
+    /// the point already passes the convergence test.
     fn advance(
         &mut self,
         it: &mut Iterate,
@@ -381,29 +424,55 @@ impl Run<'_> {
     ) -> ControlFlow<Stop> {
         it.x = x_new;
         it.lambda = lambda_new;
-        self.evaluate(&it.x, &it.lambda, &mut it.values);
-        if !it.values.ev.is_finite() {
-            return ControlFlow::Break(Stop {
-                status: Status::NumericalFailure,
-                message: format!(
-                    "derivatives are not finite at iteration {}: the iterate left the domain of \
-                     the problem; start closer to a solution",
-                    it.k
-                ),
-                evaluated: false,
-            });
+        let (step, near) = (it.k, self.near_solution());
+        match near {
+            true => self.evaluate_first_order(&it.x, &mut it.values),
+            false => self.evaluate(&it.x, &it.lambda, &mut it.values),
         }
+        evaluable(&it.values, step)?;
         if it.values.ev.f < UNBOUNDED {
             return Stop::at(
                 Status::NumericalFailure,
                 format!(
-                    "the objective appears unbounded below (f = {:.3e} at iteration {}): add \
-                     bounds or constraints",
-                    it.values.ev.f, it.k
+                    "the objective appears unbounded below (f = {:.3e} at iteration {step}): \
+                     add bounds or constraints",
+                    it.values.ev.f
                 ),
             );
         }
         it.k += 1;
-        ControlFlow::Continue(())
+        if !near {
+            return ControlFlow::Continue(());
+        }
+        if let Some(stop) = self.settled(it) {
+            return ControlFlow::Break(stop);
+        }
+        self.evaluate(&it.x, &it.lambda, &mut it.values);
+        evaluable(&it.values, step)
     }
+
+    /// Whether the last iterate's residuals were at most √tol: Newton's convergence squares
+    /// them, so the step from there may land within tol, and the first-order test is worth
+    /// its fifth of an evaluation (measured at 1000 points); farther out it would be wasted.
+    fn near_solution(&self) -> bool {
+        let near = self.settings.tol.sqrt();
+        let last = self.stats.history.last();
+        last.is_some_and(|r| r.kkt.stationarity <= near && r.kkt.feasibility <= near)
+    }
+}
+
+/// A stop if the values at the point iteration `k` stepped to are not finite (it left the
+/// problem's domain).
+fn evaluable(values: &Values, k: usize) -> ControlFlow<Stop> {
+    if values.ev.is_finite() {
+        return ControlFlow::Continue(());
+    }
+    ControlFlow::Break(Stop {
+        status: Status::NumericalFailure,
+        message: format!(
+            "derivatives are not finite at iteration {k}: the iterate left the domain of the \
+             problem; start closer to a solution"
+        ),
+        evaluated: false,
+    })
 }

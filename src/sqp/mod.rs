@@ -223,6 +223,14 @@ impl<'a> Run<'a> {
         self.stats.timing.derivatives += t.elapsed().as_secs_f64();
     }
 
+    /// Evaluate the problem at x into `v` but for the Hessian (left empty).
+    pub(crate) fn evaluate_first_order(&mut self, x: &[f64], v: &mut Values) {
+        let t = Instant::now();
+        self.asm.evaluate_first_order(self.nlp, x, &mut v.ev);
+        self.layout.matrix(&v.ev.jac, &mut v.a);
+        self.stats.timing.derivatives += t.elapsed().as_secs_f64();
+    }
+
     /// Clamp onto the bounds, snapping values within round-off of a bound onto it.
     pub(crate) fn project(&self, x: &mut [f64]) {
         let nlp = self.nlp;

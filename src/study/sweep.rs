@@ -154,8 +154,11 @@ impl Branch<'_> {
             self.reused.fetch_add(keys.len(), Ordering::Relaxed);
             return keys.iter().map(|k| self.done[k].clone()).collect();
         }
-        let up = self.pass::<S>(0..self.us.len());
-        let down = self.pass::<S>((0..self.us.len()).rev());
+        // (The passes share nothing until compared: each on its own thread where one is free.)
+        let (up, down) = rayon::join(
+            || self.pass::<S>(0..self.us.len()),
+            || self.pass::<S>((0..self.us.len()).rev()),
+        );
         let mut recs = Vec::new();
         for ((sa, mut ra), (sb, mut rb)) in up.into_iter().zip(down) {
             let first = match (ra.energy(), rb.energy(), &sa, &sb) {
