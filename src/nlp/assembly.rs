@@ -268,14 +268,10 @@ impl Assembly {
         self.fill(nlp, x, Some(lambda), out);
     }
 
-    /// Evaluate f, ∇f, c and the Jacobian at `x`, not the Hessian (first-order dual
-    /// numbers): what a convergence test needs. `out.h` is left empty.
-    pub fn evaluate_first_order(&self, nlp: &Nlp, x: &[f64], out: &mut Evaluation) {
-        self.fill(nlp, x, None, out);
-    }
-
-    /// [`Self::evaluate`] with `lambda`, [`Self::evaluate_first_order`] without.
-    fn fill(&self, nlp: &Nlp, x: &[f64], lambda: Option<&[f64]>, out: &mut Evaluation) {
+    /// [`Self::evaluate`] with multipliers `lambda`; without them f, ∇f, c and the
+    /// Jacobian alone, by first-order dual numbers (what a convergence test needs), `out.h`
+    /// left empty.
+    pub(crate) fn fill(&self, nlp: &Nlp, x: &[f64], lambda: Option<&[f64]>, out: &mut Evaluation) {
         out.f = 0.0;
         let hnnz = lambda.map_or(0, |_| self.h_pattern.nnz());
         for (v, len) in [
@@ -356,7 +352,7 @@ mod tests {
         let (mut full, mut first) = (Evaluation::default(), Evaluation::default());
         let lambda = vec![0.7; asm.m];
         asm.evaluate(nlp, x, &lambda, &mut full);
-        asm.evaluate_first_order(nlp, x, &mut first);
+        asm.fill(nlp, x, None, &mut first);
         assert!(first.h.is_empty(), "no Hessian in a first-order evaluation");
         let rel = |a: &[f64], b: &[f64]| {
             let scale = a.iter().fold(1.0f64, |m, v| m.max(v.abs()));
@@ -376,7 +372,7 @@ mod tests {
         .fold(0.0, f64::max)
     }
 
-    /// Allowed relative mismatch: three times the worst measured.
+    /// Allowed relative mismatch: 3.5 times the worst measured (1.4e-15).
     const FIRST_ORDER_TOL: f64 = 5e-15;
 
     /// First-order dual numbers give the value, gradient, constraints and Jacobian of the

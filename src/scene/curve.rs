@@ -696,19 +696,24 @@ pub struct Clearance {
 }
 
 impl Clearance {
-    /// The node's r and its axial offset from the particle's centre at x, each with its
-    /// row over the local variables (both affine in them): the only inputs of the distance.
+    /// The axial offset from the particle's centre, −centre + Σ c·l: the node's z, less the
+    /// moving centre and the periodic image's shift where there are (one composition for
+    /// the value and for the derivatives' rows).
+    fn offset<'g>(&self, g: &'g NodeGeom) -> impl Iterator<Item = (&'g Lin, f64)> + use<'g> {
+        let z = std::iter::once((g.lins().z, 1.0));
+        let moving = self.moving.map(|j| (&g.centres[j], -1.0));
+        let image = self.image.zip(g.spacing.as_ref()).map(|(k, sp)| (sp, -k));
+        z.chain(moving).chain(image)
+    }
+
+    /// The node's r and its axial offset at x, each with its row over the local variables
+    /// (both affine in them): the only inputs of the distance.
     fn inputs(&self, x: &[f64], g: &NodeGeom) -> [Row; 2] {
-        let l = g.lins();
-        let mut dz = affine_row(x, l.z, 1.0);
-        dz.0 -= self.centre;
-        if let Some(j) = self.moving {
-            dz = add_row(dz, affine_row(x, &g.centres[j], -1.0));
-        }
-        if let (Some(k), Some(sp)) = (self.image, &g.spacing) {
-            dz = add_row(dz, affine_row(x, sp, -k));
-        }
-        [affine_row(x, l.r, 1.0), dz]
+        let start = (-self.centre, [0.0; MAX_LOCAL_ARITY]);
+        let dz = self
+            .offset(g)
+            .fold(start, |acc, (l, c)| add_row(acc, affine_row(x, l, c)));
+        [affine_row(x, g.lins().r, 1.0), dz]
     }
 }
 
@@ -732,15 +737,11 @@ fn add_row(a: Row, b: Row) -> Row {
 impl LocalTerm for Clearance {
     type Param = NodeGeom;
     fn eval<D: Scalar>(&self, x: &[D], g: &NodeGeom) -> D {
-        let l = g.lins();
-        let mut dz = l.z.eval(x) - self.centre;
-        if let Some(j) = self.moving {
-            dz -= g.centres[j].eval(x);
-        }
-        if let (Some(k), Some(sp)) = (self.image, g.spacing(x)) {
-            dz -= sp * k;
-        }
-        self.particle.distance(l.r.eval(x), dz) - self.d_min
+        let start = D::from(-self.centre);
+        let dz = self
+            .offset(g)
+            .fold(start, |acc, (l, c)| acc + l.eval(x) * c);
+        self.particle.distance(g.lins().r.eval(x), dz) - self.d_min
     }
 
     /// The distance over its two inputs, pulled back ([`through_affine`]): in a chain a

@@ -32,6 +32,20 @@ pub(crate) struct Iterate {
     k: usize,
 }
 
+/// The KKT test's residuals and verdict.
+struct KktTest {
+    r: Kkt,
+    /// The stationarity residual's round-off floor (0 where not needed).
+    floor: f64,
+    /// Feasible and complementary to tol.
+    feasible: bool,
+    /// Feasible, and stationary to tol or its floor.
+    passed: bool,
+}
+
+/// The stop message of a passed KKT test.
+const KKT_PASSED: &str = "KKT residuals below tolerance";
+
 /// Why the iteration stopped.
 pub(crate) struct Stop {
     pub status: Status,
@@ -280,14 +294,12 @@ impl Run<'_> {
     /// predicted decrease below `decrease_tol` at a feasible point of an unshifted model.
     fn converged(&mut self, it: &Iterate, m: &Model, step: &Step, lambda_new: &[f64]) -> Test {
         let s = self.settings;
-        let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, lambda_new);
-        let feasible = r.feasibility <= s.tol && r.complementarity <= s.tol;
-        // The round-off floor matters only once the rest of the KKT test passes.
-        let floor = if feasible && r.stationarity > s.tol {
-            stationarity_floor(self.nlp, &self.layout, &it.values, &it.z)
-        } else {
-            0.0
-        };
+        let KktTest {
+            r,
+            floor,
+            feasible,
+            passed,
+        } = self.kkt_test(it, lambda_new);
         let mut hp = vec![0.0; self.layout.n];
         self.asm.h_mul(m.h, &step.qp.p, &mut hp);
         let decrease = dot(&it.values.ev.g, &step.qp.p).abs() + dot(&step.qp.p, &hp).abs();
@@ -306,8 +318,8 @@ impl Run<'_> {
             ));
         }
         let threshold = s.decrease_tol * (1.0 + it.values.ev.f.abs());
-        let message = if feasible && r.stationarity <= s.tol.max(floor) {
-            "KKT residuals below tolerance".to_string()
+        let message = if passed {
+            KKT_PASSED.to_string()
         } else if feasible && !step.elastic && m.cx.delta == 0.0 && decrease <= threshold {
             format!(
                 "feasible, and the predicted decrease {decrease:.1e} is below decrease_tol·(1 + \
@@ -319,6 +331,26 @@ impl Run<'_> {
             return Test::Continue;
         };
         Test::Converged(Stop::new(Status::Converged, message))
+    }
+
+    /// The KKT part of the convergence test at x with the iterate's QP duals and
+    /// multipliers `lambda`: feasible and complementary to tol, stationary to tol or to its
+    /// round-off floor (computed only where the rest passes).
+    fn kkt_test(&self, it: &Iterate, lambda: &[f64]) -> KktTest {
+        let s = self.settings;
+        let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, lambda);
+        let feasible = r.feasibility <= s.tol && r.complementarity <= s.tol;
+        let floor = if feasible && r.stationarity > s.tol {
+            stationarity_floor(self.nlp, &self.layout, &it.values, &it.z)
+        } else {
+            0.0
+        };
+        KktTest {
+            r,
+            floor,
+            feasible,
+            passed: feasible && r.stationarity <= s.tol.max(floor),
+        }
     }
 
     /// One row of the history (and of the verbose log).
@@ -364,18 +396,11 @@ impl Run<'_> {
     /// solve), so the last iterate costs first-order derivatives and no QP. Passing is a
     /// KKT certificate whichever multipliers pass it.
     fn settled(&mut self, it: &Iterate) -> Option<Stop> {
-        let s = self.settings;
-        let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, &it.lambda);
-        if r.feasibility > s.tol || r.complementarity > s.tol {
+        let t = self.kkt_test(it, &it.lambda);
+        if !t.passed {
             return None;
         }
-        let floor = match r.stationarity > s.tol {
-            true => stationarity_floor(self.nlp, &self.layout, &it.values, &it.z),
-            false => 0.0,
-        };
-        if r.stationarity.is_nan() || r.stationarity > s.tol.max(floor) {
-            return None;
-        }
+        let (r, floor) = (t.r, t.floor);
         let record = IterationRecord {
             iteration: it.k,
             objective: it.values.ev.f,
@@ -389,7 +414,7 @@ impl Run<'_> {
         self.log(record, floor, " (no QP: the last step's multipliers)");
         Some(Stop::new(
             Status::Converged,
-            "KKT residuals below tolerance (with the last step's multipliers)".into(),
+            format!("{KKT_PASSED} (with the last step's multipliers)"),
         ))
     }
 

@@ -217,16 +217,19 @@ impl<'a> Run<'a> {
 
     /// Evaluate the problem at x (with multipliers λ) into `v`.
     pub(crate) fn evaluate(&mut self, x: &[f64], lambda: &[f64], v: &mut Values) {
-        let t = Instant::now();
-        self.asm.evaluate(self.nlp, x, lambda, &mut v.ev);
-        self.layout.matrix(&v.ev.jac, &mut v.a);
-        self.stats.timing.derivatives += t.elapsed().as_secs_f64();
+        self.fill(x, Some(lambda), v);
     }
 
     /// Evaluate the problem at x into `v` but for the Hessian (left empty).
     pub(crate) fn evaluate_first_order(&mut self, x: &[f64], v: &mut Values) {
+        self.fill(x, None, v);
+    }
+
+    /// The assembly's evaluation (with the Hessian where λ is given) and the QP matrix,
+    /// timed.
+    fn fill(&mut self, x: &[f64], lambda: Option<&[f64]>, v: &mut Values) {
         let t = Instant::now();
-        self.asm.evaluate_first_order(self.nlp, x, &mut v.ev);
+        self.asm.fill(self.nlp, x, lambda, &mut v.ev);
         self.layout.matrix(&v.ev.jac, &mut v.a);
         self.stats.timing.derivatives += t.elapsed().as_secs_f64();
     }
