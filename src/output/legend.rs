@@ -1,7 +1,8 @@
 //! The legend of a plot: entries in rich text with a sample of each series' line and marker,
 //! boxed in the corner of the plotting area that covers the fewest data points; if every
 //! corner covers some, the plot gains headroom and the legend goes on top. Plots with shaded
-//! regions put it beside the chart instead.
+//! regions, and plots whose legend would need more than doubling the y range, put it beside
+//! the chart instead.
 
 use super::PlotError;
 use super::plot::{Chart, Region, Series, Style, color_of};

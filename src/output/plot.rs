@@ -198,23 +198,48 @@ impl Plot {
         )
     }
 
-    /// Pixel size: a column wide, 3:4 high, or the data's aspect for equal-aspect plots.
+    /// Pixel size: a column wide and 3:4 high, or of the data's aspect for equal-aspect
+    /// plots, widened by a legend beside the chart.
     pub fn size(&self) -> (u32, u32) {
+        self.size_with(self.beside())
+    }
+
+    /// [`Self::size`] with `beside` pixels for a legend right of the chart.
+    fn size_with(&self, beside: f64) -> (u32, u32) {
         let w = COLUMN_WIDTH_IN * DPI;
         if !self.equal_aspect {
-            return ((w + self.beside()) as u32, (w * ASPECT) as u32);
+            return ((w + beside) as u32, (w * ASPECT) as u32);
         }
         let ((x0, x1), (y0, y1)) = self.data_ranges();
         let ratio = ((y1 - y0) / (x1 - x0)).clamp(0.3, 3.0);
         let (left, bottom) = axis_space((y0, y1));
         let h = (w - left - px(6.0)) * ratio + bottom + px(6.0);
-        (w as u32, h.round() as u32)
+        ((w + beside) as u32, h.round() as u32)
     }
 
-    /// The legend drawn beside the chart (where the plot has regions).
+    /// The legend drawn beside the chart: where the plot has regions, or where a legend
+    /// inside it would need more than [`MAX_LEGEND_HEADROOM`] of headroom.
     fn legend_beside(&self) -> Option<super::legend::Legend> {
         let l = super::legend::Legend::of(&self.series, &self.regions, px(LEGEND_PT));
-        l.filter(|_| !self.regions.is_empty())
+        l.filter(|_| !self.regions.is_empty() || self.inside_headroom() > MAX_LEGEND_HEADROOM)
+    }
+
+    /// The headroom (fraction of the y range added on top) a legend inside the chart
+    /// needs so as to cover no data: 0 where a corner is free or there is no legend.
+    /// Measured on a scratch bitmap of the plot's size without a legend beside it.
+    fn inside_headroom(&self) -> f64 {
+        let Some(legend) = super::legend::Legend::of(&self.series, &[], px(LEGEND_PT)) else {
+            return 0.0;
+        };
+        register();
+        let (w, h) = self.size_with(0.0);
+        let mut buf = vec![0u8; 3 * w as usize * h as usize];
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let ranges = self.data_ranges();
+        let Ok(chart) = chart_on(&root, 0.0, ranges, axis_space(ranges.1)) else {
+            return 0.0;
+        };
+        legend.headroom(&chart, &self.series).unwrap_or(0.0)
     }
 
     /// Pixels added right of the chart for a legend beside it (0 if none).
@@ -269,6 +294,32 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
+/// A legend inside the chart may at most double the y range (add this fraction of it on
+/// top); one that needs more goes beside the chart. Of the committed plots those that read
+/// well needed at most 0.71; those that needed 1.24 and 1.65 ran their axes far past the
+/// data (a wrapped fraction to 2.3, errors of at most 10^-1 to 10^10).
+const MAX_LEGEND_HEADROOM: f64 = 1.0;
+
+/// The chart on `root` over `ranges` ((x0, x1), (y0, y1)), with `beside` pixels right of
+/// it for a legend and (left, bottom) pixels for the axes' ticks and labels.
+fn chart_on<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, Shift>,
+    beside: f64,
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+    (left, bottom): (f64, f64),
+) -> Result<Chart<'a, DB>, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    ChartBuilder::on(root)
+        .margin_top(px(6.0) as u32)
+        .margin_right((px(6.0) + beside) as u32)
+        .x_label_area_size(bottom as u32)
+        .y_label_area_size(left as u32)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)
+}
+
 impl Plot {
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
     where
@@ -280,27 +331,15 @@ impl Plot {
             true => None,
             false => super::legend::Legend::of(&self.series, &[], px(LEGEND_PT)),
         };
-        let ((x0, x1), (mut y0, mut y1)) = self.data_ranges();
+        let (x, (y0, y1)) = self.data_ranges();
         let (left, bottom) = axis_space((y0, y1));
-        let mut chart = ChartBuilder::on(&root)
-            .margin_top(px(6.0) as u32)
-            .margin_right((px(6.0) + beside) as u32)
-            .x_label_area_size(bottom as u32)
-            .y_label_area_size(left as u32)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
+        let mut chart = chart_on(&root, beside, (x, (y0, y1)), (left, bottom))?;
         // Room for the legend where it would cover data: more headroom, drawn again.
         if let Some(l) = &legend
             && let Some(grow) = l.headroom(&chart, &self.series)
         {
-            (y0, y1) = (y0, y1 + grow * (y1 - y0));
-            chart = ChartBuilder::on(&root)
-                .margin_top(px(6.0) as u32)
-                .margin_right((px(6.0) + beside) as u32)
-                .x_label_area_size(bottom as u32)
-                .y_label_area_size(left as u32)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(draw_err)?;
+            let y = (y0, y1 + grow * (y1 - y0));
+            chart = chart_on(&root, beside, (x, y), (left, bottom))?;
         }
         let font = ("sans-serif", px(TICK_PT)).into_font();
         chart
@@ -476,4 +515,49 @@ where
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{COLUMN_WIDTH_IN, DPI, MAX_LEGEND_HEADROOM, Plot, Series};
+
+    /// Lines filling the plot from corner to corner (every corner of the chart is covered).
+    fn crossing_lines(n: usize) -> Vec<Series> {
+        (0..n)
+            .map(|k| {
+                let pts = (0..=20)
+                    .map(|i| (i as f64, (i as f64 - 10.0).abs() + k as f64 * 0.1))
+                    .collect();
+                Series::computed(format!("series {k}"), pts)
+            })
+            .collect()
+    }
+
+    /// Eight entries over data in every corner need more headroom than an axis may gain,
+    /// so the legend goes beside the chart (which widens the picture by its box); one entry
+    /// over a line that leaves a corner free stays inside, the picture a column wide.
+    #[test]
+    fn a_legend_needing_much_headroom_goes_beside_the_chart() {
+        let column = (COLUMN_WIDTH_IN * DPI) as u32;
+        let crowded = Plot {
+            series: crossing_lines(8),
+            ..Plot::default()
+        };
+        let need = crowded.inside_headroom();
+        assert!(need > MAX_LEGEND_HEADROOM, "headroom inside {need}");
+        assert!(
+            crowded.size().0 > column,
+            "legend beside: wider than a column"
+        );
+        let sparse = Plot {
+            series: vec![Series::computed("one", vec![(0.0, 0.0), (1.0, 0.2)])],
+            ..Plot::default()
+        };
+        assert_eq!(
+            sparse.inside_headroom(),
+            0.0,
+            "a free corner needs no headroom"
+        );
+        assert_eq!(sparse.size().0, column, "legend inside: a column wide");
+    }
 }
