@@ -201,7 +201,7 @@ impl Plot {
     /// Pixel size: a column wide and 3:4 high, or of the data's aspect for equal-aspect
     /// plots, widened by a legend beside the chart.
     pub fn size(&self) -> (u32, u32) {
-        self.size_with(self.beside())
+        self.size_with(self.beside().map_or(0.0, |b| b.width))
     }
 
     /// [`Self::size`] with `beside` pixels for a legend right of the chart.
@@ -215,13 +215,6 @@ impl Plot {
         let (left, bottom) = axis_space((y0, y1));
         let h = (w - left - px(6.0)) * ratio + bottom + px(6.0);
         ((w + beside) as u32, h.round() as u32)
-    }
-
-    /// The legend drawn beside the chart: where the plot has regions, or where a legend
-    /// inside it would need more than [`MAX_LEGEND_HEADROOM`] of headroom.
-    fn legend_beside(&self) -> Option<super::legend::Legend> {
-        let l = super::legend::Legend::of(&self.series, &self.regions, px(LEGEND_PT));
-        l.filter(|_| !self.regions.is_empty() || self.inside_headroom() > MAX_LEGEND_HEADROOM)
     }
 
     /// The headroom (fraction of the y range added on top) a legend inside the chart
@@ -242,25 +235,36 @@ impl Plot {
         legend.headroom(&chart, &self.series).unwrap_or(0.0)
     }
 
-    /// Pixels added right of the chart for a legend beside it (0 if none).
-    fn beside(&self) -> f64 {
-        let Some(l) = self.legend_beside() else {
-            return 0.0;
-        };
+    /// The legend drawn beside the chart, if any: where the plot has regions, or where a
+    /// legend inside it would need more than [`MAX_LEGEND_HEADROOM`] of headroom. Decided
+    /// once per picture: the headroom is measured on a scratch chart of its size.
+    fn beside(&self) -> Option<Beside> {
+        let legend = super::legend::Legend::of(&self.series, &self.regions, px(LEGEND_PT))?;
+        if self.regions.is_empty() && self.inside_headroom() <= MAX_LEGEND_HEADROOM {
+            return None;
+        }
         register();
         let mut buf = vec![0u8; 3 * 16 * 16];
         let area = BitMapBackend::with_buffer(&mut buf, (16, 16)).into_drawing_area();
-        l.box_size(&area).0 + px(6.0)
+        let width = legend.box_size(&area).0 + px(6.0);
+        Some(Beside { legend, width })
     }
 
     /// Write `<base>.svg` and `<base>.png`.
     pub fn write(&self, base: &Path) -> Result<(), PlotError> {
         register();
         PlotError::create_parent(base)?;
-        let size = self.size();
+        let beside = self.beside();
+        let size = self.size_with(beside.as_ref().map_or(0.0, |b| b.width));
         let (svg, png) = (with_suffix(base, "svg"), with_suffix(base, "png"));
-        self.draw(SVGBackend::new(&svg, size).into_drawing_area())?;
-        self.draw(BitMapBackend::new(&png, size).into_drawing_area())?;
+        self.draw(
+            SVGBackend::new(&svg, size).into_drawing_area(),
+            beside.as_ref(),
+        )?;
+        self.draw(
+            BitMapBackend::new(&png, size).into_drawing_area(),
+            beside.as_ref(),
+        )?;
         Ok(())
     }
 }
@@ -294,6 +298,12 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
+/// A legend beside the chart and the pixels it adds right of it.
+struct Beside {
+    legend: super::legend::Legend,
+    width: f64,
+}
+
 /// A legend inside the chart may at most double the y range (add this fraction of it on
 /// top); one that needs more goes beside the chart. Of the committed plots those that read
 /// well needed at most 0.71; those that needed 1.24 and 1.65 ran their axes far past the
@@ -321,15 +331,20 @@ where
 }
 
 impl Plot {
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>
+    /// Draw the picture on `root`, its legend `outside` the chart if given (else inside).
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+        outside: Option<&Beside>,
+    ) -> Result<(), PlotError>
     where
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE).map_err(draw_err)?;
-        let beside = self.beside();
-        let legend = match beside > 0.0 {
-            true => None,
-            false => super::legend::Legend::of(&self.series, &[], px(LEGEND_PT)),
+        let beside = outside.map_or(0.0, |b| b.width);
+        let legend = match outside {
+            Some(_) => None,
+            None => super::legend::Legend::of(&self.series, &[], px(LEGEND_PT)),
         };
         let (x, (y0, y1)) = self.data_ranges();
         let (left, bottom) = axis_space((y0, y1));
@@ -361,9 +376,9 @@ impl Plot {
         if let Some(l) = legend {
             l.draw(&chart, &self.series)?;
         }
-        if let Some(l) = self.legend_beside() {
+        if let Some(b) = outside {
             let x = root.dim_in_pixel().0 as f64 - beside;
-            l.draw_at(&root, (x, px(6.0)), &self.series)?;
+            b.legend.draw_at(&root, (x, px(6.0)), &self.series)?;
         }
         self.draw_axis_labels(&root, (left, bottom), beside)?;
         root.present().map_err(draw_err)

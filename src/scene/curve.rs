@@ -874,7 +874,9 @@ pub struct SlopeLimit {
 }
 
 impl SlopeLimit {
-    fn row<D: Scalar>(&self, df: D, dp: D) -> D {
+    /// The row's value from the two differences it bounds: its slack, ≥ 0 where the slope
+    /// is within the limit.
+    fn slack<D: Scalar>(&self, df: D, dp: D) -> D {
         let sp = dp * self.max_slope;
         sp - df * df / sp
     }
@@ -883,7 +885,7 @@ impl SlopeLimit {
 impl LocalTerm for SlopeLimit {
     type Param = (Lin, Lin);
     fn eval<D: Scalar>(&self, x: &[D], (df, dp): &(Lin, Lin)) -> D {
-        self.row(df.eval(x), dp.eval(x))
+        self.slack(df.eval(x), dp.eval(x))
     }
 
     /// The row over its two inputs, pulled back ([`through_affine`]).
@@ -896,7 +898,7 @@ impl LocalTerm for SlopeLimit {
     ) -> Option<f64> {
         let inputs = [affine_row(x, df, 1.0), affine_row(x, dp, 1.0)];
         Some(through_affine(inputs, x.len(), g, h, |[f, p]| {
-            self.row(f, p)
+            self.slack(f, p)
         }))
     }
 }
