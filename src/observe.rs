@@ -31,7 +31,13 @@ pub struct Observed {
     pub spacing: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact_force: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// (Serialised apart from the record's `branch`, the equilibrium's, which says the
+    /// same for a tube.)
+    #[serde(
+        default,
+        rename = "spacing_branch",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub branch: Option<Branch>,
     /// Chain: spacings, contact forces and wrapped fractions of every particle.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -111,11 +111,11 @@ fn a_derived_delta_e_has_combined_error_bars_and_physical_columns() {
     assert!((first("dE_dL_kT_per_nm") - 2.0 * first("dE_dL")).abs() < 1e-12);
     assert!((first("range_nm") - 1.0).abs() < 1e-12);
     assert!((first("U_kT_per_nm2") - 0.6).abs() < 1e-12);
-    // A single-particle table has no tube columns.
+    // A single-particle table has no tube columns (every table has the equilibrium's
+    // `branch`).
     let s = read_csv(&dir.path().join("single").join("results.csv"));
     assert!(
-        !s.0.iter()
-            .any(|h| h == "L" || h.starts_with("dE_dL") || h == "branch"),
+        !s.0.iter().any(|h| h == "L" || h.starts_with("dE_dL")),
         "{:?}",
         s.0
     );

@@ -32,7 +32,25 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
     let (status, msg, it, t) = (r.status, &r.message, r.iterations, r.time_s);
     let _ = writeln!(w, "status     {status} ({msg}), {it} iterations, {t:.3} s");
     if let Some(p) = r.phase {
-        let _ = writeln!(w, "phase      {p}");
+        let b = r
+            .branch
+            .map(|b| format!(", {b} branch"))
+            .unwrap_or_default();
+        let _ = writeln!(
+            w,
+            "phase      {p}{b} (the equilibrium: the lowest state found)"
+        );
+    }
+    for m in r.branches.iter().filter(|b| b.metastable) {
+        let l = m
+            .spacing
+            .map(|l| format!(", L = {l:.4}"))
+            .unwrap_or_default();
+        let _ = writeln!(
+            w,
+            "metastable {} branch, E = {:.6}, x = {:.4}{l}",
+            m.branch, m.energy, m.wrapped_fraction
+        );
     }
     if let Some(e) = r.energy_enveloped {
         let _ = writeln!(w, "E_env      {e:.6} (the enveloped state)");

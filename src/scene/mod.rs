@@ -12,6 +12,7 @@
 //! Adding a scene: a file with a marker type implementing [`Scene`], a variant of
 //! [`crate::config::SceneKind`], and its arm in [`with_scene!`].
 
+pub mod branches;
 pub mod chain;
 pub mod curve;
 pub mod drive;
@@ -32,6 +33,7 @@ pub use drive::{better, cold, from_neighbour, warm};
 pub(crate) fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
+pub use branches::BranchKind;
 pub use follow::BranchEnd;
 pub use roles::{Problem, Role, Roles};
 
@@ -175,6 +177,17 @@ pub trait Scene: Sized + Send + Sync + 'static {
     }
     /// The analytic starts a cold solve tries (the better state wins).
     fn cold_starts(spec: &Spec<Self::Options>) -> Vec<Result<Start<Self>, SceneError>>;
+    /// The starts of every branch the scene can have at `spec`, each solved on its own when
+    /// all branches of a point are searched ([`branches::search`]); the cold starts unless
+    /// the scene has more branches than they reach.
+    fn branch_starts(spec: &Spec<Self::Options>) -> Vec<Result<Start<Self>, SceneError>> {
+        Self::cold_starts(spec)
+    }
+    /// The branch of a physical state showing `observed`: by its wrapping unless the scene
+    /// tells its branches otherwise.
+    fn branch(state: &State<Self>, observed: &Observed) -> BranchKind {
+        BranchKind::of_wrapping(observed.wrapped_fraction, state.tight_neck())
+    }
     /// Whether a state of `prev` can warm-start `next` on its own grid.
     fn same_grid(prev: &Spec<Self::Options>, next: &Spec<Self::Options>) -> bool;
     /// A start for `spec` shaped like the state `prev` (on a grid fitted to it).

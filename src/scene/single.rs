@@ -42,6 +42,15 @@ pub const COLD_CAP_ANGLE: f64 = 75f64.to_radians();
 /// The second cold start's polar angle under tension: x ≈ 0.25, the partially wrapped
 /// states at σ̃ = 1 and u ≈ 3 (x = 0.25 … 0.3 at ρ = 0.005 … 0.02).
 pub const TENSION_COLD_ANGLE: f64 = 60f64.to_radians();
+/// The partially wrapped branch's start: half wrapped (the states under tension at
+/// ρ = 0.05, σ̃ = 0.5, u = 2.9 have x = 0.50; every start from 75° to 130° reaches them).
+pub const PARTIAL_ANGLE: f64 = 100f64.to_radians();
+/// The deep branch's start (from 150° on the deep state x = 0.95 is reached there; 75° …
+/// 165° reach the spheroid's deep state at ρ = 0.01, u = 1.5, which 20° and 40° miss).
+pub const DEEP_ANGLE: f64 = 150f64.to_radians();
+/// A branch start this close (radians) to a cold start's angle is left out: it reaches
+/// the same state.
+pub const SAME_START_ANGLE: f64 = 10f64.to_radians();
 /// The wrapped layout needs a profile turning at least this much steeper than the flare
 /// junction's angle.
 pub const WRAPPED_MIN_EXCESS: f64 = 0.1;
@@ -148,6 +157,37 @@ pub fn fit(spec: &SingleSpec, layout: Layout, shape: &Shape) -> Result<Grid, Sce
             })
         }
     }
+}
+
+/// The polar angles of the cold starts: one that grows with u; under tension a partially
+/// wrapped one; for a spheroid one wrapped as far as its tip's curvature allows.
+fn cold_angles(spec: &SingleSpec) -> Vec<f64> {
+    let mut angles = vec![cold_angle(spec.u)];
+    if spec.options.sigma > 0.0 {
+        angles.push(TENSION_COLD_ANGLE);
+    }
+    // A spheroid's tip binds from u = 2α² in the contact limit (its curvature is α): the
+    // sphere's wrapping angle at u/α² is the start of a barely wrapped tip.
+    let p = spec.options.particle;
+    if !p.is_sphere() {
+        angles.push(cold_angle(spec.u / (p.aspect * p.aspect)));
+    }
+    angles
+}
+
+/// The analytic start wrapped to the polar angle `th`: in the cap layout below
+/// [`COLD_CAP_ANGLE`], else in the wrapped one.
+fn start_at(spec: &SingleSpec, th: f64) -> Result<Start<Single>, SceneError> {
+    let layout = match th < COLD_CAP_ANGLE {
+        true => Layout::Cap,
+        false => Layout::Wrapped,
+    };
+    let o = &spec.options;
+    start_in(
+        spec,
+        layout,
+        &cap_and_catenoid(th, o.outer_radius, o.particle),
+    )
 }
 
 /// The start vector of `model`: `shape` interpolated onto its grid.
@@ -289,29 +329,22 @@ impl Scene for Single {
     /// partial over a range of u, where the deep start finds a metastable state); for a
     /// spheroid also a cap wrapped as far as its tip's curvature allows.
     fn cold_starts(spec: &SingleSpec) -> Vec<Result<Start<Single>, SceneError>> {
-        let r_out = spec.options.outer_radius;
-        let at = |th: f64| {
-            let layout = match th < COLD_CAP_ANGLE {
-                true => Layout::Cap,
-                false => Layout::Wrapped,
-            };
-            start_in(
-                spec,
-                layout,
-                &cap_and_catenoid(th, r_out, spec.options.particle),
-            )
-        };
-        let mut starts = vec![at(cold_angle(spec.u))];
-        if spec.options.sigma > 0.0 {
-            starts.push(at(TENSION_COLD_ANGLE));
+        cold_angles(spec)
+            .into_iter()
+            .map(|th| start_at(spec, th))
+            .collect()
+    }
+
+    /// The cold starts and one half wrapped and one deeply wrapped cap, each branch's
+    /// start (the angles of the others left out where a cold start is as near).
+    fn branch_starts(spec: &SingleSpec) -> Vec<Result<Start<Single>, SceneError>> {
+        let mut angles = cold_angles(spec);
+        for th in [PARTIAL_ANGLE, DEEP_ANGLE] {
+            if angles.iter().all(|a| (a - th).abs() > SAME_START_ANGLE) {
+                angles.push(th);
+            }
         }
-        // A spheroid's tip binds from u = 2α² in the contact limit (its curvature is α): the
-        // sphere's wrapping angle at u/α² is the start of a barely wrapped tip.
-        let p = spec.options.particle;
-        if !p.is_sphere() {
-            starts.push(at(cold_angle(spec.u / (p.aspect * p.aspect))));
-        }
-        starts
+        angles.into_iter().map(|th| start_at(spec, th)).collect()
     }
 
     fn same_grid(prev: &SingleSpec, next: &SingleSpec) -> bool {

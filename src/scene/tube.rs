@@ -13,7 +13,9 @@ use super::curve::{
 };
 use super::roles::{Problem, Role};
 use super::spacing::{Spacing, contact};
-use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
+use super::{
+    BranchKind, Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep,
+};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
@@ -425,6 +427,15 @@ impl Scene for Tube {
             x0,
             multipliers: None,
         })
+    }
+
+    /// The spacing's branch (shallow or deep); a tight neck is its own.
+    fn branch(state: &TubeState, observed: &Observed) -> BranchKind {
+        match (state.tight_neck(), observed.branch) {
+            (true, _) => BranchKind::TightNeck,
+            (false, Some(Branch::Shallow)) => BranchKind::Shallow,
+            _ => BranchKind::Deep,
+        }
     }
 
     fn observe(state: &TubeState) -> Observed {

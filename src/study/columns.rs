@@ -7,7 +7,9 @@ use crate::config::{Config, SceneKind, Units};
 use crate::observe::Observed;
 use crate::output::num;
 use crate::scene::Role;
+use crate::scene::branches::{DEEP_FRACTION, WEAK_FRACTION};
 use crate::scene::chain::ChainRecord;
+use crate::scene::tube::BRANCH_GAP;
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -226,6 +228,24 @@ fn leading(
             "open (necks open), tight_neck (a neck on the membrane thickness) or enveloped",
             Box::new(|r| r.phase.map(|p| p.to_string()).unwrap_or_default()),
         ),
+        Column::text(
+            "branch",
+            &format!(
+                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck), tight_neck, shallow (tube: L < 2a + {BRANCH_GAP}), enveloped"
+            ),
+            Box::new(|r| r.branch.map(|b| b.to_string()).unwrap_or_default()),
+        ),
+        Column::text(
+            "branch_metastable",
+            "the branch of the lowest metastable state found at this point (a local minimum above the equilibrium; every one is listed in summary.json's branches), empty if none",
+            Box::new(|r| r.lowest_metastable().map(|b| b.branch.to_string()).unwrap_or_default()),
+        ),
+        Column::number(
+            "E_metastable",
+            "energy of that metastable state (same basis as E)",
+            Unit::Energy,
+            Arc::new(|r| r.lowest_metastable().map(|b| b.energy)),
+        ),
         Column::number(
             "E",
             "energy E_be + E_ad (+ E_te under tension, + E_rep with a repulsion; tube: per particle; chain: the whole chain)",
@@ -353,14 +373,6 @@ fn tube_columns() -> Vec<Column> {
             "dE/dL where L is held (on its bound, or pinned), else empty",
             Unit::Force,
             |o| o.contact_force,
-        ),
-        Column::text(
-            "branch",
-            "shallow (L near 2R) or deep",
-            Box::new(|r| {
-                let b = r.values.as_ref().and_then(|v| v.observed.branch);
-                b.map_or(String::new(), |b| b.name().to_string())
-            }),
         ),
         obs(
             "neck_radius",

@@ -29,27 +29,47 @@ pub use shard::{Shard, ShardError, merge};
 
 use crate::config::{Config, Study};
 use crate::error::Error;
-use crate::scene::{Scene, SceneError, Spec, State, cold, from_neighbour};
+use crate::scene::branches::search;
+use crate::scene::{Scene, SceneError, Spec, State, from_neighbour};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Solve one state of a study (cold, or continued from `prev`), with the error estimate
+/// How a point of a sweep is reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reach {
+    /// Every branch searched there, and the continuation from the neighbour (if any).
+    Search,
+    /// The continuation from the neighbour alone (a sweep's second pass, whose points the
+    /// first pass searched), a search where there is none.
+    Continue,
+}
+
+/// Solve one point of a study: every branch searched there (and continued from `prev`, if
+/// given), the lowest physical state the answer, with the error estimate
 /// from the half grid if the config asks for it; `fingerprint` is the run's identity.
 pub fn solve_state<S: Scene>(
     cfg: &Config,
     fingerprint: &str,
     spec: &Spec<S::Options>,
     prev: Option<&State<S>>,
+    reach: Reach,
 ) -> Result<(State<S>, StateRecord), SceneError> {
     let t = Instant::now();
     let settings = &cfg.solver;
-    let st = match prev {
-        Some(p) => from_neighbour(spec, settings, p)?,
-        None => cold(spec, settings)?,
+    // (A neighbour's continuation is one more candidate, not the answer: the branches are
+    // searched at every point, so the answer does not depend on the sweep's range.)
+    let extra = match prev {
+        Some(p) => vec![from_neighbour(spec, settings, p)?],
+        None => Vec::new(),
     };
-    let mut rec = StateRecord::of(spec, &st, fingerprint);
+    let mut states = match (reach, prev.is_some()) {
+        (Reach::Continue, true) => extra,
+        _ => search(spec, settings, extra)?,
+    };
+    let mut rec = StateRecord::of_states(spec, &states, fingerprint);
+    let st = states.swap_remove(0);
     // (Skipped when the half grid would be below the scene's minimum.)
     let half = spec.with_points(spec.points / 2);
     let open = rec.phase.is_some_and(|p| p != Phase::Enveloped);
@@ -85,7 +105,7 @@ pub fn solve_one(cfg: &Config, rho: f64, u: f64) -> Result<StateRecord, SceneErr
     crate::with_scene!(cfg.scene.kind, S => {
         let spec = Spec::with_options(rho, u, cfg.grid.points, S::options(cfg));
         let fingerprint = Identity::of(cfg).fingerprint();
-        solve_state::<S>(cfg, &fingerprint, &spec, None).map(|(_, rec)| rec)
+        solve_state::<S>(cfg, &fingerprint, &spec, None, Reach::Search).map(|(_, rec)| rec)
     })
 }
 

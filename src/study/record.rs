@@ -5,7 +5,8 @@
 use super::estimate::ErrorEstimate;
 use crate::observe::Observed;
 use crate::physics::{Enveloped, enveloped};
-use crate::scene::{BranchEnd, Checkpoint, Role, Scene, Spec, State, Verdict};
+use crate::scene::branches::Mark;
+use crate::scene::{BranchEnd, BranchKind, Checkpoint, Role, Scene, Spec, State, Verdict};
 use crate::sqp::{ActiveKind, ConstraintRef, Status};
 use serde::{Deserialize, Serialize};
 
@@ -135,6 +136,32 @@ pub struct LastIterate {
     pub adhesion: Option<f64>,
 }
 
+/// One physical state found at a point, as its record lists it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct BranchState {
+    pub branch: BranchKind,
+    pub phase: Phase,
+    pub energy: f64,
+    pub wrapped_fraction: f64,
+    /// The (first) particle spacing L, where the scene has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<f64>,
+    /// The lowest state found: the one whose numbers the record gives.
+    pub equilibrium: bool,
+    /// A local minimum above the equilibrium.
+    pub metastable: bool,
+}
+
+impl BranchState {
+    fn mark(&self) -> Mark {
+        Mark {
+            energy: self.energy,
+            wrapped_fraction: self.wrapped_fraction,
+            spacings: self.spacing.into_iter().collect(),
+        }
+    }
+}
+
 fn sphere() -> f64 {
     1.0
 }
@@ -160,6 +187,13 @@ pub struct StateRecord {
     /// What the physical answer is (None if there is none).
     #[serde(default)]
     pub phase: Option<Phase>,
+    /// The branch of the physical answer (None if there is none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch: Option<BranchKind>,
+    /// Every physical state found at this point, lowest first: the equilibrium (the
+    /// record's own numbers) and the metastable states above it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub branches: Vec<BranchState>,
     /// The enveloped state's energy at this (ρ, u) (per period for a tube, the whole chain
     /// for a chain), whatever the phase.
     #[serde(default)]
@@ -220,9 +254,101 @@ impl StateRecord {
                 let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
                 rec.envelop(&env, n, &why)
             }
+            // (Past the fold the minimiser finds only shapes collapsed onto the particle:
+            // model.md, "The end of wrapping". Below E = 0 the enveloped state is lower than
+            // the particle left unbound.)
+            (None, None) if rec.status == RecordStatus::OnWrappingLimit && e_env < 0.0 => {
+                let why = format!(
+                    "every open-neck state found rests on wrapping limits ({}), which a \
+                     bilayer cannot reach; the enveloped state is the lowest physical one",
+                    rec.wrapping_limits.len()
+                );
+                rec.envelop(&env, n, &why)
+            }
             _ => {}
         }
         rec
+    }
+
+    /// The record of the states found at `spec` (the answer first, as
+    /// [`crate::scene::branches::search`] orders them): the lowest physical state (or the
+    /// enveloped one where lower) with every physical state found listed in `branches`.
+    pub fn of_states<S: Scene>(
+        spec: &Spec<S::Options>,
+        states: &[State<S>],
+        fingerprint: &str,
+    ) -> Self {
+        let Some(first) = states.first() else {
+            let why = "no state was found".to_string();
+            return Self::failed(spec.rho, spec.u, spec.points, why, fingerprint);
+        };
+        let mut rec = Self::of(spec, first, fingerprint);
+        let enveloped = rec.phase == Some(Phase::Enveloped);
+        let here = states
+            .iter()
+            .filter(|s| s.is_physical() && s.model.spec.u == spec.u);
+        for (k, st) in here.enumerate() {
+            let o = S::observe(st);
+            let equilibrium = k == 0 && !enveloped;
+            rec.branches.push(BranchState {
+                branch: S::branch(st, &o),
+                phase: match st.tight_neck() {
+                    true => Phase::TightNeck,
+                    false => Phase::Open,
+                },
+                energy: st.solution.objective,
+                wrapped_fraction: o.wrapped_fraction,
+                spacing: st.spacings().first().copied(),
+                equilibrium,
+                metastable: !equilibrium,
+            });
+        }
+        if let (true, Some(v)) = (enveloped, &rec.values) {
+            rec.branches.insert(0, Self::enveloped_entry(v));
+        }
+        rec
+    }
+
+    /// The enveloped state as the equilibrium entry of `branches`.
+    fn enveloped_entry(v: &Values) -> BranchState {
+        BranchState {
+            branch: BranchKind::Enveloped,
+            phase: Phase::Enveloped,
+            energy: v.energy,
+            wrapped_fraction: v.observed.wrapped_fraction,
+            spacing: v.observed.spacing,
+            equilibrium: true,
+            metastable: false,
+        }
+    }
+
+    /// Join the states `other` (a record of the same point, reached another way) found to
+    /// this record's list, as metastable where not already in it.
+    pub fn merge_branches(&mut self, other: &StateRecord) {
+        for b in &other.branches {
+            if !self.branches.iter().any(|a| a.mark().same(&b.mark())) {
+                self.branches.push(BranchState {
+                    equilibrium: false,
+                    metastable: true,
+                    ..b.clone()
+                });
+            }
+        }
+        self.branches.sort_by(|a, b| a.energy.total_cmp(&b.energy));
+    }
+
+    /// Whether `other` (a record of the same point) answers with the same state as this.
+    pub fn same_answer(&self, other: &StateRecord) -> bool {
+        let eq = |r: &StateRecord| r.branches.iter().find(|b| b.equilibrium).map(|b| b.mark());
+        match (eq(self), eq(other)) {
+            (Some(a), Some(b)) => a.same(&b),
+            _ => false,
+        }
+    }
+
+    /// The lowest metastable state found (None if none).
+    pub fn lowest_metastable(&self) -> Option<&BranchState> {
+        self.branches.iter().find(|b| b.metastable)
     }
 
     /// Past the end of the open-neck branch where the enveloped state does not fit (a
@@ -263,6 +389,7 @@ impl StateRecord {
     fn envelop(&mut self, env: &Enveloped, n: usize, why: &str) {
         self.status = RecordStatus::Converged;
         self.phase = Some(Phase::Enveloped);
+        self.branch = Some(BranchKind::Enveloped);
         self.message = format!(
             "{why}: enveloped (a closed shell at d* = {:.3e} R, E_env = {} per particle)",
             env.distance, env.energy
@@ -286,18 +413,17 @@ impl StateRecord {
             _ => sol.status.into(),
         };
         let physical = verdict == Verdict::Physical;
-        let values = physical.then(|| Values {
-            energy: sol.objective,
-            observed: S::observe(st),
+        let o = S::observe(st);
+        let branch = physical.then(|| S::branch(st, &o));
+        let last_iterate = (!physical).then(|| LastIterate {
+            is_solution: false,
+            energy: finite(sol.objective),
+            bending: finite(o.bending),
+            adhesion: finite(o.adhesion),
         });
-        let last_iterate = (!physical).then(|| {
-            let o = S::observe(st);
-            LastIterate {
-                is_solution: false,
-                energy: finite(sol.objective),
-                bending: finite(o.bending),
-                adhesion: finite(o.adhesion),
-            }
+        let values = physical.then_some(Values {
+            energy: sol.objective,
+            observed: o,
         });
         Self {
             rho: spec.rho,
@@ -311,6 +437,8 @@ impl StateRecord {
                 true => Phase::TightNeck,
                 false => Phase::Open,
             }),
+            branch,
+            branches: Vec::new(),
             energy_enveloped: None,
             branch_end: None,
             values,
@@ -338,6 +466,8 @@ impl StateRecord {
             status: RecordStatus::Failed,
             message,
             phase: None,
+            branch: None,
+            branches: Vec::new(),
             energy_enveloped: None,
             branch_end: None,
             values: None,

@@ -4,7 +4,7 @@
 use super::checkpoint::{self, Key};
 use super::identity::Identity;
 use super::record::StateRecord;
-use super::solve_state;
+use super::{Reach, solve_state};
 use crate::config::Config;
 use crate::scene::drive::prefers;
 use crate::scene::{BranchEnd, Scene, Spec, State, Sweep};
@@ -41,8 +41,13 @@ impl Branch<'_> {
 
     /// A state solved (cold, or from `prev`), its record marked failed if no start could
     /// be solved.
-    fn solve<S: Scene>(&self, u: f64, prev: Option<&State<S>>) -> (Option<State<S>>, StateRecord) {
-        match solve_state::<S>(self.cfg, self.fingerprint, &self.spec::<S>(u), prev) {
+    fn solve<S: Scene>(
+        &self,
+        u: f64,
+        prev: Option<&State<S>>,
+        reach: Reach,
+    ) -> (Option<State<S>>, StateRecord) {
+        match solve_state::<S>(self.cfg, self.fingerprint, &self.spec::<S>(u), prev, reach) {
             Ok((st, rec)) => (Some(st), rec),
             Err(e) => {
                 let (points, msg) = (self.cfg.grid.points, e.to_string());
@@ -89,7 +94,7 @@ impl Branch<'_> {
                 None => {
                     let rec = match end.filter(|e| e.above <= u) {
                         Some(e) => self.past_end::<S>(u, e),
-                        None => self.solve(u, prev.as_ref()).1,
+                        None => self.solve(u, prev.as_ref(), Reach::Search).1,
                     };
                     checkpoint::append(self.ckpt, self.identity, &rec);
                     rec
@@ -110,10 +115,12 @@ impl Branch<'_> {
         out
     }
 
-    /// One pass over the u in `order`, each state from the last converged one.
+    /// One pass over the u in `order`, each state from the last converged one, reached as
+    /// `reach` says.
     fn pass<S: Scene>(
         &self,
         order: impl Iterator<Item = usize>,
+        reach: Reach,
     ) -> Vec<(Option<State<S>>, StateRecord)> {
         let mut out: Vec<Option<(Option<State<S>>, StateRecord)>> =
             (0..self.us.len()).map(|_| None).collect();
@@ -126,7 +133,7 @@ impl Branch<'_> {
             let u = self.us[k];
             let (st, rec) = match end.filter(|e| e.above <= u) {
                 Some(e) => (None, self.past_end::<S>(u, e)),
-                None => self.solve(u, from),
+                None => self.solve(u, from, reach),
             };
             end = rec.branch_end.or(end);
             let ok = st.as_ref().is_some_and(State::converged);
@@ -140,7 +147,8 @@ impl Branch<'_> {
             .collect()
     }
 
-    /// Continue upwards and downwards in u and keep at each u the better state. A branch
+    /// Search every point upwards (continuing from each state too), continue downwards, and
+    /// keep at each u the better state, every state found listed. A branch
     /// whose states are all in the checkpoint is read back; otherwise it is recomputed
     /// whole (deterministically, so the results are those of a straight run).
     fn both_ways<S: Scene>(&self) -> Vec<StateRecord> {
@@ -156,12 +164,15 @@ impl Branch<'_> {
         }
         // (The passes share nothing until compared: each on its own thread where one is free.)
         let (up, down) = rayon::join(
-            || self.pass::<S>(0..self.us.len()),
-            || self.pass::<S>((0..self.us.len()).rev()),
+            || self.pass::<S>(0..self.us.len(), Reach::Search),
+            || self.pass::<S>((0..self.us.len()).rev(), Reach::Continue),
         );
         let mut recs = Vec::new();
         for ((sa, mut ra), (sb, mut rb)) in up.into_iter().zip(down) {
+            // (The searched pass's state where both reached the same one: its answer is the
+            // point's own, not its path's.)
             let first = match (ra.energy(), rb.energy(), &sa, &sb) {
+                (Some(_), Some(_), _, _) if ra.same_answer(&rb) => true,
                 (Some(a), Some(b), _, _) => a <= b,
                 (Some(_), None, _, _) => true,
                 (None, Some(_), _, _) => false,
@@ -170,9 +181,11 @@ impl Branch<'_> {
             };
             let rec = if first {
                 ra.path.insert(0, "upward sweep".into());
+                ra.merge_branches(&rb);
                 ra
             } else {
                 rb.path.insert(0, "downward sweep".into());
+                rb.merge_branches(&ra);
                 rb
             };
             checkpoint::append(self.ckpt, self.identity, &rec);

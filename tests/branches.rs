@@ -1,0 +1,126 @@
+//! Every answer is the equilibrium (issue 29): where a point holds several local minima, the
+//! lowest physical state is answered, the others listed as metastable, and a sweep's answer
+//! at a point does not depend on its range.
+
+mod common;
+use common::{config, num, out_to, read_csv, solve_json};
+use serde_json::Value;
+
+/// `tubewrap solve --scene single --json <args>`, asserted to exit 0.
+fn solve(args: &[&str]) -> Value {
+    let mut all = vec!["--scene", "single"];
+    all.extend_from_slice(args);
+    let (code, v) = solve_json(&all);
+    assert_eq!(code, 0, "{args:?}: {v}");
+    v
+}
+
+/// The states a record lists as metastable: (branch, E).
+fn metastable(v: &Value) -> Vec<(String, f64)> {
+    let list = v["branches"].as_array().cloned().unwrap_or_default();
+    let meta = list.iter().filter(|b| b["metastable"] == Value::Bool(true));
+    meta.map(|b| (b["branch"].as_str().unwrap().to_string(), num(b, "energy")))
+        .collect()
+}
+
+/// The independent solver's energies (model.md, "Branches and the equilibrium": arc length
+/// and tangent angle, 2000 points) at ρ = 0.05, σ̃ = 0.5, given to 4 decimals (±5e-5).
+const REFERENCE_ROUNDING: f64 = 5e-5;
+
+#[test]
+fn under_tension_the_lower_of_partial_and_deep_is_answered() {
+    // (u, equilibrium branch, its reference E, metastable branch, its reference E)
+    let cases = [
+        (2.9, "partial", -6.6529, "deep", -6.0831),
+        (3.1, "deep", -8.5146, "partial", -8.1337),
+    ];
+    for (u, branch, e_ref, other, e_other) in cases {
+        let us = u.to_string();
+        let args = [
+            "--rho",
+            "0.05",
+            "--u",
+            &us,
+            "--sigma",
+            "0.5",
+            "--error-estimate",
+        ];
+        let v = solve(&args);
+        assert_eq!(v["branch"], branch, "u = {u}: {v}");
+        let (e, bar) = (
+            num(&v["error"], "extrapolated"),
+            num(&v["error"], "error_bar"),
+        );
+        assert!(
+            (e - e_ref).abs() <= bar + REFERENCE_ROUNDING,
+            "u = {u}: E∞ = {e} ± {bar} against {e_ref}"
+        );
+        // The metastable entry is a 1000-point energy: the equilibrium's 1000-point E is
+        // 6.9e-4 (u = 2.9) and 8.0e-4 (u = 3.1) from the reference (measured).
+        let meta = metastable(&v);
+        assert_eq!(meta.len(), 1, "u = {u}: {meta:?}");
+        assert_eq!(meta[0].0, other);
+        assert!((meta[0].1 - e_other).abs() < 1.5e-3, "u = {u}: {meta:?}");
+        assert!(meta[0].1 > num(&v, "energy"));
+    }
+}
+
+#[test]
+fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
+    // The issue's rows: E of the deep open state as the tool's sweeps found it (to 1e-3),
+    // and the tip-bound state it had answered instead, now listed as metastable.
+    let cases = [
+        ("0.01", "1.5", -6.067, -0.1055),
+        ("0.1", "1.75", -13.548, -1.6694),
+    ];
+    for (rho, u, e_deep, e_tip) in cases {
+        let v = solve(&["--rho", rho, "--u", u, "--aspect", "2"]);
+        assert_eq!(v["branch"], "deep", "ρ = {rho}, u = {u}: {v}");
+        assert_eq!(v["phase"], "open");
+        assert!((num(&v, "energy") - e_deep).abs() < 1e-3, "{v}");
+        let meta = metastable(&v);
+        assert!(
+            meta.iter()
+                .any(|(b, e)| b == "weak" && (e - e_tip).abs() < 1e-3),
+            "ρ = {rho}, u = {u}: {meta:?}"
+        );
+    }
+}
+
+#[test]
+fn past_the_deep_branch_the_enveloped_state_is_answered() {
+    // Every open-neck state found at u = 8 rests on wrapping limits; E_env is exact.
+    let v = solve(&["--rho", "0.05", "--u", "8", "--sigma", "0.5"]);
+    assert_eq!(v["phase"], "enveloped", "{v}");
+    assert_eq!(v["branch"], "enveloped");
+    assert_eq!(num(&v, "energy"), num(&v, "energy_enveloped"));
+    assert!((num(&v, "energy") - (-69.3466)).abs() < 1e-4, "{v}");
+}
+
+/// The (u, E) rows of a single-particle sweep at ρ = 0.01, α = 2 over `us` (a TOML value).
+fn sweep(us: &str) -> Vec<(f64, String)> {
+    let cfg = config(&format!(
+        "[scene]\nkind = \"single\"\n[model]\nrho = 0.01\nu = {us}\naspect = 2.0\n[grid]\npoints = 1000\n"
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    out_to("run", cfg.path(), dir.path()).success();
+    let (head, rows) = read_csv(&dir.path().join("results.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (u, e) = (col("u"), col("E"));
+    rows.iter()
+        .map(|r| (r[u].parse().unwrap(), r[e].clone()))
+        .collect()
+}
+
+#[test]
+fn a_narrow_sweep_answers_what_a_wide_one_does() {
+    // (The narrow sweep had stayed on the tip-bound branch; the answer at a point is now
+    // the point's own, so the rows agree to the last digit.)
+    let narrow = sweep("[1.3, 1.5, 1.75]");
+    let wide = sweep("{ from = 1.2, to = 1.8, step = 0.05 }");
+    for (u, e) in &narrow {
+        let w = wide.iter().find(|(v, _)| (v - u).abs() < 1e-12).unwrap();
+        assert_eq!(&w.1, e, "u = {u}");
+    }
+    assert!(narrow.iter().all(|(_, e)| e.parse::<f64>().unwrap() < -2.0));
+}
