@@ -23,8 +23,9 @@ fn metastable(v: &Value) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// The independent solver's energies (model.md, "Branches and the equilibrium": arc length
-/// and tangent angle, 2000 points) at ρ = 0.05, σ̃ = 0.5, given to 4 decimals (±5e-5).
+/// Half the last digit of a reference given to 4 decimals: the independent solver's energies
+/// (model.md, "Branches and the equilibrium": arc length and tangent angle, 2000 points) at
+/// ρ = 0.05, σ̃ = 0.5, and the issue's.
 const REFERENCE_ROUNDING: f64 = 5e-5;
 
 #[test]
@@ -56,19 +57,21 @@ fn under_tension_the_lower_of_partial_and_deep_is_answered() {
             "u = {u}: E∞ = {e} ± {bar} against {e_ref}"
         );
         // The metastable entry is a 1000-point energy: the equilibrium's 1000-point E is
-        // 6.9e-4 (u = 2.9) and 8.0e-4 (u = 3.1) from the reference (measured).
+        // 6.9e-4 (u = 2.9) and 8.0e-4 (u = 3.1) from the reference (measured), the
+        // metastable ones 7.5e-4 and 7.8e-4.
         let meta = metastable(&v);
         assert_eq!(meta.len(), 1, "u = {u}: {meta:?}");
         assert_eq!(meta[0].0, other);
-        assert!((meta[0].1 - e_other).abs() < 1.5e-3, "u = {u}: {meta:?}");
+        assert!((meta[0].1 - e_other).abs() < 1e-3, "u = {u}: {meta:?}");
         assert!(meta[0].1 > num(&v, "energy"));
     }
 }
 
 #[test]
 fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
-    // The rows: E of the deep open state as the tool's sweeps found it (to 1e-3),
-    // and the tip-bound state it had answered instead, now listed as metastable.
+    // The rows: E of the deep open state as the tool's sweeps found it (given to 3
+    // decimals, ±5e-4), and the tip-bound state it had answered instead (given to 4, ±5e-5),
+    // now listed as metastable.
     let cases = [
         ("0.01", "1.5", -6.067, -0.1055),
         ("0.1", "1.75", -13.548, -1.6694),
@@ -77,11 +80,11 @@ fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
         let v = solve(&["--rho", rho, "--u", u, "--aspect", "2"]);
         assert_eq!(v["branch"], "deep", "ρ = {rho}, u = {u}: {v}");
         assert_eq!(v["phase"], "open");
-        assert!((num(&v, "energy") - e_deep).abs() < 1e-3, "{v}");
+        assert!((num(&v, "energy") - e_deep).abs() <= 5e-4, "{v}");
         let meta = metastable(&v);
         assert!(
             meta.iter()
-                .any(|(b, e)| b == "weak" && (e - e_tip).abs() < 1e-3),
+                .any(|(b, e)| b == "weak" && (e - e_tip).abs() <= REFERENCE_ROUNDING),
             "ρ = {rho}, u = {u}: {meta:?}"
         );
     }
@@ -89,12 +92,16 @@ fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
 
 #[test]
 fn past_the_deep_branch_the_enveloped_state_is_answered() {
-    // Every open-neck state found at u = 8 rests on wrapping limits; E_env is exact.
+    // Every open-neck state found at u = 8 rests on wrapping limits; E_env is exact (the
+    // issue's −69.3466 is given to 4 decimals).
     let v = solve(&["--rho", "0.05", "--u", "8", "--sigma", "0.5"]);
     assert_eq!(v["phase"], "enveloped", "{v}");
     assert_eq!(v["branch"], "enveloped");
     assert_eq!(num(&v, "energy"), num(&v, "energy_enveloped"));
-    assert!((num(&v, "energy") - (-69.3466)).abs() < 1e-4, "{v}");
+    assert!(
+        (num(&v, "energy") - (-69.3466)).abs() <= REFERENCE_ROUNDING,
+        "{v}"
+    );
 }
 
 /// The (u, E) rows of a single-particle sweep at ρ = 0.01, α = 2 over `us` (a TOML value).

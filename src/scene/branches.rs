@@ -106,10 +106,10 @@ impl Mark {
     pub fn same(&self, other: &Mark) -> bool {
         let de = (self.energy - other.energy).abs();
         let dx = (self.wrapped_fraction - other.wrapped_fraction).abs();
-        let dl = self.spacings.iter().zip(&other.spacings);
+        let mut dl = self.spacings.iter().zip(&other.spacings);
         de <= SAME_ENERGY * (1.0 + self.energy.abs().min(other.energy.abs()))
             && dx < SAME_FRACTION
-            && dl.into_iter().all(|(a, b)| (a - b).abs() < SAME_SPACING)
+            && dl.all(|(a, b)| (a - b).abs() < SAME_SPACING)
     }
 }
 

@@ -174,10 +174,9 @@ fn limits_by_group(r: &StateRecord) -> String {
     parts.join("; ")
 }
 
-/// The columns every scene has before its own: the state, its energies and, if the sweep
+/// The columns every scene has before its own: the state, its branches, its energies (E_te
+/// where the membrane has tension, E_rep where the particles repel) and, if the sweep
 /// estimates it, the error.
-/// The identity, status and energy columns (E_te where the membrane has tension, E_rep
-/// where the particles repel).
 fn leading(
     error_estimate: bool,
     (tension, repulsion): (bool, bool),
@@ -228,24 +227,9 @@ fn leading(
             "open (necks open), tight_neck (a neck on the membrane thickness) or enveloped",
             Box::new(|r| r.phase.map(|p| p.to_string()).unwrap_or_default()),
         ),
-        Column::text(
-            "branch",
-            &format!(
-                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck), tight_neck, shallow (tube: L < 2a + {BRANCH_GAP}), enveloped"
-            ),
-            Box::new(|r| r.branch.map(|b| b.to_string()).unwrap_or_default()),
-        ),
-        Column::text(
-            "branch_metastable",
-            "the branch of the lowest metastable state found at this point (a local minimum above the equilibrium; every one is listed in summary.json's branches), empty if none",
-            Box::new(|r| r.lowest_metastable().map(|b| b.branch.to_string()).unwrap_or_default()),
-        ),
-        Column::number(
-            "E_metastable",
-            "energy of that metastable state (same basis as E)",
-            Unit::Energy,
-            Arc::new(|r| r.lowest_metastable().map(|b| b.energy)),
-        ),
+    ]);
+    c.extend(branch_columns());
+    c.extend([
         Column::number(
             "E",
             "energy E_be + E_ad (+ E_te under tension, + E_rep with a repulsion; tube: per particle; chain: the whole chain)",
@@ -269,6 +253,34 @@ fn leading(
     }
     c.extend(energy_parts((tension, repulsion)));
     c
+}
+
+/// The equilibrium's branch and the lowest metastable state found beside it.
+fn branch_columns() -> Vec<Column> {
+    vec![
+        Column::text(
+            "branch",
+            &format!(
+                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck), tight_neck, shallow (tube: L < 2a + {BRANCH_GAP}), enveloped"
+            ),
+            Box::new(|r| r.branch.map(|b| b.to_string()).unwrap_or_default()),
+        ),
+        Column::text(
+            "branch_metastable",
+            "the branch of the lowest metastable state found at this point (a local minimum above the equilibrium; every one is listed in summary.json's branches), empty if none",
+            Box::new(|r| {
+                r.lowest_metastable()
+                    .map(|b| b.branch.to_string())
+                    .unwrap_or_default()
+            }),
+        ),
+        Column::number(
+            "E_metastable",
+            "energy of that metastable state (same basis as E)",
+            Unit::Energy,
+            Arc::new(|r| r.lowest_metastable().map(|b| b.energy)),
+        ),
+    ]
 }
 
 /// The enveloped state's energy and the parts of E (E_te where the membrane has tension,

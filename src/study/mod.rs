@@ -46,9 +46,9 @@ pub enum Reach {
     Continue,
 }
 
-/// Solve one point of a study: every branch searched there (and continued from `prev`, if
-/// given), the lowest physical state the answer, with the error estimate
-/// from the half grid if the config asks for it; `fingerprint` is the run's identity.
+/// Solve one point of a study, reached as `reach` says from `prev` (if given): the lowest
+/// physical state found is the answer, with the error estimate from the half grid if the
+/// config asks for it; `fingerprint` is the run's identity.
 pub fn solve_state<S: Scene>(
     cfg: &Config,
     fingerprint: &str,

@@ -288,10 +288,18 @@ impl StateRecord {
             .iter()
             .filter(|s| s.is_physical() && s.model.spec.u == spec.u);
         for (k, st) in here.enumerate() {
-            let o = S::observe(st);
             let equilibrium = k == 0 && !enveloped;
+            // (The answer's observables are the record's own.)
+            let observed;
+            let o = match (equilibrium, &rec.values) {
+                (true, Some(v)) => &v.observed,
+                _ => {
+                    observed = S::observe(st);
+                    &observed
+                }
+            };
             rec.branches.push(BranchState {
-                branch: S::branch(st, &o),
+                branch: S::branch(st, o),
                 phase: match st.tight_neck() {
                     true => Phase::TightNeck,
                     false => Phase::Open,
