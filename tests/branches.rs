@@ -131,3 +131,19 @@ fn a_narrow_sweep_answers_what_a_wide_one_does() {
     }
     assert!(narrow.iter().all(|(_, e)| e.parse::<f64>().unwrap() < -2.0));
 }
+
+#[test]
+fn a_tube_state_at_the_gradients_precision_reports_its_floor() {
+    // (It had stopped "converged" by the decrease test, stationarity 7.3e-3 against 1e-8.)
+    let (code, v) = solve_json(&["--scene", "tube", "--rho", "0.05", "--u", "4"]);
+    assert_eq!(code, 0, "{v}");
+    let (kkt, raw, floor) = (num(&v, "kkt"), num(&v, "kkt_raw"), num(&v, "kkt_floor"));
+    // The scaled residual is within tolerance exactly because the raw one is at its floor.
+    assert!(kkt <= 1e-8 && raw > 1e-8 && raw <= floor, "{v}");
+    assert!(
+        v["message"].as_str().unwrap().contains("round-off floor"),
+        "{v}"
+    );
+    // E agrees with the state the decrease test had stopped at (f7cf648: −27.036083).
+    assert!((num(&v, "energy") - (-27.036083)).abs() < 5e-7, "{v}");
+}

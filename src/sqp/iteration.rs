@@ -33,8 +33,9 @@ pub(crate) struct Iterate {
 }
 
 /// The KKT test's residuals and verdict.
-struct KktTest {
-    r: Kkt,
+pub(crate) struct KktTest {
+    /// The residuals, their stationarity floor among them.
+    pub r: Kkt,
     /// The stationarity residual's round-off floor (0 where not needed).
     floor: f64,
     /// Feasible and complementary to tol.
@@ -45,6 +46,18 @@ struct KktTest {
 
 /// The stop message of a passed KKT test.
 const KKT_PASSED: &str = "KKT residuals below tolerance";
+
+/// The message of a passed KKT test: with the stationarity's round-off floor where the
+/// residual passed by it.
+fn passed_message(stationarity: f64, tol: f64, floor: f64) -> String {
+    match stationarity > tol {
+        true => format!(
+            "{KKT_PASSED} (stationarity {stationarity:.1e} at its round-off floor {floor:.1e}: \
+             ∇L is as exact as the rounding of x allows)"
+        ),
+        false => KKT_PASSED.to_string(),
+    }
+}
 
 /// Why the iteration stopped.
 pub(crate) struct Stop {
@@ -319,14 +332,19 @@ impl Run<'_> {
         }
         let threshold = s.decrease_tol * (1.0 + it.values.ev.f.abs());
         let message = if passed {
-            KKT_PASSED.to_string()
+            passed_message(r.stationarity, s.tol, floor)
         } else if feasible && !step.elastic && m.cx.delta == 0.0 && decrease <= threshold {
-            format!(
-                "feasible, and the predicted decrease {decrease:.1e} is below decrease_tol·(1 + \
-                 |f|) = {threshold:.1e}; the stationarity residual {:.1e} stays above the \
-                 tolerance {:.0e} and its round-off floor {floor:.1e}",
-                r.stationarity, s.tol
-            )
+            let floor = self.conditioned_floor(it);
+            match r.stationarity <= floor {
+                true => passed_message(r.stationarity, s.tol, floor),
+                false => format!(
+                    "feasible, and the predicted decrease {decrease:.1e} is below \
+                     decrease_tol·(1 + |f|) = {threshold:.1e}; the stationarity residual \
+                     {:.1e} stays above the tolerance {:.0e} and its round-off floor \
+                     {floor:.1e}",
+                    r.stationarity, s.tol
+                ),
+            }
         } else {
             return Test::Continue;
         };
@@ -336,21 +354,43 @@ impl Run<'_> {
     /// The KKT part of the convergence test at x with the iterate's QP duals and
     /// multipliers `lambda`: feasible and complementary to tol, stationary to tol or to its
     /// round-off floor (computed only where the rest passes).
-    fn kkt_test(&self, it: &Iterate, lambda: &[f64]) -> KktTest {
+    pub(crate) fn kkt_test(&self, it: &Iterate, lambda: &[f64]) -> KktTest {
         let s = self.settings;
         let r = kkt(self.nlp, &self.layout, &it.x, &it.values, &it.z, lambda);
         let feasible = r.feasibility <= s.tol && r.complementarity <= s.tol;
         let floor = if feasible && r.stationarity > s.tol {
-            stationarity_floor(self.nlp, &self.layout, &it.values, &it.z)
+            stationarity_floor(self.nlp, &self.layout, &it.values, &it.z, None)
         } else {
             0.0
         };
         KktTest {
-            r,
+            r: Kkt {
+                stationarity_floor: floor,
+                tolerance: s.tol,
+                ..r
+            },
             floor,
             feasible,
             passed: feasible && r.stationarity <= s.tol.max(floor),
         }
+    }
+
+    /// The stationarity's floor with the rounding of x (Σ_j |H_ij| |x_j| ε) where the
+    /// iterate has its Hessian (not after a first-order evaluation), else without it. Only
+    /// where Newton's iteration has stopped making progress (the decrease test, the
+    /// solution's report): as a convergence test it would stop solves whose residual could
+    /// still fall (a bare cylinder's radius settles to 4e-6 instead of 1e-6 then).
+    pub(crate) fn conditioned_floor(&self, it: &Iterate) -> f64 {
+        let h = &it.values.ev.h;
+        let h_abs_x = (h.len() == self.asm.h_pattern.nnz()).then(|| {
+            let abs_h: Vec<f64> = h.iter().map(|v| v.abs()).collect();
+            let abs_x: Vec<f64> = it.x.iter().map(|v| v.abs()).collect();
+            let mut out = vec![0.0; abs_x.len()];
+            self.asm.h_mul(&abs_h, &abs_x, &mut out);
+            out
+        });
+        let (nlp, layout) = (self.nlp, &self.layout);
+        stationarity_floor(nlp, layout, &it.values, &it.z, h_abs_x.as_deref())
     }
 
     /// One row of the history (and of the verbose log).
@@ -414,7 +454,10 @@ impl Run<'_> {
         self.log(record, floor, " (no QP: the last step's multipliers)");
         Some(Stop::new(
             Status::Converged,
-            format!("{KKT_PASSED} (with the last step's multipliers)"),
+            format!(
+                "{} (with the last step's multipliers)",
+                passed_message(r.stationarity, self.settings.tol, floor)
+            ),
         ))
     }
 

@@ -77,13 +77,33 @@ pub(crate) fn kkt(
         stationarity: stat / (1.0 + gnorm),
         feasibility: feas,
         complementarity: comp,
+        stationarity_floor: 0.0,
+        tolerance: 0.0,
     }
 }
 
-/// The round-off floor of the scaled stationarity residual: ε times the magnitude of the
-/// terms summed into ∇f + Aᵀz (each variable's local gradient contributions and
-/// multiplier-weighted matrix entries), times [`ROUNDOFF_SAFETY`], scaled like the residual.
-pub(crate) fn stationarity_floor(nlp: &Nlp, layout: &QpLayout, v: &Values, z: &[f64]) -> f64 {
+/// Safety factor on the conditioning part of the floor: a gradient cannot be computed more
+/// precisely than x is stored, and ∇f moves by Σ_j |H_ij| |x_j| ε when each x_j moves by
+/// its rounding. Measured on a tube at ρ = 0.05, u = 4, 1000 points: a relative
+/// perturbation of 1e-15 (4.5 ulp) moves the gradient by 5e-5 where Newton's iteration
+/// settles at a residual of 1.5e-5 and cannot go below it (a further Newton step leaves
+/// 1e-5); ε Σ|H||x| is 2.4 times that one-ulp noise there, so three times it sits about
+/// seven times above the noise. Applied only where the iteration has stopped progressing
+/// (the decrease test; [`crate::sqp::Solution`]'s report).
+const CONDITIONING_SAFETY: f64 = 3.0;
+
+/// The round-off floor of the scaled stationarity residual, scaled like the residual: ε
+/// times the magnitude of the terms summed into ∇f + Aᵀz (each variable's local gradient
+/// contributions and multiplier-weighted matrix entries) times [`ROUNDOFF_SAFETY`], plus ε
+/// times `h_abs_x` (Σ_j |H_ij| |x_j|, where the iterate has its Hessian) times
+/// [`CONDITIONING_SAFETY`].
+pub(crate) fn stationarity_floor(
+    nlp: &Nlp,
+    layout: &QpLayout,
+    v: &Values,
+    z: &[f64],
+    h_abs_x: Option<&[f64]>,
+) -> f64 {
     let abs_a: Vec<f64> = v.a.iter().map(|x| x.abs()).collect();
     let abs_z: Vec<f64> = z.iter().map(|x| x.abs()).collect();
     let mut acc = vec![0.0; layout.n];
@@ -91,8 +111,10 @@ pub(crate) fn stationarity_floor(nlp: &Nlp, layout: &QpLayout, v: &Values, z: &[
     let mut floor = 0.0f64;
     let mut gnorm = 0.0f64;
     for i in 0..layout.n {
-        floor = floor.max((acc[i] + v.ev.g_abs[i]) / nlp.metric[i]);
+        let conditioning = h_abs_x.map_or(0.0, |h| CONDITIONING_SAFETY * h[i]);
+        let sums = ROUNDOFF_SAFETY * (acc[i] + v.ev.g_abs[i]);
+        floor = floor.max((sums + conditioning) / nlp.metric[i]);
         gnorm = gnorm.max((v.ev.g[i] / nlp.metric[i]).abs());
     }
-    ROUNDOFF_SAFETY * f64::EPSILON * floor / (1.0 + gnorm)
+    f64::EPSILON * floor / (1.0 + gnorm)
 }

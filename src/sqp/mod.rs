@@ -257,7 +257,18 @@ impl<'a> Run<'a> {
         let constraints =
             evaluated.map_or_else(|| nlp.constraint_values(&it.x), |v| v.ev.c.clone());
         let bound_multipliers = self.layout.bound_multipliers(&it.z);
-        let kkt = evaluated.map(|v| kkt::kkt(nlp, &self.layout, &it.x, v, &it.z, &it.lambda));
+        // (The floor reported is the one with the rounding of x where the stationarity is
+        // above tolerance: the solve has stopped there.)
+        let kkt = evaluated.map(|_| {
+            let t = self.kkt_test(&it, &it.lambda);
+            match t.r.stationarity_floor > 0.0 {
+                true => Kkt {
+                    stationarity_floor: self.conditioned_floor(&it),
+                    ..t.r
+                },
+                false => t.r,
+            }
+        });
         let active = self.active_set(&it.x, &constraints, &it.lambda, &bound_multipliers);
         Solution {
             status: stop.status,

@@ -37,13 +37,32 @@ pub struct Kkt {
     pub feasibility: f64,
     /// Largest |λ_i c_i| over inequalities and bounds.
     pub complementarity: f64,
+    /// The stationarity's round-off floor, where the solve computed it (0 where not
+    /// needed: the stationarity below tolerance, or the iterate infeasible).
+    pub stationarity_floor: f64,
+    /// The tolerance the residuals were tested against (0 where not tested).
+    pub tolerance: f64,
 }
 
 impl Kkt {
+    /// The largest residual as computed.
     pub fn max(&self) -> f64 {
         self.stationarity
             .max(self.feasibility)
             .max(self.complementarity)
+    }
+
+    /// The largest residual with the stationarity in units of what the arithmetic
+    /// resolves, so that it means the same in every problem: ≤ the tolerance exactly where
+    /// the KKT test passes (stationarity ≤ max(tol, its round-off floor)).
+    pub fn scaled(&self) -> f64 {
+        let tol = self.tolerance;
+        let resolvable = tol.max(self.stationarity_floor);
+        let stationarity = match resolvable > 0.0 {
+            true => self.stationarity * tol / resolvable,
+            false => self.stationarity,
+        };
+        stationarity.max(self.feasibility).max(self.complementarity)
     }
 }
 

@@ -23,7 +23,7 @@ pub mod transitions;
 pub use derived::DerivedRow;
 pub use estimate::{ErrorEstimate, richardson};
 pub use identity::Identity;
-pub use record::{Active, LastIterate, Phase, RecordStatus, StateRecord, Values};
+pub use record::{Active, BranchState, LastIterate, Phase, RecordStatus, StateRecord, Values};
 pub use results::{Detail, dictionary, write_results};
 pub use shard::{Shard, ShardError, merge};
 
@@ -59,14 +59,12 @@ pub fn solve_state<S: Scene>(
     let t = Instant::now();
     let settings = &cfg.solver;
     // (A neighbour's continuation is one more candidate, not the answer: the branches are
-    // searched at every point, so the answer does not depend on the sweep's range.)
-    let extra = match prev {
-        Some(p) => vec![from_neighbour(spec, settings, p)?],
-        None => Vec::new(),
-    };
-    let mut states = match (reach, prev.is_some()) {
-        (Reach::Continue, true) => extra,
-        _ => search(spec, settings, extra)?,
+    // searched at every point, so the answer does not depend on the sweep's range, nor on
+    // whether the continuation could start at all.)
+    let reached = prev.map(|p| from_neighbour(spec, settings, p));
+    let mut states = match (reach, reached) {
+        (Reach::Continue, Some(r)) => vec![r?],
+        (_, r) => search(spec, settings, r.and_then(Result::ok).into_iter().collect())?,
     };
     let mut rec = StateRecord::of_states(spec, &states, fingerprint);
     let st = states.swap_remove(0);

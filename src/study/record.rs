@@ -206,7 +206,15 @@ pub struct StateRecord {
     pub values: Option<Values>,
     pub iterations: usize,
     pub time_s: f64,
+    /// The largest scaled KKT residual, the stationarity in units of what the arithmetic
+    /// resolves ([`crate::sqp::Kkt::scaled`]): at most the solver's tolerance exactly where
+    /// the KKT test passed.
     pub kkt: Option<f64>,
+    /// The largest residual as computed, and the stationarity's round-off floor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt_raw: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt_floor: Option<f64>,
     pub active: Vec<Active>,
     /// Wrapping constraints that are active (the state sits on a limit of the model).
     pub wrapping_limits: Vec<String>,
@@ -406,7 +414,8 @@ impl StateRecord {
             energy: n as f64 * env.energy,
             observed: Observed::enveloped(env, n),
         });
-        (self.kkt, self.last_iterate) = (None, None);
+        (self.kkt, self.kkt_raw, self.kkt_floor) = (None, None, None);
+        self.last_iterate = None;
         self.active.clear();
         self.wrapping_limits.clear();
         self.path.push(self.message.clone());
@@ -452,7 +461,9 @@ impl StateRecord {
             values,
             iterations: sol.iterations,
             time_s: 0.0,
-            kkt: sol.kkt.map(|k| k.max()),
+            kkt: sol.kkt.map(|k| k.scaled()),
+            kkt_raw: sol.kkt.map(|k| k.max()),
+            kkt_floor: sol.kkt.map(|k| k.stationarity_floor).filter(|&f| f > 0.0),
             active: Active::of(st),
             wrapping_limits: st.wrapping_limits(),
             error: None,
@@ -482,6 +493,8 @@ impl StateRecord {
             iterations: 0,
             time_s: 0.0,
             kkt: None,
+            kkt_raw: None,
+            kkt_floor: None,
             active: Vec::new(),
             wrapping_limits: Vec::new(),
             error: None,

@@ -10,8 +10,10 @@ use crate::config::{Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::BranchEnd;
+use crate::scene::BranchKind;
 use crate::scene::chain::ChainRecord;
-use crate::scene::tube::{Branch, repeat_periods};
+use crate::scene::tube::repeat_periods;
+use crate::study::record::BranchState;
 use serde::Serialize;
 use std::path::Path;
 
@@ -57,12 +59,18 @@ struct StateSummary<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     contact_force: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    branch: Option<Branch>,
+    branch: Option<BranchKind>,
+    #[serde(skip_serializing_if = "<[BranchState]>::is_empty")]
+    branches: &'a [BranchState],
     #[serde(skip_serializing_if = "Option::is_none")]
     chain: Option<&'a ChainRecord>,
     iterations: usize,
     time_s: f64,
     kkt: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kkt_raw: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kkt_floor: Option<f64>,
     active: &'a [Active],
     wrapping_limits: &'a [String],
     path: &'a [String],
@@ -87,11 +95,14 @@ impl<'a> StateSummary<'a> {
             charts: o.map(|o| o.charts.as_str()),
             spacing: o.and_then(|o| o.spacing),
             contact_force: o.and_then(|o| o.contact_force),
-            branch: o.and_then(|o| o.branch),
+            branch: r.branch,
+            branches: &r.branches,
             chain: o.and_then(|o| o.chain.as_ref()),
             iterations: r.iterations,
             time_s: r.time_s,
             kkt: r.kkt,
+            kkt_raw: r.kkt_raw,
+            kkt_floor: r.kkt_floor,
             active: &r.active,
             wrapping_limits: &r.wrapping_limits,
             path: &r.path,
