@@ -348,8 +348,9 @@ fn emit(text: &str) -> Result<(), Error> {
     }
 }
 
-/// The states of a run that are not physical solutions, one line each, and the error that
-/// makes the run exit 1 (None if every state is physical).
+/// The states of a run that are not certified physical solutions, one line each, and the
+/// error that makes the run exit 1 (None if every state is physical; a stalled state keeps
+/// its numbers and is listed without failing the run).
 fn failures<'a>(
     records: impl IntoIterator<Item = &'a study::StateRecord>,
 ) -> (String, Option<Error>) {
@@ -366,6 +367,8 @@ fn failures<'a>(
             r.rho, r.u, r.status, r.message
         );
     }
+    // (Stalled states keep their numbers: flagged above, not failures.)
+    let bad: Vec<_> = bad.into_iter().filter(|r| !r.is_result()).collect();
     let err = (!bad.is_empty()).then(|| {
         Error::Unavailable(format!(
             "{} of {} states are not physical solutions (listed above; their energy columns \
@@ -377,12 +380,22 @@ fn failures<'a>(
     (lines, err)
 }
 
+/// How many of `records` are physical, with the stalled ones among them named.
+fn physical(records: &[study::StateRecord]) -> String {
+    let ok = records.iter().filter(|r| r.is_result()).count();
+    let stalled = ok - records.iter().filter(|r| r.converged()).count();
+    match stalled {
+        0 => ok.to_string(),
+        s => format!("{ok} ({s} stalled: listed below, numbers kept)"),
+    }
+}
+
 /// Report a finished sweep; an error if a state is not a physical solution.
 fn report(what: &str, rep: &study::RunReport, out: &std::path::Path) -> Result<(), Error> {
-    let ok = rep.records.iter().filter(|r| r.converged()).count();
     let (lines, err) = failures(&rep.records);
     emit(&format!(
-        "{what}: {ok} of {} states physical; {}; results in {}\n{lines}",
+        "{what}: {} of {} states physical; {}; results in {}\n{lines}",
+        physical(&rep.records),
         rep.records.len(),
         rep.reuse_line(),
         out.display()
@@ -446,7 +459,7 @@ fn solve(args: SolveArgs) -> Result<(), Error> {
         false => tubewrap::output::text::state(&rec, cfg.scene.kind, cfg.units.as_ref()),
     };
     emit(&text)?;
-    match rec.converged() {
+    match rec.is_result() {
         true => Ok(()),
         false => Err(Error::Unavailable(format!(
             "the state is not a physical solution ({}): {}",
@@ -477,11 +490,11 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Command::Merge { out, shards } => {
             let recs = study::merge(&out, &shards)?;
-            let ok = recs.iter().filter(|r| r.converged()).count();
             let (lines, err) = failures(&recs);
             emit(&format!(
-                "merged {} shards: {ok} of {} states physical; results in {}\n{lines}",
+                "merged {} shards: {} of {} states physical; results in {}\n{lines}",
                 shards.len(),
+                physical(&recs),
                 recs.len(),
                 out.display()
             ))?;

@@ -147,3 +147,22 @@ fn a_tube_state_at_the_gradients_precision_reports_its_floor() {
     // E agrees with the state the decrease test had stopped at (f7cf648: −27.036083).
     assert!((num(&v, "energy") - (-27.036083)).abs() < 5e-7, "{v}");
 }
+
+#[test]
+fn a_state_the_kkt_test_did_not_certify_is_stalled_with_its_numbers() {
+    use tubewrap::scene::single::{Single, SingleSpec};
+    use tubewrap::study::{RecordStatus, StateRecord};
+    let spec = SingleSpec::new(0.1, 3.0, 250);
+    let mut st = tubewrap::scene::cold::<Single>(&spec, &Default::default()).unwrap();
+    let rec = StateRecord::of_states(&spec, std::slice::from_ref(&st), "test");
+    assert_eq!(rec.status, RecordStatus::Converged);
+    // The same state as a decrease-test stop above its floor (stationarity 1e-5 against
+    // a tolerance of 1e-8 and a floor of 1e-6): flagged, numbers kept.
+    let kkt = st.solution.kkt.as_mut().unwrap();
+    (kkt.stationarity, kkt.stationarity_floor, kkt.tolerance) = (1e-5, 1e-6, 1e-8);
+    let stalled = StateRecord::of_states(&spec, std::slice::from_ref(&st), "test");
+    assert_eq!(stalled.status, RecordStatus::Stalled);
+    assert!(!stalled.converged() && stalled.is_result());
+    assert_eq!(stalled.energy(), rec.energy());
+    assert!((stalled.kkt.unwrap() - 1e-7).abs() < 1e-20, "{:?}", stalled.kkt);
+}

@@ -49,7 +49,7 @@ impl<'a> Solved<'a> {
     }
 
     pub fn of(rec: &'a StateRecord) -> Option<Self> {
-        let v = rec.values.as_ref().filter(|_| rec.converged())?;
+        let v = rec.values.as_ref().filter(|_| rec.is_result())?;
         Some(Self {
             rec,
             energy: v.energy,

@@ -96,8 +96,9 @@ fn summary(ctx: &Ctx) -> serde_json::Value {
         .sweeps
         .iter()
         .map(|(name, r)| {
-            let physical = r.records.iter().filter(|x| x.converged()).count();
-            serde_json::json!({"name": name, "states": r.records.len(), "physical": physical, "reused": r.reused})
+            let physical = r.records.iter().filter(|x| x.is_result()).count();
+            let stalled = physical - r.records.iter().filter(|x| x.converged()).count();
+            serde_json::json!({"name": name, "states": r.records.len(), "physical": physical, "stalled": stalled, "reused": r.reused})
         })
         .collect();
     let columns: Vec<serde_json::Value> = ctx

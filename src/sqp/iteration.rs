@@ -46,6 +46,11 @@ pub(crate) struct KktTest {
 
 /// The stop message of a passed KKT test.
 const KKT_PASSED: &str = "KKT residuals below tolerance";
+/// Where the predicted-decrease test would stop a solve whose stationarity is above even
+/// its floor, the iteration goes on for at most this many more steps: Newton's steps still
+/// lower such a residual (measured: a single particle at ρ = 0.2, u = 1.6 had stopped after
+/// 3 iterations at 1.7e-5, ten times its floor; one more step reaches 1.0e-7, below it).
+const EXTRA_NEWTON_STEPS: usize = 3;
 
 /// The message of a passed KKT test: with the stationarity's round-off floor where the
 /// residual passed by it.
@@ -335,7 +340,12 @@ impl Run<'_> {
             passed_message(r.stationarity, s.tol, floor)
         } else if feasible && !step.elastic && m.cx.delta == 0.0 && decrease <= threshold {
             let floor = self.conditioned_floor(it);
-            match r.stationarity <= floor {
+            let at_floor = r.stationarity <= floor;
+            if !at_floor && self.stats.stalls < EXTRA_NEWTON_STEPS {
+                self.stats.stalls += 1;
+                return Test::Continue;
+            }
+            match at_floor {
                 true => passed_message(r.stationarity, s.tol, floor),
                 false => format!(
                     "feasible, and the predicted decrease {decrease:.1e} is below \

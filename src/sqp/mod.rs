@@ -60,6 +60,8 @@ pub(crate) struct Stats {
     pub timing: Timing,
     pub history: Vec<IterationRecord>,
     pub qp_iterations: usize,
+    /// Decrease-test stops above the stationarity's floor continued past so far.
+    pub stalls: usize,
 }
 
 /// A solve in progress: the problem with its assembled structure, and what it has counted.

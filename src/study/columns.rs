@@ -219,7 +219,7 @@ fn leading(
         ),
         Column::text(
             "status",
-            "converged (a physical solution), or why not",
+            "converged (a physical solution the KKT test certified), stalled (physical, stopped by the predicted-decrease test above tolerance: numbers kept, not certified), or why not",
             Box::new(|r| r.status.to_string()),
         ),
         Column::text(

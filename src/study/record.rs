@@ -17,6 +17,10 @@ use serde::{Deserialize, Serialize};
 pub enum RecordStatus {
     /// Converged, on no wrapping limit: a physical state.
     Converged,
+    /// Physical, but the solver stopped by its predicted-decrease test with the scaled KKT
+    /// residual above tolerance: the numbers are kept (a minimum to the precision of that
+    /// test), flagged as not certified by the KKT conditions.
+    Stalled,
     /// The solver converged, but onto a limit the model draws around its physical branch
     /// (a closed neck, fold-back, a slope limit): not a physical answer.
     OnWrappingLimit,
@@ -42,6 +46,7 @@ impl std::fmt::Display for RecordStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             RecordStatus::Converged => "converged",
+            RecordStatus::Stalled => "stalled",
             RecordStatus::OnWrappingLimit => "on_wrapping_limit",
             RecordStatus::MaxIterations => "max_iterations",
             RecordStatus::Infeasible => "infeasible",
@@ -233,9 +238,15 @@ fn finite(v: f64) -> Option<f64> {
 }
 
 impl StateRecord {
-    /// Whether the state is a physical solution.
+    /// Whether the state is a physical solution certified by the KKT test.
     pub fn converged(&self) -> bool {
         self.status == RecordStatus::Converged
+    }
+
+    /// Whether the state is a physical solution whose numbers are a result: converged, or
+    /// stalled (kept, and flagged wherever states are counted).
+    pub fn is_result(&self) -> bool {
+        matches!(self.status, RecordStatus::Converged | RecordStatus::Stalled)
     }
 
     /// The record of a state of `spec` (which the state answers; its own spec may differ
@@ -425,8 +436,13 @@ impl StateRecord {
     fn of_state<S: Scene>(spec: &Spec<S::Options>, st: &State<S>, fingerprint: &str) -> Self {
         let sol = &st.solution;
         let verdict = st.verdict();
+        // (A state the KKT test did not certify: its scaled residual above tolerance.)
+        let uncertified = sol
+            .kkt
+            .is_some_and(|k| k.tolerance > 0.0 && k.scaled() > k.tolerance);
         let status = match verdict {
             Verdict::OnLimits(_) => RecordStatus::OnWrappingLimit,
+            Verdict::Physical if uncertified => RecordStatus::Stalled,
             _ => sol.status.into(),
         };
         let physical = verdict == Verdict::Physical;

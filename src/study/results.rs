@@ -34,6 +34,8 @@ struct Summary<'a> {
     shard: Option<Shard>,
     states: usize,
     converged: usize,
+    /// Physical states the KKT test did not certify (numbers kept; see `status`).
+    stalled: usize,
     wall_time_s: f64,
     per_state: Vec<StateSummary<'a>>,
     /// The data dictionary: every column of every table, with its meaning and unit.
@@ -234,6 +236,10 @@ pub fn write_results(
         shard,
         states: records.len(),
         converged: records.iter().filter(|r| r.converged()).count(),
+        stalled: records
+            .iter()
+            .filter(|r| r.is_result() && !r.converged())
+            .count(),
         wall_time_s: wall,
         per_state: records.iter().map(StateSummary::of).collect(),
         columns: dictionary(cfg, detail),

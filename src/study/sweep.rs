@@ -101,7 +101,7 @@ impl Branch<'_> {
                 }
             };
             end = rec.branch_end.or(end);
-            if rec.converged()
+            if rec.is_result()
                 && let Some(s) = rec
                     .checkpoint
                     .as_ref()
