@@ -164,5 +164,9 @@ fn a_state_the_kkt_test_did_not_certify_is_stalled_with_its_numbers() {
     assert_eq!(stalled.status, RecordStatus::Stalled);
     assert!(!stalled.converged() && stalled.is_result());
     assert_eq!(stalled.energy(), rec.energy());
-    assert!((stalled.kkt.unwrap() - 1e-7).abs() < 1e-20, "{:?}", stalled.kkt);
+    assert!(
+        (stalled.kkt.unwrap() - 1e-7).abs() < 1e-20,
+        "{:?}",
+        stalled.kkt
+    );
 }
