@@ -170,3 +170,35 @@ fn a_state_the_kkt_test_did_not_certify_is_stalled_with_its_numbers() {
         stalled.kkt
     );
 }
+
+#[test]
+fn a_curve_breaks_at_a_jump_not_where_a_branch_changes_its_label() {
+    use tubewrap::scene::BranchKind::{self, *};
+    use tubewrap::study::{BranchState, Phase, StateRecord};
+    let rec = |b: BranchKind, metastable: &[BranchKind]| {
+        let mut r = StateRecord::failed(0.1, 2.0, 500, String::new(), "test");
+        r.branch = Some(b);
+        r.branches = metastable
+            .iter()
+            .map(|&m| BranchState {
+                branch: m,
+                phase: Phase::Open,
+                energy: 0.0,
+                wrapped_fraction: 0.0,
+                spacing: None,
+                equilibrium: false,
+                metastable: true,
+            })
+            .collect();
+        r
+    };
+    // The spheroid: tip-bound, then deep with the tip-bound state metastable beside it.
+    assert!(rec(Weak, &[]).jumps_to(&rec(Deep, &[Weak])));
+    assert!(rec(Partial, &[Deep]).jumps_to(&rec(Deep, &[])));
+    // A sphere wrapping on past x = 0.8: no state coexists, no jump.
+    assert!(!rec(Partial, &[]).jumps_to(&rec(Deep, &[])));
+    assert!(!rec(Deep, &[Weak]).jumps_to(&rec(Deep, &[Weak])));
+    // Envelopment is a jump (model.md: the change at u_fold).
+    assert!(rec(Deep, &[]).jumps_to(&rec(Enveloped, &[Deep])));
+    assert!(rec(Deep, &[]).jumps_to(&rec(Enveloped, &[])));
+}

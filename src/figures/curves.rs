@@ -4,7 +4,7 @@
 use super::Ctx;
 use super::panel::{Line, PanelConfig, Quantity};
 use crate::error::Error;
-use crate::output::plot::{Plot, Series};
+use crate::output::plot::{Plot, Series, Style};
 use crate::output::{Csv, num};
 use crate::physics::morse;
 use std::f64::consts::PI;
@@ -99,6 +99,46 @@ fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)])
     curve(csv, k, (&rho.to_string(), &rho_label(rho)), pts)
 }
 
+/// A curve of states that breaks where the equilibrium jumps between neighbouring points
+/// ([`crate::study::StateRecord::jumps_to`]): one series per stretch of one branch (the
+/// first labelled), and a dashed segment in the curve's colour across each jump.
+fn broken_curve(
+    csv: &mut Csv,
+    k: usize,
+    key_label: (&str, &str),
+    states: &[(&crate::study::StateRecord, (f64, f64, Option<f64>))],
+) -> Vec<Series> {
+    let pts: Vec<(f64, f64, Option<f64>)> = states.iter().map(|s| s.1).collect();
+    let mut out = vec![curve(csv, k, key_label, &pts)];
+    let cuts: Vec<usize> = (1..states.len())
+        .filter(|&i| states[i - 1].0.jumps_to(states[i].0))
+        .collect();
+    if cuts.is_empty() {
+        return out;
+    }
+    out.clear();
+    let bounds: Vec<usize> = std::iter::once(0)
+        .chain(cuts.iter().copied())
+        .chain(std::iter::once(pts.len()))
+        .collect();
+    for (n, w) in bounds.windows(2).enumerate() {
+        let label = if n == 0 { key_label.1 } else { "" };
+        let seg = &pts[w[0]..w[1]];
+        let errors = seg.iter().map(|p| p.2.unwrap_or(0.0)).collect();
+        let xy = seg.iter().map(|p| (p.0, p.1)).collect();
+        out.push(
+            Series::computed(label, xy)
+                .with_errors(errors)
+                .with_color(k),
+        );
+    }
+    for &i in &cuts {
+        let across = vec![(pts[i - 1].0, pts[i - 1].1), (pts[i].0, pts[i].1)];
+        out.push(Series::new(Style::Dashed, "", across).with_color(k));
+    }
+    out
+}
+
 /// Write a panel of curves: its data, then the plot with its reference lines (axis labels
 /// the panel's, else `x` and `y`).
 fn write_curves(
@@ -135,11 +175,12 @@ pub fn curves(
     let mut series = Vec::new();
     for (k, rho) in ctx.rhos(sweep, rho).into_iter().enumerate() {
         let states = ctx.states(sweep, Some(rho));
-        let pts: Vec<(f64, f64, Option<f64>)> = states
+        let pts: Vec<_> = states
             .iter()
-            .filter_map(|s| Some((s.u, y.of(s)?, y.error(s))))
+            .filter_map(|s| Some((s.rec, (s.u, y.of(s)?, y.error(s)))))
             .collect();
-        series.push(rho_curve(&mut csv, k, rho, &pts));
+        let key = (rho.to_string(), rho_label(rho));
+        series.extend(broken_curve(&mut csv, k, (&key.0, &key.1), &pts));
     }
     let scene = ctx.study.sweep(sweep).map(|s| s.config.scene.kind);
     let label = scene.map_or(String::new(), |k| y.label(k));
@@ -192,12 +233,12 @@ pub fn compare(
     let mut csv = Csv::new(&["curve", "u", y.column(), &bar]);
     let mut series = Vec::new();
     for (k, (sweep, label)) in sweeps.iter().zip(labels).enumerate() {
-        let pts: Vec<(f64, f64, Option<f64>)> = ctx
-            .states(sweep, Some(rho))
+        let states = ctx.states(sweep, Some(rho));
+        let pts: Vec<_> = states
             .iter()
-            .filter_map(|s| Some((s.u, y.of(s)?, y.error(s))))
+            .filter_map(|s| Some((s.rec, (s.u, y.of(s)?, y.error(s)))))
             .collect();
-        series.push(curve(&mut csv, k, (label, label), &pts));
+        series.extend(broken_curve(&mut csv, k, (label, label), &pts));
     }
     let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
     let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));

@@ -373,6 +373,21 @@ impl StateRecord {
         }
     }
 
+    /// Whether the equilibrium changes branch by a jump between this record and `next` (a
+    /// neighbouring point): to or from the enveloped state, or to a branch that coexists
+    /// with the other at one of the two points (listed there as metastable). A branch that
+    /// only changes its label as it wraps on (partial to deep at x = 0.8) is not a jump.
+    pub fn jumps_to(&self, next: &StateRecord) -> bool {
+        let (Some(a), Some(b)) = (self.branch, next.branch) else {
+            return false;
+        };
+        let lists = |r: &StateRecord, k: BranchKind| {
+            r.branches.iter().any(|m| m.metastable && m.branch == k)
+        };
+        let enveloped = (a == BranchKind::Enveloped) != (b == BranchKind::Enveloped);
+        a != b && (enveloped || lists(self, b) || lists(next, a))
+    }
+
     /// The lowest metastable state found (None if none).
     pub fn lowest_metastable(&self) -> Option<&BranchState> {
         self.branches.iter().find(|b| b.metastable)
