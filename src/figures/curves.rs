@@ -94,6 +94,9 @@ fn curve(
         .with_color(k)
 }
 
+/// A point of a curve: x, the value, its error bar.
+type Point = (f64, f64, Option<f64>);
+
 /// One ρ's curve: rows led by ρ, labelled by it.
 fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)]) -> Series {
     curve(csv, k, (&rho.to_string(), &rho_label(rho)), pts)
@@ -106,9 +109,9 @@ fn broken_curve(
     csv: &mut Csv,
     k: usize,
     key_label: (&str, &str),
-    states: &[(&crate::study::StateRecord, (f64, f64, Option<f64>))],
+    states: &[(&crate::study::StateRecord, Point)],
 ) -> Vec<Series> {
-    let pts: Vec<(f64, f64, Option<f64>)> = states.iter().map(|s| s.1).collect();
+    let pts: Vec<Point> = states.iter().map(|s| s.1).collect();
     let mut out = vec![curve(csv, k, key_label, &pts)];
     let cuts: Vec<usize> = (1..states.len())
         .filter(|&i| states[i - 1].0.jumps_to(states[i].0))
