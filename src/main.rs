@@ -70,10 +70,12 @@ enum Command {
     },
     /// Print the config reference (every key, its default, range and scenes) as markdown.
     Reference,
-    /// Where wrapping changes as u grows, per ρ: u_half (wrapped fraction 1/2) and u_fold
-    /// (the end of the open-neck branch) of the single particle; with --scene tube or chain
-    /// also its own u_fold, where L leaves 2R and where ΔE changes sign. Each bracketed to
-    /// 1e-3 by following the branches in u and bisecting.
+    /// Where the equilibrium changes as u grows, per ρ: the single particle's branches (from
+    /// weak wrapping, and a deeply wrapped one where it coexists) are followed over u = 0.5 …
+    /// 12 and every line is bracketed to 1e-3 by bisecting with the lower of the branches;
+    /// with --scene tube or chain also its own lines. A line that does not exist in the range
+    /// says why (table: the lines below it; --json: `absent`).
+    #[command(after_long_help = transitions_help())]
     Transitions(TransitionsArgs),
 }
 
@@ -146,6 +148,22 @@ impl TransitionsArgs {
     }
 }
 
+/// What each line of `transitions` means (its `--help`).
+fn transitions_help() -> String {
+    use tubewrap::scene::transitions::Line;
+    let lines = Line::SINGLE.into_iter().chain(Line::SCENE);
+    let text: Vec<String> = lines
+        .map(|l| {
+            let key = match l {
+                Line::FoldScene => "u_fold_<scene>",
+                l => l.key(),
+            };
+            format!("  {key:<18} {}", l.meaning())
+        })
+        .collect();
+    format!("The lines:\n{}", text.join("\n"))
+}
+
 fn transitions(args: TransitionsArgs) -> Result<(), Error> {
     let cfg = args.config()?;
     let (ok, bad): (Vec<_>, Vec<_>) = study::transitions::run(&cfg)
@@ -153,7 +171,10 @@ fn transitions(args: TransitionsArgs) -> Result<(), Error> {
         .partition(Result::is_ok);
     let ts: Vec<_> = ok.into_iter().flatten().collect();
     emit(&match args.json {
-        true => serde_json::to_string_pretty(&ts).expect("transitions serialise") + "\n",
+        true => {
+            let v = study::transitions::json(&ts, cfg.scene.kind);
+            serde_json::to_string_pretty(&v).expect("transitions serialise") + "\n"
+        }
         false => study::transitions::table(&ts, cfg.scene.kind),
     })?;
     let bad: Vec<String> = bad.into_iter().filter_map(Result::err).collect();

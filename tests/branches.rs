@@ -202,3 +202,85 @@ fn a_curve_breaks_at_a_jump_not_where_a_branch_changes_its_label() {
     assert!(rec(Deep, &[]).jumps_to(&rec(Enveloped, &[Deep])));
     assert!(rec(Deep, &[]).jumps_to(&rec(Enveloped, &[])));
 }
+
+/// `tubewrap transitions --json <args>`, asserted to exit 0: its first row and its meanings.
+fn transitions(args: &[&str]) -> (Value, Value) {
+    let out = common::tubewrap()
+        .args(["transitions", "--json"])
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?}: {err}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    (v["transitions"][0].clone(), v["meaning"].clone())
+}
+
+/// A line's bracket (lo, hi), asserted to be bisected to the 1e-3 `transitions` promises.
+fn bracket(row: &Value, key: &str) -> (f64, f64) {
+    let (lo, hi) = (num(&row[key], "lo"), num(&row[key], "hi"));
+    assert!(0.0 < hi - lo && hi - lo <= 1e-3 + 1e-12, "{key}: {row}");
+    (lo, hi)
+}
+
+/// How far either side of a bracket the independent solves are: past the bracket (1e-3)
+/// and the path dependence of a branch's end (≤ 1e-3 in u, README), near enough that no
+/// other line lies between.
+const ASIDE: f64 = 0.03;
+
+/// Under tension the deeply wrapped branch ends at u_fold (the sweep put its end
+/// near 7.18): `transitions` brackets it, says why the lines it has not found are absent,
+/// echoes what it searched; and `solve`, on its own, answers the open deep state just below
+/// the bracket and the enveloped one just above.
+#[test]
+fn transitions_under_tension_bracket_the_deep_branch_end_that_solve_sees() {
+    let (row, meaning) = transitions(&["--rho", "0.05", "--sigma", "0.5"]);
+    let (lo, hi) = bracket(&row, "u_fold");
+    assert!(7.17 < lo && hi < 7.19, "{row}");
+    assert_eq!((num(&row, "sigma"), num(&row, "aspect")), (0.5, 1.0));
+    assert_eq!(row["u_range"], serde_json::json!([0.5, 12.0]));
+    for key in ["u_tight", "u_enveloped"] {
+        let why = row[key]["absent"].as_str().unwrap_or("");
+        assert!(!why.is_empty(), "{key}: {row}");
+    }
+    assert!(
+        meaning["u_fold"]
+            .as_str()
+            .is_some_and(|m| m.contains("fold"))
+    );
+    let at = |u: f64| {
+        let us = format!("{u:.4}");
+        solve(&["--rho", "0.05", "--u", &us, "--sigma", "0.5"])
+    };
+    let below = at(lo - ASIDE);
+    assert_eq!(below["branch"], "deep", "{below}");
+    assert!(
+        num(&below, "energy") < num(&below, "energy_enveloped"),
+        "{below}"
+    );
+    let above = at(hi + ASIDE);
+    assert_eq!(above["phase"], "enveloped", "{above}");
+}
+
+/// A prolate particle (α = 2, ρ = 0.1) has a tip-bound branch that does not end and a
+/// deeply wrapped one beside it: `transitions` finds the second, its u_switch is where
+/// `solve` changes its answer from the first to the second (each listing the other as
+/// metastable), and its u_half is that jump.
+#[test]
+fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
+    let (row, _) = transitions(&["--rho", "0.1", "--aspect", "2", "--points", "500"]);
+    let (lo, hi) = bracket(&row, "u_switch");
+    let (half_lo, half_hi) = bracket(&row, "u_half");
+    assert!(lo <= half_lo && half_hi <= hi + 1e-3, "{row}");
+    assert!(num(&row["u_unwrap"], "hi") < lo, "{row}");
+    let at = |u: f64| {
+        let us = format!("{u:.4}");
+        solve(&[
+            "--rho", "0.1", "--u", &us, "--aspect", "2", "--points", "500",
+        ])
+    };
+    let (below, above) = (at(lo - ASIDE), at(hi + ASIDE));
+    assert_eq!(below["branch"], "weak", "{below}");
+    assert_eq!(above["branch"], "deep", "{above}");
+    assert!(!metastable(&below).is_empty() && !metastable(&above).is_empty());
+}

@@ -212,7 +212,7 @@ fn transitions_on_the_command_line_give_brackets_for_each_rho() {
         .assert()
         .success();
     let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
-    let rows = v.as_array().unwrap();
+    let rows = v["transitions"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     for (row, rho) in rows.iter().zip([0.1, 0.3]) {
         assert_eq!(row["rho"], rho);
@@ -276,7 +276,7 @@ fn on_a_thick_membrane_the_neck_rests_on_it_and_then_the_particle_is_enveloped()
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let row = &v.as_array().unwrap()[0];
+    let row = &v["transitions"][0];
     let bracket = |k: &str| {
         (
             row[k]["lo"].as_f64().unwrap(),

@@ -251,7 +251,7 @@ fn tension_makes_the_change_to_deep_wrapping_first_order() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let t = &v[0];
+    let t = &v["transitions"][0];
     let bracket = |k: &str| {
         let (lo, hi) = (num(&t[k], "lo"), num(&t[k], "hi"));
         assert!(hi - lo <= 1e-3 + 1e-12, "{k}: [{lo}, {hi}]");

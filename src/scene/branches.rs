@@ -4,7 +4,7 @@
 //! the equilibrium"). Any [`Scene`]; the physical verdict comes from the roles of the active
 //! constraints, the branch from what the state shows.
 
-use super::drive::{cold, prefers, solve, warm};
+use super::drive::{COARSE_BRACKET, cold, follow_to, prefers, settle, solve, warm};
 use super::{Scene, SceneError, Spec, State};
 use crate::observe::Observed;
 use crate::sqp::Settings;
@@ -166,6 +166,11 @@ impl<S: Scene> Found<S> {
         }
     }
 
+    /// Whether a branch was followed to its end below the point.
+    pub fn has_ended(&self) -> bool {
+        self.ended.is_some()
+    }
+
     /// Whether a physical state of the point itself was found.
     pub fn has_physical(&self) -> bool {
         !self.physical.is_empty()
@@ -185,10 +190,11 @@ impl<S: Scene> Found<S> {
 
 /// Every distinct state the scene's branch starts reach at `spec`, the answer first (see
 /// [`Found::into_states`]). Each start is solved on its own, on the scene's coarse grid
-/// first where it has one, and each distinct coarse state refined; the scene's cold solve
-/// (with its continuation from an easy state) is added where neither a start nor `extra`
-/// reached a physical state, and without `extra` where u is past the scene's `follow_above`
-/// (the analytic starts are far from the states there). `extra`: states of the point
+/// first where it has one, and each distinct coarse state refined; past the scene's
+/// `follow_above` (where the analytic starts are far from the states) every state they
+/// reach there is followed up to the point; the scene's cold solve (with its continuation
+/// from an easy state) is added where none of these nor `extra` reached a physical state or
+/// a branch's end. `extra`: states of the point
 /// reached otherwise (a sweep's continuation from a neighbour), taken where they are not
 /// states the point's own search found.
 pub fn search<S: Scene>(
@@ -215,23 +221,73 @@ pub fn search<S: Scene>(
             .into_iter()
             .for_each(|s| found.add(s)),
     }
-    // (A neighbour's physical state is a continuation already: the scene's own, from its
-    // easy state, is needed only where nothing else reached the point's branches.)
-    let continued = extra.iter().any(State::is_physical);
-    let far = extra.is_empty() && spec.u > S::FALLBACK.follow_above;
-    if (!found.has_physical() && !continued) || far {
+    if spec.u > S::FALLBACK.follow_above {
+        followed_up::<S>(spec, settings, &capped)
+            .into_iter()
+            .for_each(|s| found.add(s));
+    }
+    // (A neighbour's physical state is a continuation already, as is a branch followed up
+    // to its end: the scene's own cold solve, from its easy state, is needed only where
+    // nothing else reached the point's branches.)
+    let continued = extra.iter().any(State::is_physical) || found.has_ended();
+    if !found.has_physical() && !continued {
         match cold(spec, settings) {
             Ok(st) => found.add(st),
             Err(e) => err = Some(e),
         }
     }
     extra.into_iter().for_each(|s| found.add_reached(s));
-    let states = found.into_states();
+    // (Settling moves a state's E by up to 3e-5: the lowest is found again.)
+    let mut states: Vec<State<S>> = found
+        .into_states()
+        .into_iter()
+        .map(|s| settle(settings, s))
+        .collect();
+    if states.iter().all(State::is_physical) {
+        states.sort_by(|a, b| a.solution.objective.total_cmp(&b.solution.objective));
+    }
     match (states.is_empty(), err) {
         (true, Some(e)) => Err(e),
         (true, None) => Err(SceneError::Shape("the scene has no branch start".into())),
         _ => Ok(states),
     }
+}
+
+/// The distinct physical states the scene's branch starts reach at `spec` on its coarse
+/// grid (on `spec`'s own where the scene has none), each start capped as in [`search`]: a
+/// cheap look for the branches of a point, to be refined where one is wanted.
+pub fn coarse_states<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Vec<State<S>> {
+    let capped = Settings {
+        max_iterations: settings.max_iterations.min(START_ITERATIONS),
+        ..settings.clone()
+    };
+    let coarse = S::coarse(spec).unwrap_or_else(|| spec.clone());
+    each_start::<S>(&coarse, &capped, &mut None)
+}
+
+/// Past the scene's `follow_above` the analytic starts are far from the states, and a
+/// branch near its end is reached only along it: every distinct state the starts reach at
+/// `follow_above` (on the coarse grid, refined there) followed up to `spec`'s u on its grid;
+/// a branch that ends below u in envelopment gives its last state with the end (as the
+/// cold solve's does). The end is bracketed only to [`COARSE_BRACKET`]: the point needs to
+/// know which side of it it lies, not where it is.
+fn followed_up<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    capped: &Settings,
+) -> Vec<State<S>> {
+    let below = spec.at(spec.rho, S::FALLBACK.follow_above);
+    let grid = S::coarse(&below).unwrap_or_else(|| below.clone());
+    each_start::<S>(&grid, capped, &mut None)
+        .into_iter()
+        .filter_map(|c| match grid.points == below.points {
+            true => Some(c),
+            false => warm(&below, capped, &c).ok(),
+        })
+        .map(|st| S::choose_charts(&below, capped, st))
+        .filter(State::is_physical)
+        .filter_map(|st| follow_to(spec, settings, st, COARSE_BRACKET))
+        .collect()
 }
 
 /// The distinct physical states the scene's branch starts reach at `spec`, each start

@@ -19,7 +19,7 @@ use super::roles::Problem;
 use super::shape::Shape;
 use super::spacing::{Spacing, contact};
 use super::tube::start_profile;
-use super::{Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
+use super::{Fallback, Fit, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
 use crate::nlp::{LocalTerm, Scalar};
@@ -378,10 +378,10 @@ impl Scene for Chain {
         Model::new(spec, grid, prob, pieces, energy, spacings)
     }
 
-    fn refit(model: &Model<Chain>, solution: &Solution) -> Option<Start<Chain>> {
+    fn refit(model: &Model<Chain>, solution: &Solution, how: Fit) -> Option<Start<Chain>> {
         let sh = Shape::of_pieces(&model.pieces, &solution.x);
         let l = model.spacing_values(&solution.x);
-        refit_start(model, fit_grid(&model.spec, &sh, &l), |m| {
+        refit_start(model, fit_grid(&model.spec, &sh, &l), how, |m| {
             initial(m, &sh, &l)
         })
     }

@@ -5,7 +5,7 @@
 //! takes from a neighbouring state.
 
 use super::follow::{BRACKET, FollowSettings, follow};
-use super::{BranchEnd, Scene, SceneError, Spec, Start, State, Verdict};
+use super::{BranchEnd, Fit, Scene, SceneError, Spec, Start, State, Verdict};
 use crate::sqp::{Settings, Sqp};
 
 /// Most re-fits of a grid after the first solve.
@@ -28,7 +28,7 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
             solution.status, solution.iterations
         ));
         let next = match solution.converged() && refits < MAX_REFITS {
-            true => S::refit(&model, &solution),
+            true => S::refit(&model, &solution, Fit::Moved),
             false => None,
         };
         let Some(next) = next else {
@@ -43,6 +43,33 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
         (model, x0, lambda) = (next.model, next.x0, None);
     }
     unreachable!("the refit loop returns")
+}
+
+/// A physical state re-solved on the grid fitted to it exactly ([`Fit::Exact`]) until that
+/// grid stays (at most [`MAX_REFITS`] times): a point's answer then sits on the grid its own
+/// state fits, not on one its path left within [`super::profile::REFIT_SPLIT`] (3e-5 in E
+/// measured between a sweep's state and a cold one at ρ = 0.1, u = 2.2). A re-solve that
+/// does not stay physical leaves the state as it was.
+pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
+    for _ in 0..MAX_REFITS {
+        if !st.is_physical() {
+            break;
+        }
+        let Some(start) = S::refit(&st.model, &st.solution, Fit::Exact) else {
+            break;
+        };
+        match solve(settings, start) {
+            Ok(mut next) if next.is_physical() => {
+                let mut path = std::mem::take(&mut st.path);
+                path.push("settled on the grid its state fits".into());
+                path.append(&mut next.path);
+                next.path = path;
+                st = next;
+            }
+            _ => break,
+        }
+    }
+    st
 }
 
 /// Whether `a` is at least as good as `b`: physical first, then converged, then the lower
@@ -217,7 +244,7 @@ pub const COARSE_BRACKET: f64 = 0.5 * END_MARGIN;
 /// Follow the branch of `from` to `spec.u`, bracketing its end to `bracket`: the state
 /// there, or the branch's last state with where it ended (if it ended in envelopment); None
 /// if it ended otherwise.
-fn follow_to<S: Scene>(
+pub fn follow_to<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
     from: State<S>,

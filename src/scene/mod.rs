@@ -115,6 +115,16 @@ pub struct Fallback {
     pub follow_above: f64,
 }
 
+/// When a grid is re-fitted to a solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fit {
+    /// Where the fitted grid moved enough to matter during a solve ([`profile::REFIT_SPLIT`]).
+    Moved,
+    /// Wherever the fitted grid differs at all: a point's answer settled on the grid its
+    /// own state fits, whatever grid its path came on.
+    Exact,
+}
+
 /// A start: a built problem and a vector to start its solve from.
 pub struct Start<S: Scene> {
     /// What the start is, for the state's path.
@@ -167,8 +177,8 @@ pub trait Scene: Sized + Send + Sync + 'static {
     /// The problem of `spec` on `grid`.
     fn build(spec: &Spec<Self::Options>, grid: &Self::Grid) -> Model<Self>;
     /// The problem on a grid fitted to `solution`, the solution interpolated onto it, and a
-    /// line saying how the grid changed; None if the grid should stay.
-    fn refit(_model: &Model<Self>, _solution: &Solution) -> Option<Start<Self>> {
+    /// line saying how the grid changed; None if the grid should stay (by `fit`'s rule).
+    fn refit(_model: &Model<Self>, _solution: &Solution, _fit: Fit) -> Option<Start<Self>> {
         None
     }
     /// A coarser spec to solve first (nested iteration), if the scene uses one.

@@ -20,7 +20,7 @@ use super::curve::{
 };
 use super::roles::{Problem, Role};
 use super::shape::Shape;
-use super::{Model, Scene, SceneError, Spec, Start};
+use super::{Fit, Model, Scene, SceneError, Spec, Start};
 use crate::mesh::Mapping;
 use crate::nlp::ConstraintKind;
 use crate::physics::Particle;
@@ -42,6 +42,10 @@ pub fn first_centre(particle: Particle) -> f64 {
 /// differently by more than this fraction (the energy at a given N then depends on the
 /// path to the state by much less than its discretisation error).
 pub const REFIT_SPLIT: f64 = 0.05;
+/// A settled answer's contact bump may sit this fraction of its width from where its state
+/// puts it (the bump's move changes E by far less than the solver's tolerance; an exact
+/// match would re-solve forever on a continuous quantity).
+pub const SETTLED_BUMP: f64 = 0.01;
 /// Chart-2 nodes farther from the axis than this are not given a clearance row (the
 /// membrane there cannot reach a particle).
 pub const CLEARANCE_RADIUS: f64 = 1.3;
@@ -111,6 +115,17 @@ impl Grid {
         }
     }
 
+    /// Whether `other` (fitted to a newer shape) differs at all: another split of points
+    /// among the pieces, or a contact bump moved by more than [`SETTLED_BUMP`] of its width.
+    /// (An answer settled until it does not holds a grid that is its own state's.)
+    pub fn differs(&self, other: &Grid) -> bool {
+        let bumps = match (self.bump(), other.bump()) {
+            (Some((c1, w1)), Some((c2, _))) => (c1 - c2).abs() > SETTLED_BUMP * w1,
+            _ => false,
+        };
+        self.layout != other.layout || self.intervals != other.intervals || bumps
+    }
+
     /// Whether `other` (fitted to a newer shape) differs enough to re-solve on it: the split
     /// of points among the pieces changed, or the contact moved by more than half the bump's
     /// width. Re-fitting until neither happens makes the grid a function of the solution,
@@ -132,14 +147,20 @@ impl Grid {
     }
 }
 
-/// The start on a grid re-fitted to a solution, if the fitted grid differs enough from the
-/// model's ([`Grid::should_refit`]); `initial` interpolates the solution onto a model.
+/// The start on a grid re-fitted to a solution, if the fitted grid differs from the model's
+/// by `how`'s rule ([`Grid::should_refit`], [`Grid::differs`]); `initial` interpolates the
+/// solution onto a model.
 pub fn refit_start<S: Scene<Grid = Grid>>(
     model: &Model<S>,
     fitted: Result<Grid, SceneError>,
+    how: Fit,
     initial: impl FnOnce(&Model<S>) -> Result<Vec<f64>, SceneError>,
 ) -> Option<Start<S>> {
-    let grid = fitted.ok().filter(|g| model.grid.should_refit(g))?;
+    let differs = |g: &Grid| match how {
+        Fit::Moved => model.grid.should_refit(g),
+        Fit::Exact => model.grid.differs(g),
+    };
+    let grid = fitted.ok().filter(differs)?;
     let m = S::build(&model.spec, &grid);
     let x0 = initial(&m).ok()?;
     let (from, to) = (&model.grid.intervals, &m.grid.intervals);

@@ -17,7 +17,7 @@ use super::profile::{
 };
 use super::roles::Problem;
 use super::shape::Shape;
-use super::{Fallback, Model, Scene, SceneError, Spec, Start, State, Sweep};
+use super::{Fallback, Fit, Model, Scene, SceneError, Spec, Start, State, Sweep};
 use crate::config::{
     Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, GridKind, MIN_POINTS_SINGLE,
 };
@@ -190,6 +190,12 @@ fn start_at(spec: &SingleSpec, th: f64) -> Result<Start<Single>, SceneError> {
     )
 }
 
+/// The deeply wrapped branch start of `spec` (polar angle [`DEEP_ANGLE`]): where a branch
+/// search is wanted for that branch alone.
+pub fn deep_start(spec: &SingleSpec) -> Result<Start<Single>, SceneError> {
+    start_at(spec, DEEP_ANGLE)
+}
+
 /// The start vector of `model`: `shape` interpolated onto its grid.
 fn initial(model: &Model<Single>, shape: &Shape) -> Result<Vec<f64>, SceneError> {
     let mut x = vec![0.0; model.nlp.num_vars()];
@@ -310,9 +316,9 @@ impl Scene for Single {
         Model::new(spec, grid, prob, pieces, energy, spacings)
     }
 
-    fn refit(model: &Model<Single>, solution: &Solution) -> Option<Start<Single>> {
+    fn refit(model: &Model<Single>, solution: &Solution, how: Fit) -> Option<Start<Single>> {
         let sh = super::shape::Shape::of_pieces(&model.pieces, &solution.x);
-        refit_start(model, fit(&model.spec, model.grid.layout, &sh), |m| {
+        refit_start(model, fit(&model.spec, model.grid.layout, &sh), how, |m| {
             initial(m, &sh)
         })
     }

@@ -4,11 +4,12 @@
 //! Each is bracketed: the branches are followed in u, and each crossing the steps pass is
 //! bisected with warm solves to [`BRACKET`].
 
-use super::drive::{cold, from_starts};
+use super::branches::{DEEP_FRACTION, START_ITERATIONS};
+use super::drive::{cold, from_starts, solve, warm};
 use super::follow::{
     BRACKET, ENVELOPING_FRACTION, FollowSettings, Followed, TracePoint, follow, step_to,
 };
-use super::single::{Single, SingleOptions};
+use super::single::{Single, SingleOptions, deep_start};
 use super::{Checkpoint, Scene, SceneError, Spec, State};
 use crate::sqp::Settings;
 use serde::Serialize;
@@ -64,11 +65,112 @@ impl Bracket {
     }
 }
 
-/// The transitions of one ρ.
+/// The lines `transitions` reports: each a u where the equilibrium changes, or where a
+/// branch that coexists with it ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Line {
+    Half,
+    Tight,
+    Enveloped,
+    Fold,
+    Jump,
+    Unwrap,
+    Switch,
+    FoldScene,
+    LeavesContact,
+    DeltaEZero,
+}
+
+impl Line {
+    /// The single particle's lines, in the order of the table.
+    pub const SINGLE: [Line; 7] = [
+        Line::Half,
+        Line::Tight,
+        Line::Enveloped,
+        Line::Fold,
+        Line::Jump,
+        Line::Unwrap,
+        Line::Switch,
+    ];
+    /// A tube's or chain's own lines.
+    pub const SCENE: [Line; 3] = [Line::FoldScene, Line::LeavesContact, Line::DeltaEZero];
+
+    /// Its name in tables and JSON.
+    pub fn key(self) -> &'static str {
+        match self {
+            Line::Half => "u_half",
+            Line::Tight => "u_tight",
+            Line::Enveloped => "u_enveloped",
+            Line::Fold => "u_fold",
+            Line::Jump => "u_jump",
+            Line::Unwrap => "u_unwrap",
+            Line::Switch => "u_switch",
+            Line::FoldScene => "u_fold_scene",
+            Line::LeavesContact => "u_leaves_contact",
+            Line::DeltaEZero => "u_delta_E_zero",
+        }
+    }
+
+    /// What the line is (`transitions --help` and `--json` say it).
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Line::Half => {
+                "the equilibrium's wrapped fraction reaches 1/2 (at a jump between branches: the jump)"
+            }
+            Line::Tight => "the equilibrium's neck comes to rest on the membrane thickness",
+            Line::Enveloped => {
+                "the enveloped state falls below every open state: the first-order change to envelopment"
+            }
+            Line::Fold => {
+                "the open-neck branch that is the equilibrium before envelopment ends, nearly wholly wrapped (its fold); past it only the enveloped state is left"
+            }
+            Line::Jump => {
+                "the branch followed from weak wrapping ends short of envelopment (x < 0.9): its spinodal, from which it jumps to deeper wrapping"
+            }
+            Line::Unwrap => {
+                "the deeply wrapped branch, followed down in u, ends (unwraps): its spinodal"
+            }
+            Line::Switch => {
+                "the deeply wrapped branch falls below the partially wrapped one: the first-order change of the equilibrium between them"
+            }
+            Line::FoldScene => "the tube's or chain's open-neck branch ends",
+            Line::LeavesContact => "the tube's or chain's spacing leaves L = 2R",
+            Line::DeltaEZero => {
+                "ΔE = E/n − E_1p (E_1p the single particle's equilibrium) changes sign from positive to negative"
+            }
+        }
+    }
+
+    /// Its bracket in `t`, if it exists in the span.
+    pub fn of(self, t: &Transitions) -> Option<Bracket> {
+        match self {
+            Line::Half => t.u_half,
+            Line::Tight => t.u_tight,
+            Line::Enveloped => t.u_enveloped,
+            Line::Fold => t.u_fold,
+            Line::Jump => t.u_jump,
+            Line::Unwrap => t.u_unwrap,
+            Line::Switch => t.u_switch,
+            Line::FoldScene => t.u_fold_scene,
+            Line::LeavesContact => t.u_leaves_contact,
+            Line::DeltaEZero => t.u_delta_e_zero,
+        }
+    }
+}
+
+/// The transitions of one ρ (and the σ̃, α, t and span they were searched under).
 #[derive(Clone, Debug, Serialize)]
 pub struct Transitions {
     pub rho: f64,
     pub points: usize,
+    pub sigma: f64,
+    pub aspect: f64,
+    pub membrane_thickness: f64,
+    /// The u range the branches were followed over.
+    pub span: (f64, f64),
+    /// Why each line that is not bracketed does not exist in the span.
+    #[serde(skip)]
+    pub absent: Vec<(Line, String)>,
     /// The single particle's wrapped fraction reaches 1/2.
     pub u_half: Option<Bracket>,
     /// The single particle's neck comes to rest on the membrane thickness.
@@ -155,52 +257,57 @@ fn crossing(trace: &[TracePoint], pred: impl Fn(&TracePoint) -> bool) -> Option<
         .map(|w| (w[0].u, w[1].u))
 }
 
-/// A probe that solves scene `S` at u warm from the nearest state solved so far (starting
-/// with a cold one at `u0`) and reads `value` of it (None where no physical state is found).
-fn prober<S: Scene, T>(
-    spec: &Spec<S::Options>,
-    settings: &Settings,
-    u0: f64,
-    value: impl Fn(&State<S>) -> T,
-) -> Result<impl FnMut(f64) -> Option<T>, SceneError> {
-    let cur = cold::<S>(&spec.at(spec.rho, u0), settings)?;
-    Ok(prober_from(spec, settings, cur, value))
-}
-
-/// A probe as [`prober`] starting from the state of `branch` at its point `u0` (a cold one
-/// if the branch has no state there).
-fn prober_on<S: Scene, T>(
+/// A probe as [`prober_on`] starting from the state of `branch` nearest u0 (a cold one at
+/// u0 if the branch has no state): each probe continues from the state the last one
+/// reached, and takes only states `on` accepts (every physical state: `|_| true`).
+fn prober_on<S: Scene, T, V, O>(
     spec: &Spec<S::Options>,
     settings: &Settings,
     branch: &Branch,
     u0: f64,
-    value: impl Fn(&State<S>) -> T,
-) -> Result<impl FnMut(f64) -> Option<T>, SceneError> {
-    let here = spec.at(spec.rho, u0);
-    let k = branch.trace.iter().position(|p| p.u == u0);
-    let restored = k
-        .and_then(|k| branch.checkpoints.get(k))
-        .and_then(|c| State::<S>::restore(&here, c));
-    let cur = match restored {
+    value: V,
+    on: O,
+) -> Result<impl FnMut(f64) -> Option<T> + use<S, T, V, O>, SceneError>
+where
+    V: Fn(&State<S>) -> T,
+    O: Fn(&State<S>) -> bool,
+{
+    let nearest = (0..branch.trace.len())
+        .min_by(|&a, &b| {
+            let d = |k: usize| (branch.trace[k].u - u0).abs();
+            d(a).total_cmp(&d(b))
+        })
+        .and_then(|k| {
+            let here = spec.at(spec.rho, branch.trace[k].u);
+            State::<S>::restore(&here, branch.checkpoints.get(k)?)
+        });
+    let cur = match nearest {
         Some(st) => st,
-        None => cold::<S>(&here, settings)?,
+        None => cold::<S>(&spec.at(spec.rho, u0), settings)?,
     };
-    Ok(prober_from(spec, settings, cur, value))
+    Ok(prober_from(spec, settings, cur, value, on))
 }
 
-/// A probe as [`prober`] from the state `cur` (of the branch to be probed).
-fn prober_from<S: Scene, T>(
+/// A probe from the state `cur` (of the branch to be probed): solves at u warm from the
+/// state the last probe reached and reads `value` of it (None where no physical state
+/// that `on` accepts is found).
+fn prober_from<S: Scene, T, V, O>(
     spec: &Spec<S::Options>,
     settings: &Settings,
     mut cur: State<S>,
-    value: impl Fn(&State<S>) -> T,
-) -> impl FnMut(f64) -> Option<T> {
+    value: V,
+    on: O,
+) -> impl FnMut(f64) -> Option<T> + use<S, T, V, O>
+where
+    V: Fn(&State<S>) -> T,
+    O: Fn(&State<S>) -> bool,
+{
     let settings = settings.clone();
     let spec = spec.clone();
     move |u: f64| {
         let s = spec.at(spec.rho, u);
-        let physical = |st: State<S>| st.is_physical().then_some(st);
-        let st = step_to(&s, &settings, &cur, &how(), physical)?;
+        let accept = |st: State<S>| (st.is_physical() && on(&st)).then_some(st);
+        let st = step_to(&s, &settings, &cur, &how(), accept)?;
         let v = value(&st);
         cur = st;
         Some(v)
@@ -209,7 +316,7 @@ fn prober_from<S: Scene, T>(
 
 /// A followed branch's points in increasing u and its states there.
 #[derive(Clone, Debug, Default)]
-struct Branch {
+pub struct Branch {
     trace: Vec<TracePoint>,
     checkpoints: Vec<Checkpoint>,
 }
@@ -221,14 +328,56 @@ impl Branch {
             checkpoints: f.checkpoints.clone(),
         }
     }
+
+    /// Whether a state of wrapped fraction `x` at u is on this branch: within
+    /// [`UNWRAP_JUMP`] of the branch's x there (of its nearest end outside its range).
+    fn holds(&self, u: f64, x: f64) -> bool {
+        let near = match TracePoint::interpolate(&self.trace, u) {
+            Some((_, xb)) => Some(xb),
+            None => self
+                .trace
+                .iter()
+                .min_by(|a, b| (a.u - u).abs().total_cmp(&(b.u - u).abs()))
+                .map(|p| p.wrapped_fraction),
+        };
+        near.is_some_and(|xb| (x - xb).abs() <= UNWRAP_JUMP)
+    }
 }
 
-/// The followed branches of a single particle: the one from weak wrapping and, past a
-/// jump, the deeply wrapped one; each in increasing u.
+/// The followed branches of a single particle: the one from weak wrapping and, where one
+/// coexists with it, the deeply wrapped one; each in increasing u.
 #[derive(Clone, Debug, Default)]
 pub struct Traces {
     pub partial: Vec<TracePoint>,
     pub deep: Vec<TracePoint>,
+    /// The branches themselves, to continue from.
+    branches: Vec<Branch>,
+}
+
+impl Traces {
+    /// The equilibrium's trace: every point of a branch that lies lowest where the branches
+    /// coexist, in increasing u.
+    pub fn equilibrium(&self) -> Vec<TracePoint> {
+        equilibrium_trace(&self.branches)
+    }
+}
+
+/// The points of `branches` each lowest where another branch exists too, in increasing u.
+fn equilibrium_trace(branches: &[Branch]) -> Vec<TracePoint> {
+    let lowest = |k: usize, p: &TracePoint| {
+        branches.iter().enumerate().all(|(j, b)| {
+            j == k
+                || interpolate(&b.trace, p.u)
+                    .is_none_or(|e| p.energy < e || (p.energy == e && k < j))
+        })
+    };
+    let mut t: Vec<TracePoint> = branches
+        .iter()
+        .enumerate()
+        .flat_map(|(k, b)| b.trace.iter().filter(move |p| lowest(k, p)).copied())
+        .collect();
+    t.sort_by(|a, b| a.u.total_cmp(&b.u));
+    t
 }
 
 /// The transitions of the single particle `spec` (its u is ignored) over the default span.
@@ -239,7 +388,10 @@ pub fn single(
     single_in(spec, settings, Span::default())
 }
 
-/// The transitions of the single particle `spec` with its branches followed over `span`.
+/// The transitions of the single particle `spec` with its branches followed over `span`:
+/// the branch from weak wrapping, the deeply wrapped one where one coexists with it (found
+/// above the first branch's end, or by the scene's branch starts beside it), and the lines
+/// of their equilibrium (the lower of the two) and of their ends.
 pub fn single_in(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
@@ -247,81 +399,247 @@ pub fn single_in(
 ) -> Result<(Transitions, Traces), SceneError> {
     let (_, f) = branch::<Single>(spec, settings, span)?;
     let partial = Branch::of(&f);
-    let half = |st: &State<Single>| Single::observe(st).wrapped_fraction >= 0.5;
-    let u_half = bracketed(
-        spec,
-        settings,
-        &partial,
-        |p| p.wrapped_fraction >= 0.5,
-        half,
-    )?;
-    let u_tight = bracketed(
-        spec,
-        settings,
-        &partial,
-        |p| p.tight_neck,
-        State::tight_neck,
-    )?;
     let u_jump = end_if(&f, false);
     let deep = match u_jump {
-        Some(jump) => deep_branch(spec, settings, jump, span)?,
-        None => None,
+        Some(jump) => deep_above(spec, settings, jump, span)?,
+        None => deep_beside(spec, settings, &partial, span)?,
     };
     let u_switch = match &deep {
         Some(d) => switch(spec, settings, &partial, d)?,
         None => None,
     };
-    let t = Transitions {
-        rho: spec.rho,
-        points: spec.points,
-        u_half,
-        u_tight,
-        u_enveloped: enveloped_below(spec, settings, &partial)?,
-        u_fold: fold(&f),
-        u_jump,
-        u_unwrap: deep.as_ref().and_then(|d| d.end),
-        u_switch,
-        u_fold_scene: None,
-        u_leaves_contact: None,
-        u_delta_e_zero: None,
+    let mut branches = vec![partial];
+    branches.extend(deep.as_ref().map(|d| d.branch.clone()));
+    let eq = equilibrium_trace(&branches);
+    let on_deep = deep.as_ref().is_some_and(|d| {
+        eq.last()
+            .is_some_and(|p| d.branch.trace.iter().any(|q| q == p))
+    });
+    let u_fold = match (&deep, on_deep) {
+        (Some(d), true) => d.fold,
+        _ => fold(&f),
     };
-    let deep = deep.map_or_else(Vec::new, |d| d.branch.trace);
-    Ok((
-        t,
-        Traces {
-            partial: partial.trace,
-            deep,
-        },
-    ))
+    let half = |st: &State<Single>| Single::observe(st).wrapped_fraction >= 0.5;
+    let first = |on_trace: &dyn Fn(&TracePoint) -> bool,
+                 on_state: &dyn Fn(&State<Single>) -> bool| {
+        first_on(spec, settings, &branches, &eq, on_trace, on_state)
+    };
+    let env = enveloped_energy(spec);
+    let mut t = Transitions::of(spec, span);
+    t.u_half = first(&|p| p.wrapped_fraction >= 0.5, &half)?;
+    t.u_tight = first(&|p| p.tight_neck, &State::tight_neck)?;
+    t.u_enveloped = first(&|p| env(p.u) < p.energy, &|st| {
+        env(st.model.spec.u) < st.solution.objective
+    })?;
+    (t.u_fold, t.u_jump, t.u_switch) = (u_fold, u_jump, u_switch);
+    t.u_unwrap = deep.as_ref().and_then(|d| d.end);
+    t.absent = single_absent(&t, &eq, &f, deep.as_ref(), span);
+    let traces = Traces {
+        partial: branches[0].trace.clone(),
+        deep: deep.map_or_else(Vec::new, |d| d.branch.trace),
+        branches,
+    };
+    Ok((t, traces))
 }
 
-/// Where `on_trace` first turns true along `branch`, bisected with `on_state` (the same
-/// predicate of a solved state).
-fn bracketed(
+/// E_env at u for the particle, ρ and σ̃ of `spec`.
+fn enveloped_energy(spec: &Spec<SingleOptions>) -> impl Fn(f64) -> f64 {
+    let (rho, sigma, particle) = (spec.rho, spec.options.sigma, spec.options.particle);
+    move |u| crate::physics::enveloped(particle, rho, u, sigma).energy
+}
+
+impl Transitions {
+    /// No line yet, for the options of `spec` over `span`.
+    fn of(spec: &Spec<SingleOptions>, span: Span) -> Self {
+        Self {
+            rho: spec.rho,
+            points: spec.points,
+            sigma: spec.options.sigma,
+            aspect: spec.options.particle.aspect,
+            membrane_thickness: spec.options.membrane_thickness,
+            span: (span.start, span.end),
+            absent: Vec::new(),
+            u_half: None,
+            u_tight: None,
+            u_enveloped: None,
+            u_fold: None,
+            u_jump: None,
+            u_unwrap: None,
+            u_switch: None,
+            u_fold_scene: None,
+            u_leaves_contact: None,
+            u_delta_e_zero: None,
+        }
+    }
+
+    /// Why `line` does not exist in the span ("" where it does or nothing was said).
+    pub fn why_absent(&self, line: Line) -> &str {
+        self.absent
+            .iter()
+            .find(|(l, _)| *l == line)
+            .map_or("", |(_, w)| w.as_str())
+    }
+}
+
+/// Why each single-particle line missing from `t` is missing.
+fn single_absent(
+    t: &Transitions,
+    eq: &[TracePoint],
+    f: &Followed<Single>,
+    deep: Option<&Deep>,
+    span: Span,
+) -> Vec<(Line, String)> {
+    let last = short(eq.last().map_or(span.start, |p| p.u));
+    let first = short(eq.first().map_or(span.start, |p| p.u));
+    let fold_text = match (deep, f.end_above) {
+        (Some(_), _) => format!("the deeply wrapped branch reaches u = {last} without ending"),
+        (None, None) => format!("the open branch reaches u = {last} without ending"),
+        (None, Some(_)) => "the branch from weak wrapping ends short of envelopment (u_jump) and no deeply wrapped state is found above it: it jumps onto the enveloped state".into(),
+    };
+    let why = |l: Line| -> String {
+        match l {
+            Line::Half if eq.first().is_some_and(|p| p.wrapped_fraction >= 0.5) => {
+                format!("x ≥ 1/2 already at u = {first}")
+            }
+            Line::Half => format!("the equilibrium's x stays below 1/2 up to u = {last}"),
+            Line::Tight => format!(
+                "no equilibrium neck rests on the membrane thickness t = {} up to u = {last}",
+                t.membrane_thickness
+            ),
+            Line::Enveloped if t.u_fold.is_some() => "E_env stays above the open equilibrium until its branch ends (u_fold): enveloped from there".into(),
+            Line::Enveloped => format!("E_env stays above the open equilibrium over u ∈ [{first}, {last}]"),
+            Line::Fold => fold_text.clone(),
+            Line::Jump if f.end_above.is_some() => "the branch from weak wrapping ends in envelopment (u_fold), not short of it".into(),
+            Line::Jump => format!(
+                "the branch from weak wrapping reaches u = {} without ending",
+                short(f.trace.last().map_or(span.start, |p| p.u))
+            ),
+            Line::Unwrap | Line::Switch if deep.is_none() => format!("no deeply wrapped branch coexists with the branch from weak wrapping (the scene's branch starts at u = {SEED_U:?} and above u_jump found none)"),
+            Line::Unwrap => format!("the deeply wrapped branch reaches u = {} followed down without unwrapping", span.start),
+            _ => "the deeply wrapped branch does not cross the partially wrapped one where both exist".into(),
+        }
+    };
+    Line::SINGLE
+        .into_iter()
+        .filter(|&l| l.of(t).is_none())
+        .map(|l| (l, why(l)))
+        .collect()
+}
+
+/// Where `on_trace` first turns true along the equilibrium trace `eq` of `branches`,
+/// bisected with `on_state` of the lowest state the branches' probes reach.
+fn first_on(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
-    branch: &Branch,
-    on_trace: impl Fn(&TracePoint) -> bool,
-    on_state: impl Fn(&State<Single>) -> bool,
+    branches: &[Branch],
+    eq: &[TracePoint],
+    on_trace: &dyn Fn(&TracePoint) -> bool,
+    on_state: &dyn Fn(&State<Single>) -> bool,
 ) -> Result<Option<Bracket>, SceneError> {
-    let Some((lo, hi)) = crossing(&branch.trace, on_trace) else {
+    let Some((lo, hi)) = crossing(eq, on_trace) else {
         return Ok(None);
     };
-    let probe = prober_on::<Single, _>(spec, settings, branch, lo, on_state)?;
-    Ok(Some(bisect(lo, hi, probe)))
+    let mut probe = lowest::<Single, _, _>(spec, settings, branches, lo, |st| on_state(st))?;
+    Ok(Some(bisect(lo, hi, &mut probe)))
 }
 
-/// The deeply wrapped branch beyond a jump (in increasing u) and where it ends followed
-/// down.
+/// A probe of the equilibrium of `branches` from u0: each branch continued on its own from
+/// its state nearest u0 (only to states on it, [`Branch::holds`]); `value` of the lowest
+/// state reached (None where no branch has a state).
+fn lowest<S: Scene, T, V>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    branches: &[Branch],
+    u0: f64,
+    value: V,
+) -> Result<impl FnMut(f64) -> Option<T> + use<S, T, V>, SceneError>
+where
+    V: Fn(&State<S>) -> T + Clone,
+{
+    let mut probes = Vec::new();
+    for b in branches {
+        let v = value.clone();
+        let own = b.clone();
+        let on = move |st: &State<S>| own.holds(st.model.spec.u, S::observe(st).wrapped_fraction);
+        let probe = prober_on(
+            spec,
+            settings,
+            b,
+            u0,
+            move |st: &State<S>| (st.solution.objective, v(st)),
+            on,
+        )?;
+        probes.push(probe);
+    }
+    Ok(move |u: f64| {
+        probes
+            .iter_mut()
+            .filter_map(|p| p(u))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, v)| v)
+    })
+}
+
+/// Where the deep branch starts being sought beside the branch from weak wrapping (that
+/// has no end short of envelopment): u from weak wrapping to past the tensionless
+/// crossings of x = 1/2 near 2; the first where the scene's branch starts reach a deeply
+/// wrapped state the weak branch is not in is the deep branch's start.
+pub const SEED_U: [f64; 6] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0];
+
+/// The deeply wrapped branch beside the branch from weak wrapping `partial`: sought at
+/// [`SEED_U`] below where `partial` itself is deeply wrapped, from the deep branch start on
+/// the coarse grid (capped as a branch search's starts), refined and followed (None if none
+/// is found).
+fn deep_beside(
+    spec: &Spec<SingleOptions>,
+    settings: &Settings,
+    partial: &Branch,
+    span: Span,
+) -> Result<Option<Deep>, SceneError> {
+    let capped = Settings {
+        max_iterations: settings.max_iterations.min(START_ITERATIONS),
+        ..settings.clone()
+    };
+    for u in SEED_U
+        .into_iter()
+        .filter(|&u| span.start < u && u < span.end)
+    {
+        let x_partial = TracePoint::interpolate(&partial.trace, u).map(|(_, x)| x);
+        if x_partial.is_none_or(|x| x >= DEEP_FRACTION) {
+            break;
+        }
+        let at = spec.at(spec.rho, u);
+        let deep = |st: &State<Single>| {
+            st.is_physical() && Single::observe(st).wrapped_fraction >= DEEP_FRACTION
+        };
+        let coarse = Single::coarse(&at).unwrap_or_else(|| at.clone());
+        let refined = deep_start(&coarse)
+            .and_then(|s| solve(&capped, s))
+            .ok()
+            .map(|c| Single::choose_charts(&coarse, &capped, c))
+            .filter(deep)
+            .and_then(|c| warm(&at, settings, &c).ok())
+            .map(|st| Single::choose_charts(&at, settings, st))
+            .filter(deep);
+        if let Some(start) = refined {
+            return Ok(Some(deep_from(start, settings, span)));
+        }
+    }
+    Ok(None)
+}
+
+/// The deeply wrapped branch beyond a jump (in increasing u), where it ends followed down,
+/// and its fold followed up (if it ends in envelopment).
 struct Deep {
     branch: Branch,
     end: Option<Bracket>,
+    fold: Option<Bracket>,
 }
 
 /// The deeply wrapped branch above the partially wrapped branch's end `jump`: started just
-/// above it and followed down to where it ends and up to the span's end (None if no deeply
-/// wrapped state is found there). Upwards it is only drawn: longer steps.
-fn deep_branch(
+/// above it (None if no deeply wrapped state is found there: the jump lands on the
+/// enveloped state).
+fn deep_above(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
     jump: Bracket,
@@ -333,10 +651,13 @@ fn deep_branch(
         let x = Single::observe(&st).wrapped_fraction;
         (st.is_physical() && x >= ENVELOPING_FRACTION).then_some(st)
     };
-    // (No deep state found there: the jump lands on the enveloped state.)
-    let Some(start) = from_starts::<Single>(&at, settings).ok().and_then(deep) else {
-        return Ok(None);
-    };
+    let start = from_starts::<Single>(&at, settings).ok().and_then(deep);
+    Ok(start.map(|s| deep_from(s, settings, span)))
+}
+
+/// The deeply wrapped branch of `start` followed down to where it ends and up to the span's
+/// end or its fold; upwards only drawn (longer steps), the fold still bracketed.
+fn deep_from(start: State<Single>, settings: &Settings, span: Span) -> Deep {
     let along = FollowSettings {
         max_fraction_jump: Some(UNWRAP_JUMP),
         ..how()
@@ -354,6 +675,7 @@ fn deep_branch(
             lo: below,
             hi: last.u,
         });
+    let fold = fold(&up);
     let mut branch = Branch::of(&down);
     branch.trace.reverse();
     branch.checkpoints.reverse();
@@ -361,7 +683,7 @@ fn deep_branch(
     branch
         .checkpoints
         .extend(up.checkpoints.into_iter().skip(1));
-    Ok(Some(Deep { branch, end }))
+    Deep { branch, end, fold }
 }
 
 /// Where the deep branch first lies below the partially wrapped one.
@@ -382,17 +704,17 @@ fn switch(
     let Some((lo, hi)) = crossing(&both, |p| below(p) == Some(true)) else {
         return Ok(None);
     };
-    // Each probe continues its own branch: the deep one from its state at lo, the partial
-    // one from its nearest state below lo.
+    // Each probe continues its own branch (only to states on it): the deep one from its
+    // state at lo, the partial one from its nearest state.
     let energy = |st: &State<Single>| st.solution.objective;
-    let mut on_deep = prober_on::<Single, _>(spec, settings, &deep.branch, lo, energy)?;
-    let below_lo = partial
-        .trace
-        .iter()
-        .rev()
-        .find(|p| p.u <= lo)
-        .map_or(lo, |p| p.u);
-    let mut on_partial = prober_on::<Single, _>(spec, settings, partial, below_lo, energy)?;
+    let on = |b: &Branch| {
+        let b = b.clone();
+        move |st: &State<Single>| b.holds(st.model.spec.u, Single::observe(st).wrapped_fraction)
+    };
+    let mut on_deep =
+        prober_on::<Single, _, _, _>(spec, settings, &deep.branch, lo, energy, on(&deep.branch))?;
+    let mut on_partial =
+        prober_on::<Single, _, _, _>(spec, settings, partial, lo, energy, on(partial))?;
     let mut lower = |u: f64| Some(on_deep(u)? < on_partial(u)?);
     Ok(match (lower(lo), lower(hi)) {
         (Some(false), Some(true)) => Some(bisect(lo, hi, lower)),
@@ -400,57 +722,96 @@ fn switch(
     })
 }
 
-/// Where the enveloped state first lies below the single particle's branch.
-fn enveloped_below(
-    spec: &Spec<SingleOptions>,
-    settings: &Settings,
-    partial: &Branch,
-) -> Result<Option<Bracket>, SceneError> {
-    let (rho, sigma, particle) = (spec.rho, spec.options.sigma, spec.options.particle);
-    let env = |u: f64| crate::physics::enveloped(particle, rho, u, sigma).energy;
-    bracketed(
-        spec,
-        settings,
-        partial,
-        |p| env(p.u) < p.energy,
-        |st| env(st.model.spec.u) < st.solution.objective,
-    )
-}
-
 /// The transitions of a tube or chain `spec` added to those of the single particle
-/// (`single` is its followed trace, `single_spec` its spec).
+/// (`single`: its followed branches and its spec; ΔE is taken against its equilibrium).
 pub fn scene<S: Scene>(
     t: &mut Transitions,
     spec: &Spec<S::Options>,
-    single: (&[TracePoint], &Spec<SingleOptions>),
+    single: (&Traces, &Spec<SingleOptions>),
     settings: &Settings,
 ) -> Result<(), SceneError> {
-    let (_, f) = branch::<S>(spec, settings, Span::default())?;
+    let span = Span::default();
+    let (_, f) = branch::<S>(spec, settings, span)?;
     t.u_fold_scene = fold(&f);
     let free = |st: &State<S>| st.spacing_forces().iter().all(Option::is_none);
     let on = Branch::of(&f);
+    let any = |_: &State<S>| true;
     t.u_leaves_contact = match crossing(&f.trace, |p| !p.spacing_held) {
         Some((lo, hi)) => Some(bisect(
             lo,
             hi,
-            prober_on::<S, _>(spec, settings, &on, lo, free)?,
+            prober_on::<S, _, _, _>(spec, settings, &on, lo, free, any)?,
         )),
         None => None,
     };
+    t.u_delta_e_zero = delta_e_zero::<S>(spec, single, settings, &f)?;
+    t.absent.extend(scene_absent(t, &f, single.0, span));
+    Ok(())
+}
+
+/// Where ΔE = E/n − E_1p of the followed branch `f` of `spec` turns negative, E_1p the
+/// single particle's equilibrium.
+fn delta_e_zero<S: Scene>(
+    spec: &Spec<S::Options>,
+    single: (&Traces, &Spec<SingleOptions>),
+    settings: &Settings,
+    f: &Followed<S>,
+) -> Result<Option<Bracket>, SceneError> {
     let n = S::particles(&spec.options) as f64;
-    let below = |p: &TracePoint| interpolate(single.0, p.u).map(|e1| p.energy / n - e1 < 0.0);
+    let eq = single.0.equilibrium();
+    let below = |p: &TracePoint| interpolate(&eq, p.u).map(|e1| p.energy / n - e1 < 0.0);
     let from = f.trace.iter().filter(|p| below(p).is_some()).copied();
     let Some((lo, hi)) = crossing(&from.collect::<Vec<_>>(), |p| below(p) == Some(true)) else {
-        return Ok(());
+        return Ok(None);
     };
-    let mut tube = prober_on::<S, _>(spec, settings, &on, lo, |st| st.solution.objective / n)?;
-    let mut one = prober::<Single, _>(single.1, settings, lo, |st| st.solution.objective)?;
+    let energy = |st: &State<S>| st.solution.objective / n;
+    let mut tube = prober_on::<S, _, _, _>(spec, settings, &Branch::of(f), lo, energy, |_| true)?;
+    let e1 = |st: &State<Single>| st.solution.objective;
+    let mut one = lowest::<Single, _, _>(single.1, settings, &single.0.branches, lo, e1)?;
     let mut negative = |u: f64| Some(tube(u)? - one(u)? < 0.0);
-    t.u_delta_e_zero = match (negative(lo), negative(hi)) {
+    Ok(match (negative(lo), negative(hi)) {
         (Some(false), Some(true)) => Some(bisect(lo, hi, negative)),
         _ => None,
+    })
+}
+
+/// Why each of a tube's or chain's lines missing from `t` is missing.
+fn scene_absent<S: Scene>(
+    t: &Transitions,
+    f: &Followed<S>,
+    single: &Traces,
+    span: Span,
+) -> Vec<(Line, String)> {
+    let last = short(f.trace.last().map_or(span.start, |p| p.u));
+    let why = |l: Line| match l {
+        Line::FoldScene if f.end_above.is_some() => {
+            "its open branch ends short of envelopment".to_string()
+        }
+        Line::FoldScene => format!("its open branch reaches u = {last} without ending"),
+        Line::LeavesContact if f.trace.first().is_some_and(|p| !p.spacing_held) => {
+            format!("the spacing is free already at u = {}", span.start)
+        }
+        Line::LeavesContact => format!("the spacing stays at its bound up to u = {last}"),
+        _ if single.partial.is_empty() => "the single particle has no branch".into(),
+        _ => format!(
+            "ΔE does not turn negative over u ∈ [{}, {last}]",
+            span.start
+        ),
     };
-    Ok(())
+    Line::SCENE
+        .into_iter()
+        .filter(|&l| l.of(t).is_none())
+        .map(|l| (l, why(l)))
+        .collect()
+}
+
+/// Decimals a u is said with in a reason: finer than any bracket.
+const REASON_DECIMALS: i32 = 6;
+
+/// u rounded to [`REASON_DECIMALS`] (a bisected u prints 16 digits otherwise).
+fn short(u: f64) -> f64 {
+    let scale = 10f64.powi(REASON_DECIMALS);
+    (u * scale).round() / scale
 }
 
 /// The energy of a followed trace at u, linear between its points (None outside it).

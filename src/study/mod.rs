@@ -30,6 +30,7 @@ pub use shard::{Shard, ShardError, merge};
 use crate::config::{Config, Study};
 use crate::error::Error;
 use crate::scene::branches::search;
+use crate::scene::drive::settle;
 use crate::scene::{Scene, SceneError, Spec, State, from_neighbour};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -63,7 +64,7 @@ pub fn solve_state<S: Scene>(
     // whether the continuation could start at all.)
     let reached = prev.map(|p| from_neighbour(spec, settings, p));
     let mut states = match (reach, reached) {
-        (Reach::Continue, Some(r)) => vec![r?],
+        (Reach::Continue, Some(r)) => vec![settle(settings, r?)],
         (_, r) => search(spec, settings, r.and_then(Result::ok).into_iter().collect())?,
     };
     let mut rec = StateRecord::of_states(spec, &states, fingerprint);

@@ -3,7 +3,7 @@
 
 use crate::config::{Config, SceneKind};
 use crate::scene::single::Single;
-use crate::scene::transitions::{self, Bracket, Transitions};
+use crate::scene::transitions::{self, Bracket, Line, Transitions};
 use crate::scene::{Scene, SceneError, Spec};
 use rayon::prelude::*;
 
@@ -16,7 +16,7 @@ fn of_rho(cfg: &Config, rho: f64) -> Result<Transitions, SceneError> {
     if cfg.scene.kind != SceneKind::Single {
         crate::with_scene!(cfg.scene.kind, S => {
             let spec = Spec::with_options(rho, 0.0, points, S::options(cfg));
-            transitions::scene::<S>(&mut t, &spec, (&traces.partial, &single), &cfg.solver)?;
+            transitions::scene::<S>(&mut t, &spec, (&traces, &single), &cfg.solver)?;
         });
     }
     Ok(t)
@@ -37,32 +37,83 @@ fn cell(b: Option<Bracket>) -> String {
     )
 }
 
-/// One line per ρ: each transition's midpoint and bracket.
-pub fn table(ts: &[Transitions], kind: SceneKind) -> String {
-    let mut s = String::from(
-        "rho\tpoints\tu_half\tu_tight\tu_enveloped\tu_fold\tu_jump\tu_unwrap\tu_switch",
-    );
-    if kind != SceneKind::Single {
-        s += &format!("\tu_fold_{kind}\tu_leaves_contact\tu_delta_E_zero");
+/// The lines reported for a scene of `kind`: the single particle's, and a tube's or
+/// chain's own.
+fn lines(kind: SceneKind) -> Vec<Line> {
+    let own = (kind != SceneKind::Single).then_some(Line::SCENE);
+    Line::SINGLE
+        .into_iter()
+        .chain(own.into_iter().flatten())
+        .collect()
+}
+
+/// A line's column name for a scene of `kind` (a tube's own fold names the scene).
+fn key(line: Line, kind: SceneKind) -> String {
+    match line {
+        Line::FoldScene => format!("u_fold_{kind}"),
+        l => l.key().to_string(),
     }
-    s += "\n";
+}
+
+/// One line per ρ: the options searched under, each transition's midpoint and bracket;
+/// below, why each missing one (—) is missing.
+pub fn table(ts: &[Transitions], kind: SceneKind) -> String {
+    let ls = lines(kind);
+    let head: Vec<String> = ls.iter().map(|&l| key(l, kind)).collect();
+    let mut s = format!(
+        "rho\tpoints\tsigma\taspect\tthickness\tu_from\tu_to\t{}\n",
+        head.join("\t")
+    );
     for t in ts {
-        let single = [
-            t.u_half,
-            t.u_tight,
-            t.u_enveloped,
-            t.u_fold,
-            t.u_jump,
-            t.u_unwrap,
-            t.u_switch,
-        ]
-        .map(cell);
-        s += &format!("{}\t{}\t{}", t.rho, t.points, single.join("\t"));
-        if kind != SceneKind::Single {
-            let (a, b, c) = (t.u_fold_scene, t.u_leaves_contact, t.u_delta_e_zero);
-            s += &format!("\t{}\t{}\t{}", cell(a), cell(b), cell(c));
+        let cells: Vec<String> = ls.iter().map(|l| cell(l.of(t))).collect();
+        s += &format!(
+            "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            t.rho,
+            t.points,
+            t.sigma,
+            t.aspect,
+            t.membrane_thickness,
+            t.span.0,
+            t.span.1,
+            cells.join("\t")
+        );
+    }
+    for t in ts {
+        for &l in ls.iter().filter(|l| l.of(t).is_none()) {
+            s += &format!("# ρ = {}: {} —: {}\n", t.rho, key(l, kind), t.why_absent(l));
         }
-        s += "\n";
     }
     s
+}
+
+/// The JSON of `ts`: what each line means, and per ρ the options searched under and each
+/// line's bracket (`lo`, `hi`) or why it is absent (`absent`).
+pub fn json(ts: &[Transitions], kind: SceneKind) -> serde_json::Value {
+    use serde_json::{Map, Value, json};
+    let ls = lines(kind);
+    let meaning: Map<String, Value> = ls
+        .iter()
+        .map(|&l| (key(l, kind), Value::from(l.meaning())))
+        .collect();
+    let rows: Vec<Value> = ts
+        .iter()
+        .map(|t| {
+            let mut row = json!({
+                "rho": t.rho,
+                "points": t.points,
+                "sigma": t.sigma,
+                "aspect": t.aspect,
+                "membrane_thickness": t.membrane_thickness,
+                "u_range": [t.span.0, t.span.1],
+            });
+            for &l in &ls {
+                row[key(l, kind)] = match l.of(t) {
+                    Some(b) => json!({ "lo": b.lo, "hi": b.hi }),
+                    None => json!({ "absent": t.why_absent(l) }),
+                };
+            }
+            row
+        })
+        .collect();
+    json!({ "scene": kind.to_string(), "meaning": meaning, "transitions": rows })
 }
