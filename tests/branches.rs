@@ -92,8 +92,8 @@ fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
 
 #[test]
 fn past_the_deep_branch_the_enveloped_state_is_answered() {
-    // Every open-neck state found at u = 8 rests on wrapping limits; E_env is exact (the
-    // issue's −69.3466 is given to 4 decimals).
+    // The deep branch, followed up from u = 6, ends at 7.18 (below u = 8): the state is
+    // enveloped; E_env is exact (the issue's −69.3466 is given to 4 decimals).
     let v = solve(&["--rho", "0.05", "--u", "8", "--sigma", "0.5"]);
     assert_eq!(v["phase"], "enveloped", "{v}");
     assert_eq!(v["branch"], "enveloped");

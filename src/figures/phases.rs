@@ -166,7 +166,7 @@ impl Line {
         match self {
             Line::Half => "x = 1/2",
             Line::Tight => "neck reaches the thickness",
-            Line::Enveloped => "E_{env} below the branch",
+            Line::Enveloped => "E_{env} below every open state",
             Line::Fold => "open branch ends (fold)",
             Line::LeavesContact => "tube: L leaves 2R",
             Line::DeltaEZero => "tube: ΔE = 0",

@@ -115,7 +115,7 @@ impl Line {
         match self {
             Line::Half => "x = 1/2",
             Line::Switch => "deep branch below partial",
-            Line::Enveloped => "E_{env} below partial",
+            Line::Enveloped => "E_{env} below every open state",
             Line::Jump => "partial branch ends",
             Line::Unwrap => "deep branch ends",
             Line::Fold => "open branch ends (fold)",

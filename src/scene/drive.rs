@@ -49,10 +49,11 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
 /// grid stays (at most [`MAX_REFITS`] times): a point's answer then sits on the grid its own
 /// state fits, not on one its path left within [`super::profile::REFIT_SPLIT`] (3e-5 in E
 /// measured between a sweep's state and a cold one at ρ = 0.1, u = 2.2). A re-solve that
-/// does not stay physical leaves the state as it was.
+/// does not stay physical leaves the state as it was, and so does a branch's last state
+/// below its end (a state of another u: the evidence of envelopment, not an answer).
 pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
     for _ in 0..MAX_REFITS {
-        if !st.is_physical() {
+        if !st.is_physical() || st.branch_end.is_some() {
             break;
         }
         let Some(start) = S::refit(&st.model, &st.solution, Fit::Exact) else {

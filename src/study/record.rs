@@ -273,17 +273,6 @@ impl StateRecord {
                 let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
                 rec.envelop(&env, n, &why)
             }
-            // (Past the fold the minimiser finds only shapes collapsed onto the particle:
-            // model.md, "The end of wrapping". Below E = 0 the enveloped state is lower than
-            // the particle left unbound.)
-            (None, None) if rec.status == RecordStatus::OnWrappingLimit && e_env < 0.0 => {
-                let why = format!(
-                    "every open-neck state found rests on wrapping limits ({}), which a \
-                     bilayer cannot reach; the enveloped state is the lowest physical one",
-                    rec.wrapping_limits.len()
-                );
-                rec.envelop(&env, n, &why)
-            }
             _ => {}
         }
         rec
