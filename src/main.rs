@@ -10,6 +10,7 @@ use tubewrap::config::{
 use tubewrap::error::{Error, InputError};
 use tubewrap::sqp::Settings;
 use tubewrap::study;
+use tubewrap::study::budget::Estimate;
 
 #[derive(Parser)]
 #[command(
@@ -440,12 +441,23 @@ fn out_dir(
     })
 }
 
+/// Refuse a study past its limits before any work (`output.max_states`, `output.max_hours`),
+/// with its estimate.
+fn admit(s: &Study, config: &std::path::Path, shard: Option<study::Shard>) -> Result<(), Error> {
+    let name = config.display().to_string();
+    match Estimate::of_study(s, shard).refusal(&s.output, &name) {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
+}
+
 fn run_config(
     config: PathBuf,
     out: Option<PathBuf>,
     shard: Option<study::Shard>,
 ) -> Result<(), Error> {
     let s = Study::load(&config)?;
+    admit(&s, &config, shard)?;
     let out = out_dir(&config, out, s.output.dir.clone(), shard);
     let what = config.display().to_string();
     if s.one_sweep {
@@ -499,15 +511,18 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let c = &sw.config;
                 let states = study::states(c);
                 let (kind, points, name) = (c.scene.kind, c.grid.points, &sw.name);
-                let line =
-                    format!("sweep {name}: scene {kind}, {states} state(s), {points} points");
+                let cost = Estimate::of(c, None).describe();
+                let line = format!(
+                    "sweep {name}: scene {kind}, {states} state(s), {points} points, {cost}"
+                );
                 text += &format!("{file}: ok: {line}\n");
             }
             let (d, p) = (s.derived.len(), s.panels.len());
             if d + p > 0 {
                 text += &format!("{file}: ok: {d} derived quantities, {p} panels\n");
             }
-            emit(&text)
+            emit(&text)?;
+            admit(&s, &config, None)
         }
         Command::Merge { out, shards } => {
             let recs = study::merge(&out, &shards)?;
@@ -525,6 +540,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Solve(args) => solve(args),
         Command::Figure { config, out } => {
             let s = Study::load(&config)?;
+            admit(&s, &config, None)?;
             let out = out_dir(&config, out, s.output.dir.clone(), None);
             let rep = tubewrap::figures::figure(&s, &out, true)?;
             let (lines, _) = failures(rep.sweeps.iter().flat_map(|(_, r)| &r.records));

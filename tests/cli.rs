@@ -84,6 +84,57 @@ fn wrong_type() {
     );
 }
 
+/// A sweep of 1002001 states (ρ and u of 1001 values each).
+const HUGE: &str = "[scene]\nkind = \"single\"\n[model]\nrho = { from = 0.001, to = 1.0, step = 0.000999 }\nu = { from = 0.01, to = 10.0, step = 0.00999 }\n";
+
+/// A study that could never finish is refused before any work, with its estimate and the
+/// key that raises the limit: by `check`, and by `run` in well under a second without
+/// writing anything; past a raised state limit the time limit still holds.
+#[test]
+fn a_study_too_large_is_refused_with_its_estimate() {
+    rejects(
+        HUGE,
+        &[
+            "output.max_states",
+            "1002001 states",
+            " h and ",
+            "GB of checkpoint",
+            "raise",
+        ],
+    );
+    let f = config(HUGE);
+    let dir = tempfile::tempdir().unwrap();
+    let t = std::time::Instant::now();
+    out_to("run", f.path(), dir.path()).code(2);
+    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    rejects(
+        &format!("{HUGE}[output]\nmax_states = 2000000\n"),
+        &["output.max_hours", "raise"],
+    );
+    let f = config(GOOD);
+    tubewrap()
+        .arg("check")
+        .arg(f.path())
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("of checkpoint"));
+}
+
+#[test]
+fn output_counts_have_bounds() {
+    for n in ["0", "1000000"] {
+        rejects(
+            &format!("{GOOD}[output]\ntube_periods = {n}\n"),
+            &["output.tube_periods", n, "between 1 and 100"],
+        );
+    }
+    rejects(
+        &format!("{GOOD}[output]\nmax_states = 0\n"),
+        &["output.max_states", "≥ 1"],
+    );
+}
+
 #[test]
 fn values_out_of_range() {
     rejects(

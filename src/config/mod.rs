@@ -211,6 +211,14 @@ pub struct OutputConfig {
     pub profiles: Option<ProfilesMode>,
     /// Periods of a tube written to profiles.csv (default 1).
     pub tube_periods: Option<usize>,
+    /// The most states a study may hold before `run` refuses it (default
+    /// [`crate::study::budget::MAX_STATES`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_states: Option<usize>,
+    /// The longest estimated run, in hours on this machine, before `run` refuses it
+    /// (default [`crate::study::budget::MAX_HOURS`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_hours: Option<f64>,
 }
 
 impl OutputConfig {

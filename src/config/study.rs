@@ -146,7 +146,7 @@ struct DerivedFile {
 /// written in sweep `k` of a study (`sweep[k].rho`); solver keys stay.
 fn sweep_key(key: &str, k: usize) -> String {
     let field = match key.split_once('.') {
-        Some(("solver", _)) => return key.to_string(),
+        Some(("solver" | "output", _)) => return key.to_string(),
         Some(("grid", "kind")) => "grid",
         Some((_, f)) => f,
         None => key,
@@ -281,6 +281,7 @@ impl Study {
     }
 
     fn assemble(file: StudyFile, sweeps: Vec<NamedSweep>, name: &str) -> Result<Self, InputError> {
+        file.output.validate(name)?;
         for (k, s) in sweeps.iter().enumerate() {
             if sweeps[..k].iter().any(|t| t.name == s.name) {
                 let why = "names two sweeps: each sweep needs its own name";

@@ -14,6 +14,32 @@ const THICKNESS_BELOW: f64 = 0.5;
 /// contact region's scale at the grids used; real membranes reach σ̃ ≈ 5 (model.md).
 const SIGMA_MAX: f64 = 100.0;
 
+/// The most tube periods written to profiles.csv: its rows grow with them (100 periods of a
+/// 1000-point tube is 10⁵ rows a state), and a figure draws three.
+pub const MAX_TUBE_PERIODS: usize = 100;
+
+impl super::OutputConfig {
+    /// Check the count-like output keys and the study's limits.
+    pub fn validate(&self, name: &str) -> Result<(), InputError> {
+        if let Some(n) = self.tube_periods
+            && !(1..=MAX_TUBE_PERIODS).contains(&n)
+        {
+            let why = format!("must be between 1 and {MAX_TUBE_PERIODS}");
+            return Err(err(name, "output.tube_periods", n.to_string(), why));
+        }
+        if self.max_states == Some(0) {
+            return Err(err(name, "output.max_states", "0".into(), "must be ≥ 1"));
+        }
+        if let Some(h) = self.max_hours
+            && !(h.is_finite() && h > 0.0)
+        {
+            let why = "must be a positive number of hours";
+            return Err(err(name, "output.max_hours", h.to_string(), why));
+        }
+        Ok(())
+    }
+}
+
 fn err(name: &str, key: &str, value: String, reason: impl Into<String>) -> InputError {
     InputError::new(name, key, Some(value), reason)
 }
@@ -30,6 +56,7 @@ impl Config {
         })?;
         self.validate_spacing(name)?;
         self.validate_lengths(name)?;
+        self.output.validate(name)?;
         match &self.units {
             Some(u) => u.validate(name),
             None => Ok(()),

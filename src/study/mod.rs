@@ -9,6 +9,7 @@
 //! vector), so a rerun skips what is done and continues from the same states: the results
 //! are those of a run straight through.
 
+pub mod budget;
 mod checkpoint;
 pub mod columns;
 pub mod derived;
