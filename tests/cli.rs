@@ -34,7 +34,9 @@ fn a_good_config_checks() {
         .arg(f.path())
         .assert()
         .success()
-        .stdout(predicate::str::contains("3 state(s)"));
+        .stdout(
+            predicate::str::contains("3 state(s)").and(predicate::str::contains("of checkpoint")),
+        );
 }
 
 #[test]
@@ -112,13 +114,6 @@ fn a_study_too_large_is_refused_with_its_estimate() {
         &format!("{HUGE}[output]\nmax_states = 2000000\n"),
         &["output.max_hours", "raise"],
     );
-    let f = config(GOOD);
-    tubewrap()
-        .arg("check")
-        .arg(f.path())
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("of checkpoint"));
 }
 
 #[test]

@@ -174,7 +174,7 @@ fn branches_csv(ctx: &Ctx, p: &PanelConfig, all: &[Computed]) -> Result<(), Erro
     ];
     let mut csv = Csv::new(&cols);
     for c in all {
-        for (branch, trace) in [("partial", &c.traces.partial), ("deep", &c.traces.deep)] {
+        for (branch, trace) in [("partial", c.traces.partial()), ("deep", c.traces.deep())] {
             for q in trace.iter() {
                 let id = [c.rho.to_string(), c.sigma.to_string(), branch.to_string()];
                 let v = [
@@ -202,12 +202,12 @@ fn branch_plot(
     for (k, c) in at.iter().enumerate() {
         let pts = |t: &[TracePoint]| t.iter().map(|q| (q.u, value(q))).collect::<Vec<_>>();
         let label = format!("σR^{{2}}/κ = {}", c.sigma);
-        series.push(Series::line(label.clone(), pts(&c.traces.partial)).with_color(k));
-        if !c.traces.deep.is_empty() {
+        series.push(Series::line(label.clone(), pts(c.traces.partial())).with_color(k));
+        if !c.traces.deep().is_empty() {
             let deep = Series::new(
                 Style::Dashed,
                 format!("{label} (deep)"),
-                pts(&c.traces.deep),
+                pts(c.traces.deep()),
             );
             series.push(deep.with_color(k));
         }
@@ -263,7 +263,7 @@ impl Class {
 fn lowest_class(c: &Computed, u: f64) -> Class {
     let env = crate::physics::enveloped(c.particle, c.rho, u, c.sigma).energy;
     let at_u = TracePoint::interpolate;
-    let (a, b) = (at_u(&c.traces.partial, u), at_u(&c.traces.deep, u));
+    let (a, b) = (at_u(c.traces.partial(), u), at_u(c.traces.deep(), u));
     let best = [a, b]
         .into_iter()
         .flatten()

@@ -345,16 +345,24 @@ impl Branch {
 }
 
 /// The followed branches of a single particle: the one from weak wrapping and, where one
-/// coexists with it, the deeply wrapped one; each in increasing u.
+/// coexists with it, the deeply wrapped one; each in increasing u, with its states to
+/// continue from.
 #[derive(Clone, Debug, Default)]
 pub struct Traces {
-    pub partial: Vec<TracePoint>,
-    pub deep: Vec<TracePoint>,
-    /// The branches themselves, to continue from.
     branches: Vec<Branch>,
 }
 
 impl Traces {
+    /// The branch from weak wrapping.
+    pub fn partial(&self) -> &[TracePoint] {
+        self.branches.first().map_or(&[], |b| &b.trace)
+    }
+
+    /// The deeply wrapped branch beside it (empty if none was found).
+    pub fn deep(&self) -> &[TracePoint] {
+        self.branches.get(1).map_or(&[], |b| &b.trace)
+    }
+
     /// The equilibrium's trace: every point of a branch that lies lowest where the branches
     /// coexist, in increasing u.
     pub fn equilibrium(&self) -> Vec<TracePoint> {
@@ -434,12 +442,7 @@ pub fn single_in(
     (t.u_fold, t.u_jump, t.u_switch) = (u_fold, u_jump, u_switch);
     t.u_unwrap = deep.as_ref().and_then(|d| d.end);
     t.absent = single_absent(&t, &eq, &f, deep.as_ref(), span);
-    let traces = Traces {
-        partial: branches[0].trace.clone(),
-        deep: deep.map_or_else(Vec::new, |d| d.branch.trace),
-        branches,
-    };
-    Ok((t, traces))
+    Ok((t, Traces { branches }))
 }
 
 /// E_env at u for the particle, ρ and σ̃ of `spec`.
@@ -792,7 +795,7 @@ fn scene_absent<S: Scene>(
             format!("the spacing is free already at u = {}", span.start)
         }
         Line::LeavesContact => format!("the spacing stays at its bound up to u = {last}"),
-        _ if single.partial.is_empty() => "the single particle has no branch".into(),
+        _ if single.partial().is_empty() => "the single particle has no branch".into(),
         _ => format!(
             "ΔE does not turn negative over u ∈ [{}, {last}]",
             span.start
