@@ -99,24 +99,52 @@ struct TransitionsArgs {
     /// Number of profile points.
     #[arg(long, default_value_t = GridConfig::default().points)]
     points: usize,
-    /// Bilayer thickness t, the floor of every neck, in units of R (default 0.005).
-    #[arg(long, allow_negative_numbers = true)]
-    membrane_thickness: Option<f64>,
-    /// Membrane tension σ̃ = σR²/κ (default 0: tensionless).
-    #[arg(long, allow_negative_numbers = true)]
-    sigma: Option<f64>,
-    /// The particles' aspect α = a/b: prolate spheroids, long axis along the axis (default 1:
-    /// spheres).
-    #[arg(long, allow_negative_numbers = true)]
-    aspect: Option<f64>,
+    /// Bilayer thickness(es) t, the floor of every neck, in units of R (default 0.005), e.g.
+    /// `--membrane-thickness 0.005,0.1`.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    membrane_thickness: Vec<f64>,
+    /// Membrane tension(s) σ̃ = σR²/κ (default 0: tensionless), e.g. `--sigma 0,0.5,1`.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    sigma: Vec<f64>,
+    /// The particles' aspect(s) α = a/b: prolate spheroids, long axis along the axis
+    /// (default 1: spheres), e.g. `--aspect 1,2`.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    aspect: Vec<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
 }
 
+/// The values of a list flag, or its default (None) where it is not given.
+fn or_default(values: &[f64]) -> Vec<Option<f64>> {
+    match values.is_empty() {
+        true => vec![None],
+        false => values.iter().copied().map(Some).collect(),
+    }
+}
+
 impl TransitionsArgs {
-    /// The config these flags describe (u is not used), validated; errors name the flag.
-    fn config(&self) -> Result<Config, InputError> {
+    /// The configs these flags describe, one per (t, σ̃, α) of the lists (u is not used),
+    /// each validated; errors name the flag.
+    fn configs(&self) -> Result<Vec<Config>, InputError> {
+        let mut out = Vec::new();
+        for t in or_default(&self.membrane_thickness) {
+            for sigma in or_default(&self.sigma) {
+                for aspect in or_default(&self.aspect) {
+                    out.push(self.config(t, sigma, aspect)?);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The config of one (t, σ̃, α), validated.
+    fn config(
+        &self,
+        membrane_thickness: Option<f64>,
+        sigma: Option<f64>,
+        aspect: Option<f64>,
+    ) -> Result<Config, InputError> {
         let cfg = Config {
             scene: SceneConfig {
                 kind: self.scene,
@@ -128,10 +156,10 @@ impl TransitionsArgs {
             model: tubewrap::config::ModelConfig {
                 rho: Values::List(self.rho.clone()),
                 u: Values::One(1.0),
-                membrane_thickness: self.membrane_thickness,
-                sigma: self.sigma,
+                membrane_thickness,
+                sigma,
                 repulsion: None,
-                aspect: self.aspect,
+                aspect,
             },
             grid: GridConfig {
                 points: self.points,
@@ -166,17 +194,18 @@ fn transitions_help() -> String {
 }
 
 fn transitions(args: TransitionsArgs) -> Result<(), Error> {
-    let cfg = args.config()?;
-    let (ok, bad): (Vec<_>, Vec<_>) = study::transitions::run(&cfg)
-        .into_iter()
+    let cfgs = args.configs()?;
+    let (ok, bad): (Vec<_>, Vec<_>) = cfgs
+        .iter()
+        .flat_map(study::transitions::run)
         .partition(Result::is_ok);
     let ts: Vec<_> = ok.into_iter().flatten().collect();
     emit(&match args.json {
         true => {
-            let v = study::transitions::json(&ts, cfg.scene.kind);
+            let v = study::transitions::json(&ts, args.scene);
             serde_json::to_string_pretty(&v).expect("transitions serialise") + "\n"
         }
-        false => study::transitions::table(&ts, cfg.scene.kind),
+        false => study::transitions::table(&ts, args.scene),
     })?;
     let bad: Vec<String> = bad.into_iter().filter_map(Result::err).collect();
     match bad.is_empty() {

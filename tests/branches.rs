@@ -284,3 +284,25 @@ fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
     assert_eq!(above["branch"], "deep", "{above}");
     assert!(!metastable(&below).is_empty() && !metastable(&above).is_empty());
 }
+
+/// `transitions` takes lists of σ̃ (and α, t): one row per value, each the row that value
+/// gives alone.
+#[test]
+fn transitions_take_a_list_of_tensions() {
+    let out = common::tubewrap()
+        .args(["transitions", "--json", "--rho", "0.1", "--points", "300"])
+        .args(["--sigma", "0.7,1.0"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = v["transitions"].as_array().unwrap();
+    let sigmas: Vec<f64> = rows.iter().map(|r| num(r, "sigma")).collect();
+    assert_eq!(sigmas, [0.7, 1.0]);
+    let (alone, _) = transitions(&["--rho", "0.1", "--points", "300", "--sigma", "1.0"]);
+    assert_eq!(rows[1]["u_half"], alone["u_half"]);
+}

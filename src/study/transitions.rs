@@ -80,7 +80,11 @@ pub fn table(ts: &[Transitions], kind: SceneKind) -> String {
     }
     for t in ts {
         for &l in ls.iter().filter(|l| l.of(t).is_none()) {
-            s += &format!("# ρ = {}: {} —: {}\n", t.rho, key(l, kind), t.why_absent(l));
+            let at = format!(
+                "ρ = {}, σ̃ = {}, α = {}, t = {}",
+                t.rho, t.sigma, t.aspect, t.membrane_thickness
+            );
+            s += &format!("# {at}: {} —: {}\n", key(l, kind), t.why_absent(l));
         }
     }
     s
