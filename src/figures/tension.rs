@@ -226,17 +226,18 @@ fn branch_plot(
 enum Class {
     Barely,
     Partial,
-    Enveloped,
+    /// x ≥ 0.9: the deeply wrapped open state or the enveloped one (x = 1).
+    Deep,
 }
 
 impl Class {
-    const ALL: [Class; 3] = [Class::Barely, Class::Partial, Class::Enveloped];
+    const ALL: [Class; 3] = [Class::Barely, Class::Partial, Class::Deep];
 
     fn of(x: f64) -> Class {
         match x {
             x if x < BOUND_FRACTION => Class::Barely,
             x if x < ENVELOPED_FRACTION => Class::Partial,
-            _ => Class::Enveloped,
+            _ => Class::Deep,
         }
     }
 
@@ -244,7 +245,7 @@ impl Class {
         match self {
             Class::Barely => "barely bound (x < 0.1)",
             Class::Partial => "partially wrapped",
-            Class::Enveloped => "enveloped (x ≥ 0.9)",
+            Class::Deep => "deeply wrapped or enveloped (x ≥ 0.9)",
         }
     }
 
@@ -252,7 +253,7 @@ impl Class {
         match self {
             Class::Barely => RGBColor(225, 225, 225),
             Class::Partial => tint(PALETTE[5], CLASS_TINT),
-            Class::Enveloped => tint(PALETTE[4], CLASS_TINT),
+            Class::Deep => tint(PALETTE[4], CLASS_TINT),
         }
     }
 }
