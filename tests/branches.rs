@@ -205,14 +205,7 @@ fn a_curve_breaks_at_a_jump_not_where_a_branch_changes_its_label() {
 
 /// `tubewrap transitions --json <args>`, asserted to exit 0: its first row and its meanings.
 fn transitions(args: &[&str]) -> (Value, Value) {
-    let out = common::tubewrap()
-        .args(["transitions", "--json"])
-        .args(args)
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{args:?}: {err}");
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::transitions_json(args);
     (v["transitions"][0].clone(), v["meaning"].clone())
 }
 
@@ -289,17 +282,7 @@ fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
 /// gives alone.
 #[test]
 fn transitions_take_a_list_of_tensions() {
-    let out = common::tubewrap()
-        .args(["transitions", "--json", "--rho", "0.1", "--points", "300"])
-        .args(["--sigma", "0.7,1.0"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::transitions_json(&["--rho", "0.1", "--points", "300", "--sigma", "0.7,1.0"]);
     let rows = v["transitions"].as_array().unwrap();
     let sigmas: Vec<f64> = rows.iter().map(|r| num(r, "sigma")).collect();
     assert_eq!(sigmas, [0.7, 1.0]);

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{config, out_to, solve_json, tubewrap};
+use common::{config, out_to, solve_json, transitions_json, tubewrap};
 use tubewrap::physics::{Particle, enveloped};
 use tubewrap::scene::follow::{FollowSettings, follow};
 use tubewrap::scene::single::{Single, SingleOptions};
@@ -200,18 +200,7 @@ fn no_state_on_a_slope_or_fold_back_limit_is_converged() {
 
 #[test]
 fn transitions_on_the_command_line_give_brackets_for_each_rho() {
-    let out = tubewrap()
-        .args([
-            "transitions",
-            "--rho",
-            "0.1,0.3",
-            "--points",
-            "300",
-            "--json",
-        ])
-        .assert()
-        .success();
-    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let v = transitions_json(&["--rho", "0.1,0.3", "--points", "300"]);
     let rows = v["transitions"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     for (row, rho) in rows.iter().zip([0.1, 0.3]) {
@@ -265,17 +254,14 @@ fn in_the_contact_limit_x_reaches_one_half_at_u_two() {
 /// enveloped state.
 #[test]
 fn on_a_thick_membrane_the_neck_rests_on_it_and_then_the_particle_is_enveloped() {
-    let out = tubewrap()
-        .args(["transitions", "--rho", "0.01", "--points", "500"])
-        .args(["--membrane-thickness", "0.1", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = transitions_json(&[
+        "--rho",
+        "0.01",
+        "--points",
+        "500",
+        "--membrane-thickness",
+        "0.1",
+    ]);
     let row = &v["transitions"][0];
     let bracket = |k: &str| {
         (

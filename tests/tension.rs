@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{num, tubewrap};
+use common::{num, transitions_json};
 use std::f64::consts::PI;
 
 /// A solve that must succeed (exit 0), as JSON.
@@ -232,25 +232,7 @@ fn binding_starts_at_u_2_for_every_tension_in_the_contact_limit() {
 /// bracketed to 1e-3 (at ρ = 0.1, σ̃ = 1, 500 points: 3.7934, 4.2238, 4.3902).
 #[test]
 fn tension_makes_the_change_to_deep_wrapping_first_order() {
-    let out = tubewrap()
-        .args([
-            "transitions",
-            "--rho",
-            "0.1",
-            "--sigma",
-            "1",
-            "--points",
-            "500",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = transitions_json(&["--rho", "0.1", "--sigma", "1", "--points", "500"]);
     let t = &v["transitions"][0];
     let bracket = |k: &str| {
         let (lo, hi) = (num(&t[k], "lo"), num(&t[k], "hi"));

@@ -77,6 +77,19 @@ pub fn refused(args: &[&str], said: &[&str]) {
 }
 
 /// The number at key `k` of a JSON object (a test failure naming it if absent).
+/// `tubewrap transitions --json <args>`, asserted to exit 0: the JSON it printed.
+#[allow(dead_code)] // (not every test binary reads transitions)
+pub fn transitions_json(args: &[&str]) -> serde_json::Value {
+    let out = tubewrap()
+        .args(["transitions", "--json"])
+        .args(args)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?}: {err}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 pub fn num(v: &serde_json::Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"))
 }
