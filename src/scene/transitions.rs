@@ -342,6 +342,12 @@ impl Branch {
         };
         near.is_some_and(|xb| (x - xb).abs() <= UNWRAP_JUMP)
     }
+
+    /// Whether a solved state is on this branch ([`Branch::holds`]), for a probe to keep.
+    fn accepts<S: Scene>(&self) -> impl Fn(&State<S>) -> bool + use<S> {
+        let own = self.clone();
+        move |st: &State<S>| own.holds(st.model.spec.u, S::observe(st).wrapped_fraction)
+    }
 }
 
 /// The followed branches of a single particle: the one from weak wrapping and, where one
@@ -562,8 +568,7 @@ where
     let mut probes = Vec::new();
     for b in branches {
         let v = value.clone();
-        let own = b.clone();
-        let on = move |st: &State<S>| own.holds(st.model.spec.u, S::observe(st).wrapped_fraction);
+        let on = b.accepts::<S>();
         let probe = prober_on(
             spec,
             settings,
@@ -710,14 +715,22 @@ fn switch(
     // Each probe continues its own branch (only to states on it): the deep one from its
     // state at lo, the partial one from its nearest state.
     let energy = |st: &State<Single>| st.solution.objective;
-    let on = |b: &Branch| {
-        let b = b.clone();
-        move |st: &State<Single>| b.holds(st.model.spec.u, Single::observe(st).wrapped_fraction)
-    };
-    let mut on_deep =
-        prober_on::<Single, _, _, _>(spec, settings, &deep.branch, lo, energy, on(&deep.branch))?;
-    let mut on_partial =
-        prober_on::<Single, _, _, _>(spec, settings, partial, lo, energy, on(partial))?;
+    let mut on_deep = prober_on::<Single, _, _, _>(
+        spec,
+        settings,
+        &deep.branch,
+        lo,
+        energy,
+        deep.branch.accepts::<Single>(),
+    )?;
+    let mut on_partial = prober_on::<Single, _, _, _>(
+        spec,
+        settings,
+        partial,
+        lo,
+        energy,
+        partial.accepts::<Single>(),
+    )?;
     let mut lower = |u: f64| Some(on_deep(u)? < on_partial(u)?);
     Ok(match (lower(lo), lower(hi)) {
         (Some(false), Some(true)) => Some(bisect(lo, hi, lower)),
