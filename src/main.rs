@@ -148,7 +148,7 @@ impl TransitionsArgs {
         let cfg = Config {
             scene: SceneConfig {
                 kind: self.scene,
-                particles: self.particles,
+                particles: self.particles.map(|n| Values::One(n as f64)),
                 pin_spacing: None,
                 hard_sphere: true,
                 outer_radius: None,
@@ -156,10 +156,10 @@ impl TransitionsArgs {
             model: tubewrap::config::ModelConfig {
                 rho: Values::List(self.rho.clone()),
                 u: Values::One(1.0),
-                membrane_thickness,
-                sigma,
+                membrane_thickness: membrane_thickness.map(Values::One),
+                sigma: sigma.map(Values::One),
                 repulsion: None,
-                aspect,
+                aspect: aspect.map(Values::One),
             },
             grid: GridConfig {
                 points: self.points,
@@ -348,17 +348,17 @@ impl SolveArgs {
             u: self.u.map(Values::One),
             range_nm: self.range_nm.map(Values::One),
             U_kT_per_nm2: self.adhesion_kt_per_nm2.map(Values::One),
-            membrane_thickness: self.membrane_thickness,
-            sigma: self.sigma,
-            sigma_mN_per_m: self.sigma_mn_per_m,
+            membrane_thickness: self.membrane_thickness.map(Values::One),
+            sigma: self.sigma.map(Values::One),
+            sigma_mN_per_m: self.sigma_mn_per_m.map(Values::One),
             repulsion: self.repulsion_strength.zip(self.repulsion_range).map(
                 |(strength, range)| tubewrap::config::RepulsionFile {
-                    strength,
-                    range: Some(range),
+                    strength: Values::One(strength),
+                    range: Some(Values::One(range)),
                     range_nm: None,
                 },
             ),
-            aspect: self.aspect,
+            aspect: self.aspect.map(Values::One),
         };
         let model = model
             .resolve(name, "model.", units.as_ref())
@@ -366,7 +366,7 @@ impl SolveArgs {
         let cfg = Config {
             scene: SceneConfig {
                 kind: self.scene,
-                particles: self.particles,
+                particles: self.particles.map(|n| Values::One(n as f64)),
                 pin_spacing: self.pin_spacing,
                 hard_sphere: !self.no_hard_sphere,
                 outer_radius: self.outer_radius,

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{config, csv_rows, out_to, tubewrap};
+use common::{config, csv_rows, out_to, results_without_times, tubewrap};
 use predicates::prelude::*;
 
 const GOOD: &str = "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1.0, 2.0, 3.0]\n";
@@ -319,23 +319,6 @@ fn solve_chain_reports_every_spacing_and_its_bound() {
         .assert()
         .success()
         .stdout(predicate::str::contains("L_1 = 2.000000, held"));
-}
-
-/// results.csv without the columns that time the run.
-fn results_without_times(dir: &std::path::Path) -> String {
-    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let t = header.iter().position(|h| *h == "time_s").unwrap();
-    text.lines()
-        .map(|l| {
-            // The charts column holds no commas in the scenes used here.
-            let mut f: Vec<&str> = l.split(',').collect();
-            f.remove(t);
-            f.join(",")
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
 }
 
 #[test]

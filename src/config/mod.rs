@@ -4,6 +4,7 @@
 //! ([`Study`]). Parsing and validation stop at the first problem with an [`InputError`] that
 //! names the file, the key, the value and why. [`reference`] documents every key.
 
+mod axes;
 mod parse;
 pub mod reference;
 mod study;
@@ -11,6 +12,7 @@ mod units;
 mod validate;
 mod values;
 
+pub use axes::Axis;
 pub use parse::ModelFile as ModelInput;
 pub use parse::RepulsionFile;
 pub use study::{Derived, NamedSweep, ProfilesMode, Study, StudyOutput, Term};
@@ -101,9 +103,9 @@ impl std::fmt::Display for SceneKind {
 #[serde(deny_unknown_fields)]
 pub struct SceneConfig {
     pub kind: SceneKind,
-    /// Number of particles (chain only, ≥ 2).
+    /// Number of particles (chain only, ≥ 2): one, a list or a range.
     #[serde(default)]
-    pub particles: Option<usize>,
+    pub particles: Option<Values>,
     /// Pin every spacing L to this value (tube and chain), in units of R.
     #[serde(default)]
     pub pin_spacing: Option<f64>,
@@ -120,6 +122,11 @@ pub(crate) fn yes() -> bool {
 }
 
 impl SceneConfig {
+    /// The number of particles of a point of a sweep (its first value; None if not set).
+    pub fn particles(&self) -> Option<usize> {
+        self.particles.as_ref().map(|v| v.first() as usize)
+    }
+
     /// The truncation radius of the free membrane under tension `sigma`: a tensionless one
     /// continues as a catenoid at no cost, so it may end close by; under tension the far
     /// field beyond is matched in its linearised form, which wants small slopes.
@@ -132,43 +139,76 @@ impl SceneConfig {
     }
 }
 
-/// Adhesion range ρ/R and strength u = UR²/κ: each a value, a list, or a range (given in a
-/// file as `rho`/`u`, or with `[units]` as `range_nm`/`U_kT_per_nm2`).
+/// Adhesion range ρ/R and strength u = UR²/κ, and the other keys of the model: each a
+/// value, a list, or a range (given in a file as `rho`/`u`, or with `[units]` as
+/// `range_nm`/`U_kT_per_nm2`). A sweep's states are the product of the values
+/// ([`Config::points`]); the accessors give a point's value (a key's first).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelConfig {
     pub rho: Values,
     pub u: Values,
     /// The bilayer thickness t in units of R: no neck is narrower (default 0.005).
-    #[serde(default)]
-    pub membrane_thickness: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub membrane_thickness: Option<Values>,
     /// The membrane tension σ̃ = σR²/κ (default 0: tensionless).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sigma: Option<f64>,
+    pub sigma: Option<Values>,
     /// The pair repulsion between neighbouring particles (tube; default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub repulsion: Option<crate::physics::Repulsion>,
+    pub repulsion: Option<RepulsionValues>,
     /// The particles' aspect α = a/b of a prolate spheroid, long axis along z (default 1:
     /// spheres).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub aspect: Option<f64>,
+    pub aspect: Option<Values>,
+}
+
+/// The pair repulsion's strength ε (κ) and range λ_D (R), each a value, a list or a range.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RepulsionValues {
+    pub strength: Values,
+    pub range: Values,
 }
 
 impl ModelConfig {
-    /// The tension σ̃ of every scene.
+    /// The tension σ̃ of a point.
     pub fn sigma(&self) -> f64 {
-        self.sigma.unwrap_or(0.0)
+        self.sigma.as_ref().map_or(0.0, Values::first)
     }
 
-    /// The particles' shape in every scene.
+    /// The particles' shape at a point.
     pub fn particle(&self) -> crate::physics::Particle {
-        crate::physics::Particle::spheroid(self.aspect.unwrap_or(1.0))
+        crate::physics::Particle::spheroid(self.aspect.as_ref().map_or(1.0, Values::first))
     }
 
-    /// The neck floor t of every scene.
+    /// The neck floor t at a point.
     pub fn membrane_thickness(&self) -> f64 {
         self.membrane_thickness
-            .unwrap_or(DEFAULT_MEMBRANE_THICKNESS)
+            .as_ref()
+            .map_or(DEFAULT_MEMBRANE_THICKNESS, Values::first)
+    }
+
+    /// The pair repulsion at a point (None: none).
+    pub fn repulsion(&self) -> Option<crate::physics::Repulsion> {
+        self.repulsion.as_ref().map(|r| crate::physics::Repulsion {
+            strength: r.strength.first(),
+            range: r.range.first(),
+        })
+    }
+
+    /// Whether any point of the sweep has tension.
+    pub fn has_tension(&self) -> bool {
+        self.sigma
+            .as_ref()
+            .is_some_and(|s| s.values().iter().any(|&v| v > 0.0))
+    }
+
+    /// Whether any point of the sweep has spheroids.
+    pub fn has_spheroids(&self) -> bool {
+        self.aspect
+            .as_ref()
+            .is_some_and(|s| s.values().iter().any(|&v| v != 1.0))
     }
 }
 

@@ -2,7 +2,9 @@
 //! into ρ and u, a study's sweeps not yet complete configs), and TOML errors turned into
 //! messages with the dotted key and the line.
 
-use super::{Config, GridConfig, ModelConfig, OutputConfig, SceneConfig, Units, Values};
+use super::{
+    Config, GridConfig, ModelConfig, OutputConfig, RepulsionValues, SceneConfig, Units, Values,
+};
 use crate::error::InputError;
 use crate::sqp::Settings;
 use serde::Deserialize;
@@ -59,27 +61,27 @@ pub struct ModelFile {
     #[serde(default)]
     pub U_kT_per_nm2: Option<Values>,
     #[serde(default)]
-    pub membrane_thickness: Option<f64>,
+    pub membrane_thickness: Option<Values>,
     #[serde(default)]
-    pub sigma: Option<f64>,
+    pub sigma: Option<Values>,
     #[serde(default)]
-    pub sigma_mN_per_m: Option<f64>,
+    pub sigma_mN_per_m: Option<Values>,
     #[serde(default)]
     pub repulsion: Option<RepulsionFile>,
     #[serde(default)]
-    pub aspect: Option<f64>,
+    pub aspect: Option<Values>,
 }
 
 /// The pair repulsion as written: its strength ε (κ) and its range λ_D in R (`range`) or,
 /// with [units], the Debye length in nm (`range_nm`).
-#[derive(Deserialize, Clone, Copy, Debug, Default)]
+#[derive(Deserialize, Clone, Debug)]
 #[serde(deny_unknown_fields)]
 pub struct RepulsionFile {
-    pub strength: f64,
+    pub strength: Values,
     #[serde(default)]
-    pub range: Option<f64>,
+    pub range: Option<Values>,
     #[serde(default)]
-    pub range_nm: Option<f64>,
+    pub range_nm: Option<Values>,
 }
 
 /// One parameter given dimensionless (`key`) or physically (`physical`, converted by
@@ -94,15 +96,16 @@ struct Param<'a> {
 }
 
 impl Param<'_> {
-    fn resolve(
+    /// The values, converted from the physical key where that is given; None if neither is.
+    fn resolve_opt(
         &self,
         name: &str,
         prefix: &str,
         units: Option<&Units>,
-    ) -> Result<Values, InputError> {
+    ) -> Result<Option<Values>, InputError> {
         let key = |k: &str| format!("{prefix}{k}");
         match (self.dimensionless, self.given, units) {
-            (Some(v), None, _) => Ok(v.clone()),
+            (Some(v), None, _) => Ok(Some(v.clone())),
             (Some(_), Some(_), _) => Err(InputError::new(
                 name,
                 key(self.physical),
@@ -119,18 +122,30 @@ impl Param<'_> {
                 let ok = |x| (self.ok)(units, x);
                 super::check_values(name, &key(self.physical), v, ok)?;
                 let vals = v.values().into_iter().map(|x| (self.convert)(units, x));
-                Ok(Values::List(vals.collect()))
+                Ok(Some(Values::List(vals.collect())))
             }
-            (None, None, _) => Err(InputError::new(
+            (None, None, _) => Ok(None),
+        }
+    }
+
+    /// The values of a required key.
+    fn resolve(
+        &self,
+        name: &str,
+        prefix: &str,
+        units: Option<&Units>,
+    ) -> Result<Values, InputError> {
+        self.resolve_opt(name, prefix, units)?.ok_or_else(|| {
+            InputError::new(
                 name,
-                key(self.key),
+                format!("{prefix}{}", self.key),
                 None,
                 format!(
                     "missing (required): give {}, or {} with [units]",
                     self.key, self.physical
                 ),
-            )),
-        }
+            )
+        })
     }
 }
 
@@ -170,10 +185,10 @@ impl ModelFile {
         Ok(ModelConfig {
             rho: rho.resolve(name, prefix, units)?,
             u: u.resolve(name, prefix, units)?,
-            membrane_thickness: self.membrane_thickness,
+            membrane_thickness: self.membrane_thickness.clone(),
             sigma: self.sigma(name, prefix, units)?,
             repulsion: self.repulsion(name, prefix, units)?,
-            aspect: self.aspect,
+            aspect: self.aspect.clone(),
         })
     }
 
@@ -183,37 +198,23 @@ impl ModelFile {
         name: &str,
         prefix: &str,
         units: Option<&Units>,
-    ) -> Result<Option<crate::physics::Repulsion>, InputError> {
-        let Some(r) = self.repulsion else {
+    ) -> Result<Option<RepulsionValues>, InputError> {
+        let Some(r) = &self.repulsion else {
             return Ok(None);
         };
-        let key = |k: &str| format!("{prefix}repulsion.{k}");
-        let fail = |k: &str, v: Option<f64>, why: &str| {
-            Err(InputError::new(name, key(k), v.map(|v| v.to_string()), why))
+        let range = Param {
+            key: "range",
+            physical: "range_nm",
+            dimensionless: r.range.as_ref(),
+            given: r.range_nm.as_ref(),
+            ok: |_, v| (v > 0.0).then_some(()).ok_or("must be > 0"),
+            convert: Units::rho_of,
         };
-        let range = match (r.range, r.range_nm, units) {
-            (Some(l), None, _) => l,
-            (None, Some(nm), Some(u)) => u.rho_of(nm),
-            (None, Some(nm), None) => {
-                return fail(
-                    "range_nm",
-                    Some(nm),
-                    "needs [units] (radius_nm) to be converted",
-                );
-            }
-            (Some(_), Some(nm), _) => {
-                return fail("range_nm", Some(nm), "give range or range_nm, not both");
-            }
-            (None, None, _) => {
-                return fail(
-                    "range",
-                    None,
-                    "missing (required): range (R), or range_nm with [units]",
-                );
-            }
-        };
-        let strength = r.strength;
-        Ok(Some(crate::physics::Repulsion { strength, range }))
+        let range = range.resolve(name, &format!("{prefix}repulsion."), units)?;
+        Ok(Some(RepulsionValues {
+            strength: r.strength.clone(),
+            range,
+        }))
     }
 
     /// σ̃, given as `sigma` or as `sigma_mN_per_m` with [units] (κ in J needed).
@@ -222,19 +223,20 @@ impl ModelFile {
         name: &str,
         prefix: &str,
         units: Option<&Units>,
-    ) -> Result<Option<f64>, InputError> {
-        let key = format!("{prefix}sigma_mN_per_m");
-        let fail = |v: f64, why: &str| Err(InputError::new(name, &key, Some(v.to_string()), why));
-        match (self.sigma, self.sigma_mN_per_m, units) {
-            (s, None, _) => Ok(s),
-            (Some(_), Some(v), _) => fail(v, "give sigma or sigma_mN_per_m, not both"),
-            (None, Some(v), _) if !(v.is_finite() && v >= 0.0) => fail(v, "must be ≥ 0"),
-            (None, Some(v), None) => fail(v, "needs [units] (radius_nm and κ) to be converted"),
-            (None, Some(v), Some(u)) => match u.sigma_of(v) {
-                Some(s) => Ok(Some(s)),
-                None => fail(v, "needs κ in J: kappa_J, or kappa_kT with temperature_K"),
+    ) -> Result<Option<Values>, InputError> {
+        let sigma = Param {
+            key: "sigma",
+            physical: "sigma_mN_per_m",
+            dimensionless: self.sigma.as_ref(),
+            given: self.sigma_mN_per_m.as_ref(),
+            ok: |units, v| match (v >= 0.0, units.sigma_of(v)) {
+                (false, _) => Err("must be ≥ 0"),
+                (true, None) => Err("needs κ in J: kappa_J, or kappa_kT with temperature_K"),
+                (true, Some(_)) => Ok(()),
             },
-        }
+            convert: |units, v| units.sigma_of(v).unwrap_or(f64::NAN),
+        };
+        sigma.resolve_opt(name, prefix, units)
     }
 }
 

@@ -3,7 +3,9 @@
 //! directory itself.
 
 use super::parse::{ModelFile, from_toml, read};
-use super::{Config, GridConfig, GridKind, OutputConfig, SceneConfig, SceneKind, Units, Values};
+use super::{
+    Axis, Config, GridConfig, GridKind, OutputConfig, SceneConfig, SceneKind, Units, Values,
+};
 use crate::error::InputError;
 use crate::figures::panel::PanelConfig;
 use crate::sqp::Settings;
@@ -44,15 +46,44 @@ pub struct NamedSweep {
 pub struct Term {
     pub coef: f64,
     pub sweep: String,
+    /// The axes its sweep's states are told apart by: ρ, u and every key it varies.
+    pub axes: Vec<Axis>,
 }
 
-/// A quantity derived from the sweeps' energies at each (ρ, u): a linear combination such as
-/// ΔE = tube − single.
+/// A quantity derived from the sweeps' energies at each point: a linear combination such as
+/// ΔE = tube − single. Its rows are the points of the term whose sweep varies every key
+/// any term varies (`rows`); each other term's state is the one at the same values of the
+/// keys its own sweep varies.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Derived {
     pub name: String,
     pub formula: String,
     pub terms: Vec<Term>,
+    /// The term whose sweep lays out the rows.
+    pub rows: usize,
+}
+
+/// The term whose sweep varies every key the others vary, or why there is none.
+fn row_term(terms: &[Term]) -> Result<usize, String> {
+    let covers = |t: &Term| {
+        terms
+            .iter()
+            .all(|o| o.axes.iter().all(|a| t.axes.contains(a)))
+    };
+    terms.iter().position(covers).ok_or_else(|| {
+        let each: Vec<String> = terms
+            .iter()
+            .map(|t| {
+                let keys: Vec<&str> = t.axes.iter().map(|a| a.key()).collect();
+                format!("{}: {}", t.sweep, keys.join(", "))
+            })
+            .collect();
+        format!(
+            "no sweep of the formula varies every key the others vary ({}): vary the same keys \
+             in one of them",
+            each.join("; ")
+        )
+    })
 }
 
 /// A whole study, validated.
@@ -98,7 +129,7 @@ struct SweepFile {
     name: String,
     scene: SceneKind,
     #[serde(default)]
-    particles: Option<usize>,
+    particles: Option<Values>,
     #[serde(default)]
     pin_spacing: Option<f64>,
     #[serde(default = "crate::config::yes")]
@@ -106,15 +137,15 @@ struct SweepFile {
     #[serde(default)]
     outer_radius: Option<f64>,
     #[serde(default)]
-    membrane_thickness: Option<f64>,
+    membrane_thickness: Option<Values>,
     #[serde(default)]
-    sigma: Option<f64>,
+    sigma: Option<Values>,
     #[serde(default)]
-    sigma_mN_per_m: Option<f64>,
+    sigma_mN_per_m: Option<Values>,
     #[serde(default)]
     repulsion: Option<super::parse::RepulsionFile>,
     #[serde(default)]
-    aspect: Option<f64>,
+    aspect: Option<Values>,
     #[serde(default)]
     rho: Option<Values>,
     #[serde(default)]
@@ -161,17 +192,17 @@ impl SweepFile {
             u: self.u.clone(),
             range_nm: self.range_nm.clone(),
             U_kT_per_nm2: self.U_kT_per_nm2.clone(),
-            membrane_thickness: self.membrane_thickness,
-            sigma: self.sigma,
-            sigma_mN_per_m: self.sigma_mN_per_m,
-            repulsion: self.repulsion,
-            aspect: self.aspect,
+            membrane_thickness: self.membrane_thickness.clone(),
+            sigma: self.sigma.clone(),
+            sigma_mN_per_m: self.sigma_mN_per_m.clone(),
+            repulsion: self.repulsion.clone(),
+            aspect: self.aspect.clone(),
         };
         let model = model.resolve(name, &format!("sweep[{k}]."), file.units.as_ref())?;
         let config = Config {
             scene: SceneConfig {
                 kind: self.scene,
-                particles: self.particles,
+                particles: self.particles.clone(),
                 pin_spacing: self.pin_spacing,
                 hard_sphere: self.hard_sphere,
                 outer_radius: self.outer_radius,
@@ -226,9 +257,11 @@ fn terms(formula: &str, sweeps: &[NamedSweep]) -> Result<Vec<Term>, String> {
                     ));
                 }
                 let c = sign * coef.unwrap_or(1.0);
+                let cfg = &sweeps.iter().find(|s| s.name == t).expect("checked").config;
                 out.push(Term {
                     coef: c,
                     sweep: t.into(),
+                    axes: cfg.told_apart(),
                 });
                 (sign, coef) = (1.0, None);
             }
@@ -295,18 +328,21 @@ impl Study {
         }
         let mut derived = Vec::new();
         for (k, d) in file.derived.iter().enumerate() {
-            let t = terms(&d.formula, &sweeps).map_err(|why| {
+            let refuse = |why| {
                 InputError::new(
                     name,
                     format!("derived[{k}].formula"),
                     Some(d.formula.clone()),
                     why,
                 )
-            })?;
+            };
+            let t = terms(&d.formula, &sweeps).map_err(refuse)?;
+            let rows = row_term(&t).map_err(refuse)?;
             derived.push(Derived {
                 name: d.name.clone(),
                 formula: d.formula.clone(),
                 terms: t,
+                rows,
             });
         }
         let mut study = Self {

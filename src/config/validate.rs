@@ -1,7 +1,7 @@
 //! The checks of one sweep's values against their allowed ranges; each error names the key
 //! as it is written in a one-sweep file (`model.rho`), which callers map to their own keys.
 
-use super::{Config, MAX_POINTS, MIN_POINTS, MIN_POINTS_SINGLE, SceneKind, check_values};
+use super::{Axis, Config, MAX_POINTS, MIN_POINTS, MIN_POINTS_SINGLE, SceneKind, check_values};
 use crate::error::InputError;
 use crate::physics::MAX_ASPECT;
 use crate::scene::chain::MAX_PARTICLES;
@@ -72,14 +72,13 @@ impl Config {
         check_values(name, "model.u", &self.model.u, |v| {
             (v >= 0.0).then_some(()).ok_or("must be ≥ 0")
         })?;
-        if let Some(a) = self.model.aspect
-            && !(a.is_finite() && (1.0..=MAX_ASPECT).contains(&a))
-        {
-            let why = format!(
-                "must be between 1 and {MAX_ASPECT} (a/b of a prolate spheroid, long axis along \
-                 the axis of symmetry; 1: a sphere)"
-            );
-            return Err(err(name, "model.aspect", a.to_string(), why));
+        if let Some(a) = &self.model.aspect {
+            check_values(name, "model.aspect", a, |a| {
+                (1.0..=MAX_ASPECT).contains(&a).then_some(()).ok_or(format!(
+                    "must be between 1 and {MAX_ASPECT} (a/b of a prolate spheroid, long axis \
+                     along the axis of symmetry; 1: a sphere)"
+                ))
+            })?;
         }
         Ok(())
     }
@@ -97,8 +96,11 @@ impl Config {
             );
             return Err(err(name, "grid.points", p.to_string(), why));
         }
-        if let (SceneKind::Chain, Some(n)) = (self.scene.kind, self.scene.particles)
-            && p < MIN_POINTS_SINGLE * n
+        let most = Axis::Particles
+            .values(self)
+            .map(|v| v.into_iter().fold(0.0, f64::max));
+        if let (SceneKind::Chain, Some(n)) = (self.scene.kind, most)
+            && p < MIN_POINTS_SINGLE * n as usize
         {
             let why = format!(
                 "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
@@ -111,23 +113,24 @@ impl Config {
 
     fn validate_particles(&self, name: &str) -> Result<(), InputError> {
         let key = "scene.particles";
-        match (self.scene.kind, self.scene.particles) {
+        match (self.scene.kind, &self.scene.particles) {
             (SceneKind::Chain, None) => Err(InputError::new(
                 name,
                 key,
                 None,
                 "missing: a chain needs the number of particles (≥ 2)",
             )),
-            (SceneKind::Chain, Some(n)) if !(2..=MAX_PARTICLES).contains(&n) => {
-                let why = format!(
-                    "must be between 2 and {MAX_PARTICLES} (every spacing is a local variable \
-                     of every node)"
-                );
-                Err(err(name, key, n.to_string(), why))
-            }
-            (SceneKind::Single | SceneKind::Tube, Some(n)) if n != 1 => {
+            (SceneKind::Chain, Some(n)) => check_values(name, key, n, |n| {
+                (n.fract() == 0.0 && (2.0..=MAX_PARTICLES as f64).contains(&n))
+                    .then_some(())
+                    .ok_or(format!(
+                        "must be a whole number between 2 and {MAX_PARTICLES} (every spacing \
+                         is a local variable of every node)"
+                    ))
+            }),
+            (SceneKind::Single | SceneKind::Tube, Some(n)) if n.values() != [1.0] => {
                 let why = "only a chain has several particles (use kind = \"chain\")";
-                Err(err(name, key, n.to_string(), why))
+                Err(err(name, key, format!("{:?}", n.values()), why))
             }
             _ => Ok(()),
         }
@@ -149,7 +152,11 @@ impl Config {
         if !(l.is_finite() && l > 0.0) {
             return Err(err(name, key, l.to_string(), "must be a finite number > 0"));
         }
-        let contact = crate::scene::spacing::contact(self.model.particle());
+        let longest = Axis::Aspect
+            .values(self)
+            .map(|v| v.into_iter().fold(1.0, f64::max));
+        let particle = crate::physics::Particle::spheroid(longest.unwrap_or(1.0));
+        let contact = crate::scene::spacing::contact(particle);
         if self.scene.hard_sphere && l < contact {
             let why = format!(
                 "is below the particles' length {contact}R, which the hard-sphere bound (the hard core) forbids \
@@ -170,17 +177,20 @@ impl Config {
             );
             return Err(err(name, "scene.outer_radius", r.to_string(), why));
         }
-        if let Some(t) = self.model.membrane_thickness
-            && !(t.is_finite() && t > 0.0 && t < THICKNESS_BELOW)
-        {
-            let why = format!("must be > 0 and < {THICKNESS_BELOW}");
-            return Err(err(name, "model.membrane_thickness", t.to_string(), why));
+        if let Some(t) = &self.model.membrane_thickness {
+            check_values(name, "model.membrane_thickness", t, |t| {
+                (t > 0.0 && t < THICKNESS_BELOW)
+                    .then_some(())
+                    .ok_or(format!("must be > 0 and < {THICKNESS_BELOW}"))
+            })?;
         }
-        if let Some(s) = self.model.sigma
-            && !(s.is_finite() && (0.0..=SIGMA_MAX).contains(&s))
-        {
-            let why = format!("must be between 0 and {SIGMA_MAX} (σ̃ = σR²/κ)");
-            return Err(err(name, "model.sigma", s.to_string(), why));
+        if let Some(s) = &self.model.sigma {
+            check_values(name, "model.sigma", s, |s| {
+                (0.0..=SIGMA_MAX)
+                    .contains(&s)
+                    .then_some(())
+                    .ok_or(format!("must be between 0 and {SIGMA_MAX} (σ̃ = σR²/κ)"))
+            })?;
         }
         self.validate_repulsion(name)
     }
@@ -188,28 +198,28 @@ impl Config {
     /// A repulsion acts between particles (a tube or a chain): a strength ≥ 0 and a range
     /// in (0, REPULSION_RANGE_MAX].
     fn validate_repulsion(&self, name: &str) -> Result<(), InputError> {
-        let Some(r) = self.model.repulsion else {
+        let Some(r) = &self.model.repulsion else {
             return Ok(());
         };
         if self.scene.kind == SceneKind::Single {
             let why = "acts between particles: a tube or a chain, not a single particle";
-            let given = format!("{{ strength = {}, range = {} }}", r.strength, r.range);
+            let given = format!(
+                "{{ strength = {:?}, range = {:?} }}",
+                r.strength.values(),
+                r.range.values()
+            );
             return Err(err(name, "model.repulsion", given, why));
         }
-        if !(r.strength.is_finite() && r.strength >= 0.0) {
-            let why = "must be ≥ 0 (ε in κ)";
-            return Err(err(
-                name,
-                "model.repulsion.strength",
-                r.strength.to_string(),
-                why,
-            ));
-        }
-        if !(r.range.is_finite() && r.range > 0.0 && r.range <= REPULSION_RANGE_MAX) {
-            let why = format!("must be > 0 and ≤ {REPULSION_RANGE_MAX} (λ_D in R)");
-            return Err(err(name, "model.repulsion.range", r.range.to_string(), why));
-        }
-        Ok(())
+        check_values(name, "model.repulsion.strength", &r.strength, |s| {
+            (s >= 0.0).then_some(()).ok_or("must be ≥ 0 (ε in κ)")
+        })?;
+        check_values(name, "model.repulsion.range", &r.range, |l| {
+            (l > 0.0 && l <= REPULSION_RANGE_MAX)
+                .then_some(())
+                .ok_or(format!(
+                    "must be > 0 and ≤ {REPULSION_RANGE_MAX} (λ_D in R)"
+                ))
+        })
     }
 }
 

@@ -46,6 +46,15 @@ impl Values {
         }
     }
 
+    /// The first value: a point's, whose every key holds one ([`super::Config::points`]).
+    pub fn first(&self) -> f64 {
+        match self {
+            Values::One(v) => *v,
+            Values::List(v) => v.first().copied().unwrap_or(f64::NAN),
+            Values::Range { from, .. } => *from,
+        }
+    }
+
     /// For a range whose end is off its step grid, the two nearest ends that are on it.
     fn off_grid_ends(&self) -> Option<(f64, f64)> {
         let Values::Range { from, to, step } = *self else {
@@ -111,11 +120,11 @@ impl<'de> Deserialize<'de> for Values {
 
 /// Check a swept parameter: a valid range, at least one and at most [`MAX_SWEEP`] finite
 /// values, each accepted by `ok`.
-pub(crate) fn check_values(
+pub(crate) fn check_values<R: Into<String>>(
     name: &str,
     key: &str,
     values: &Values,
-    ok: impl Fn(f64) -> Result<(), &'static str>,
+    ok: impl Fn(f64) -> Result<(), R>,
 ) -> Result<(), InputError> {
     if let Values::Range { from, to, step } = values {
         let shown = format!("{{ from = {from}, to = {to}, step = {step} }}");

@@ -3,6 +3,7 @@
 
 use super::Ctx;
 use super::panel::{Line, PanelConfig, Quantity};
+use crate::config::Axis;
 use crate::error::Error;
 use crate::output::plot::{Plot, Series, Style};
 use crate::output::{Csv, num};
@@ -81,11 +82,12 @@ pub fn potential(ctx: &Ctx, p: &PanelConfig) -> Result<(), Error> {
 fn curve(
     csv: &mut Csv,
     k: usize,
-    (key, label): (&str, &str),
+    (key, label): (&[String], &str),
     pts: &[(f64, f64, Option<f64>)],
 ) -> Series {
     for &(x, v, e) in pts {
-        csv.row(&[key.to_string(), x.to_string(), num(Some(v)), num(e)]);
+        let cells = [x.to_string(), num(Some(v)), num(e)];
+        csv.row(&[key, cells.as_slice()].concat());
     }
     let errors = pts.iter().map(|p| p.2.unwrap_or(0.0)).collect();
     let xy = pts.iter().map(|p| (p.0, p.1)).collect();
@@ -99,7 +101,7 @@ type Point = (f64, f64, Option<f64>);
 
 /// One ρ's curve: rows led by ρ, labelled by it.
 fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)]) -> Series {
-    curve(csv, k, (&rho.to_string(), &rho_label(rho)), pts)
+    curve(csv, k, (&[rho.to_string()], &rho_label(rho)), pts)
 }
 
 /// A curve of states that breaks where the equilibrium jumps between neighbouring points
@@ -108,7 +110,7 @@ fn rho_curve(csv: &mut Csv, k: usize, rho: f64, pts: &[(f64, f64, Option<f64>)])
 fn broken_curve(
     csv: &mut Csv,
     k: usize,
-    key_label: (&str, &str),
+    key_label: (&[String], &str),
     states: &[(&crate::study::StateRecord, Point)],
 ) -> Vec<Series> {
     let pts: Vec<Point> = states.iter().map(|s| s.1).collect();
@@ -164,63 +166,129 @@ fn write_curves(
     ctx.plot(&p.name, &plot)
 }
 
-/// A quantity of a sweep against u, one curve per ρ, with error bars where estimated.
+/// The label of a curve at the values `at` of the keys besides x (`ρ = 0.1R, σ̃ = 0.5`).
+fn at_label(at: &[(Axis, f64)]) -> String {
+    let part = |&(a, v): &(Axis, f64)| match a {
+        Axis::Rho => rho_label(v),
+        a => format!("{} = {v}", a.symbol()),
+    };
+    at.iter().map(part).collect::<Vec<_>>().join(", ")
+}
+
+/// A curve's items with their values of the keys besides x.
+type Group<T> = (Vec<(Axis, f64)>, Vec<T>);
+
+/// Items grouped by their values of `others` (in the order the groups first appear), each
+/// group with those values.
+fn groups<T>(
+    items: impl IntoIterator<Item = T>,
+    others: &[Axis],
+    at: impl Fn(&T, Axis) -> Option<f64>,
+) -> Vec<Group<T>> {
+    let mut out: Vec<Group<T>> = Vec::new();
+    for item in items {
+        let key: Vec<(Axis, f64)> = others
+            .iter()
+            .map(|&a| (a, at(&item, a).unwrap_or(f64::NAN)))
+            .collect();
+        let same = |g: &&mut Group<T>| {
+            g.0.iter()
+                .zip(&key)
+                .all(|(p, q)| p.1.to_bits() == q.1.to_bits())
+        };
+        match out.iter_mut().find(same) {
+            Some(g) => g.1.push(item),
+            None => out.push((key, vec![item])),
+        }
+    }
+    out
+}
+
+/// The cells of a curve's key columns.
+fn key_cells(at: &[(Axis, f64)]) -> Vec<String> {
+    at.iter().map(|p| p.1.to_string()).collect()
+}
+
+/// The header of a panel of curves against x: the other keys, x, the value and its bar.
+fn curves_head<'a>(others: &'a [Axis], x: Axis, y: &'a str, bar: &'a str) -> Vec<&'a str> {
+    let mut head: Vec<&str> = others.iter().map(|a| a.column()).collect();
+    head.extend([x.column(), y, bar]);
+    head
+}
+
+/// A quantity of a sweep against one of its keys x, one curve per value of the other keys
+/// it varies (ρ: those listed, or all), with error bars where estimated.
 pub fn curves(
     ctx: &Ctx,
     p: &PanelConfig,
-    sweep: &str,
-    y: Quantity,
+    (sweep, x, y): (&str, Axis, Quantity),
     rho: &Option<Vec<f64>>,
     lines: &[Line],
 ) -> Result<(), Error> {
+    let Some(cfg) = ctx.study.sweep(sweep).map(|s| &s.config) else {
+        return Ok(());
+    };
+    let others: Vec<Axis> = cfg.told_apart().into_iter().filter(|&a| a != x).collect();
     let bar = format!("{}_error_bar", y.column());
-    let mut csv = Csv::new(&["rho", "u", y.column(), &bar]);
+    let mut csv = Csv::new(&curves_head(&others, x, y.column(), &bar));
+    let rhos = ctx.rhos(sweep, rho);
+    let states = ctx.states(sweep, None);
+    let listed = states.iter().filter(|s| rhos.contains(&s.rho));
     let mut series = Vec::new();
-    for (k, rho) in ctx.rhos(sweep, rho).into_iter().enumerate() {
-        let states = ctx.states(sweep, Some(rho));
-        let pts: Vec<_> = states
+    for (k, (at, group)) in groups(listed, &others, |s, a| s.at(a))
+        .into_iter()
+        .enumerate()
+    {
+        let mut pts: Vec<_> = group
             .iter()
-            .filter_map(|s| Some((s.rec, (s.u, y.of(s)?, y.error(s)))))
+            .filter_map(|s| Some((s.rec, (s.at(x)?, y.of(s)?, y.error(s)))))
             .collect();
-        let key = (rho.to_string(), rho_label(rho));
-        series.extend(broken_curve(&mut csv, k, (&key.0, &key.1), &pts));
+        pts.sort_by(|a, b| a.1.0.total_cmp(&b.1.0));
+        let label = at_label(&at);
+        series.extend(broken_curve(&mut csv, k, (&key_cells(&at), &label), &pts));
     }
-    let scene = ctx.study.sweep(sweep).map(|s| s.config.scene.kind);
-    let label = scene.map_or(String::new(), |k| y.label(k));
-    write_curves(ctx, p, &csv, series, lines, ("u", &label))
+    let label = y.label(cfg.scene.kind);
+    write_curves(ctx, p, &csv, series, lines, (x.label(), &label))
 }
 
-/// A derived quantity against u, one curve per ρ, with its error bars.
+/// A derived quantity against one of its keys x, one curve per value of the other keys
+/// (ρ: those listed, or all), with its error bars.
 pub fn derived(
     ctx: &Ctx,
     p: &PanelConfig,
-    name: &str,
+    (name, x): (&str, Axis),
     rho: &Option<Vec<f64>>,
     lines: &[Line],
 ) -> Result<(), Error> {
-    let rows = ctx.report.derived(name);
-    let mut rhos: Vec<f64> = Vec::new();
-    for r in rows
+    let Some(d) = ctx.study.derived.iter().find(|d| d.name == name) else {
+        return Ok(());
+    };
+    let others: Vec<Axis> = d.terms[d.rows]
+        .axes
         .iter()
-        .filter(|r| rho.as_ref().is_none_or(|l| l.contains(&r.rho)))
-    {
-        if !rhos.contains(&r.rho) {
-            rhos.push(r.rho);
-        }
-    }
+        .copied()
+        .filter(|&a| a != x)
+        .collect();
+    let rows = ctx.report.derived(name);
+    let listed = rows
+        .iter()
+        .filter(|r| rho.as_ref().is_none_or(|l| l.contains(&r.rho)));
     let bar = format!("{name}_error_bar");
-    let mut csv = Csv::new(&["rho", "u", name, &bar]);
+    let mut csv = Csv::new(&curves_head(&others, x, name, &bar));
     let mut series = Vec::new();
-    for (k, &rho) in rhos.iter().enumerate() {
-        let pts: Vec<(f64, f64, Option<f64>)> = rows
+    for (k, (at, group)) in groups(listed, &others, |r, a| r.of(a))
+        .into_iter()
+        .enumerate()
+    {
+        let mut pts: Vec<(f64, f64, Option<f64>)> = group
             .iter()
-            .filter(|r| r.rho == rho)
-            .filter_map(|r| Some((r.u, r.value?, r.error_bar)))
+            .filter_map(|r| Some((r.of(x)?, r.value?, r.error_bar)))
             .collect();
-        series.push(rho_curve(&mut csv, k, rho, &pts));
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(curve(&mut csv, k, (&key_cells(&at), &at_label(&at)), &pts));
     }
     let y = format!("{name} (κ)");
-    write_curves(ctx, p, &csv, series, lines, ("u", &y))
+    write_curves(ctx, p, &csv, series, lines, (x.label(), &y))
 }
 
 /// A quantity of several sweeps against u at one ρ, a curve per sweep.
@@ -241,7 +309,12 @@ pub fn compare(
             .iter()
             .filter_map(|s| Some((s.rec, (s.u, y.of(s)?, y.error(s)))))
             .collect();
-        series.extend(broken_curve(&mut csv, k, (label, label), &pts));
+        series.extend(broken_curve(
+            &mut csv,
+            k,
+            (std::slice::from_ref(label), label),
+            &pts,
+        ));
     }
     let scene = sweeps.first().and_then(|s| ctx.study.sweep(s));
     let label = scene.map_or(String::new(), |s| y.label(s.config.scene.kind));
@@ -266,7 +339,12 @@ pub fn compare_derived(
             .filter(|r| r.rho == rho)
             .filter_map(|r| Some((r.u, r.value?, r.error_bar)))
             .collect();
-        series.push(curve(&mut csv, k, (label, label), &pts));
+        series.push(curve(
+            &mut csv,
+            k,
+            (std::slice::from_ref(label), label),
+            &pts,
+        ));
     }
     let y = derived
         .first()

@@ -145,14 +145,16 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
         Panel::Curves {
             sweep,
             y,
+            x,
             rho,
             lines,
-        } => curves::curves(ctx, n, sweep, *y, rho, lines),
+        } => curves::curves(ctx, n, (sweep, *x, *y), rho, lines),
         Panel::Derived {
             derived,
+            x,
             rho,
             lines,
-        } => curves::derived(ctx, n, derived, rho, lines),
+        } => curves::derived(ctx, n, (derived, *x), rho, lines),
         Panel::Profiles {
             sweep,
             rho,

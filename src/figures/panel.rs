@@ -2,7 +2,7 @@
 //! and states (numbers, in the config). A panel that refers to a sweep, a derived quantity
 //! or a state the study does not have is refused when the config is read.
 
-use crate::config::{SceneKind, Study, Values};
+use crate::config::{Axis, SceneKind, Study, Values};
 use crate::study::StateRecord;
 use serde::{Deserialize, Serialize};
 
@@ -79,19 +79,24 @@ pub struct Case {
 pub enum Panel {
     /// The Morse potential V(d)/U against d/ρ (analytic).
     Potential,
-    /// A quantity of a sweep's states against u, one curve per ρ (all of the sweep's, or
-    /// those listed).
+    /// A quantity of a sweep's states against a key it varies (`x`, default u), one curve
+    /// per value of the other keys it varies (ρ: all of the sweep's, or those listed).
     Curves {
         sweep: String,
         y: Quantity,
+        #[serde(default = "along_u")]
+        x: Axis,
         #[serde(default)]
         rho: Option<Vec<f64>>,
         #[serde(default)]
         lines: Vec<Line>,
     },
-    /// A derived quantity against u with its error bars, one curve per ρ.
+    /// A derived quantity against a key its sweeps vary (`x`, default u) with its error
+    /// bars, one curve per value of the other keys.
     Derived {
         derived: String,
+        #[serde(default = "along_u")]
+        x: Axis,
         #[serde(default)]
         rho: Option<Vec<f64>>,
         #[serde(default)]
@@ -231,6 +236,10 @@ pub enum Panel {
     },
 }
 
+fn along_u() -> Axis {
+    Axis::U
+}
+
 fn default_points() -> usize {
     crate::config::GridConfig::default().points
 }
@@ -308,8 +317,59 @@ fn sweep<'a>(
     })
 }
 
-/// Check that sweep `name` has every state (ρ, u) asked for (ρ None: its first).
+/// Check that sweep `name` tells its states apart by (ρ, u) alone, as the panels that pick
+/// states by (ρ, u) need.
+fn by_rho_u(study: &Study, key: &str, name: &str) -> Result<(), Refusal> {
+    let s = sweep(study, key, name)?;
+    let told = s.config.told_apart();
+    let extra: Vec<&str> = told[2..].iter().map(|a| a.key()).collect();
+    match extra.is_empty() {
+        true => Ok(()),
+        false => Err(refuse(
+            key,
+            format!(
+                "picks states by (ρ, u), but sweep `{name}` also varies {}: draw it with a \
+                 `curves` panel (x = the key to plot against), or give this panel a sweep that \
+                 varies only ρ and u",
+                extra.join(", ")
+            ),
+        )),
+    }
+}
+
+/// Check that `x` is an axis the states `told` apart are told apart by.
+fn varies(key: &str, what: &str, told: &[Axis], x: Axis) -> Result<(), Refusal> {
+    match told.contains(&x) {
+        true => Ok(()),
+        false => {
+            let keys: Vec<&str> = told.iter().map(|a| a.key()).collect();
+            Err(refuse(
+                key,
+                format!(
+                    "{what} does not vary {} (it varies {})",
+                    x.key(),
+                    keys.join(", ")
+                ),
+            ))
+        }
+    }
+}
+
+/// Check that sweep `name` has every state (ρ, u) asked for (ρ None: its first) and tells
+/// its states apart by (ρ, u) alone.
 fn has_states(
+    study: &Study,
+    key: &str,
+    name: &str,
+    rho: &[Option<f64>],
+    us: &[f64],
+) -> Result<(), Refusal> {
+    by_rho_u(study, key, name)?;
+    has_rhos(study, key, name, rho, us)
+}
+
+/// Check that sweep `name` has every ρ and u asked for (ρ None: its first).
+fn has_rhos(
     study: &Study,
     key: &str,
     name: &str,
@@ -359,8 +419,19 @@ impl Panel {
         };
         match self {
             Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
-            Panel::Curves { sweep: s, rho, .. } => has_states(study, "sweep", s, &opt(rho), &[]),
-            Panel::Derived { derived, .. } => is_derived(study, derived),
+            Panel::Curves {
+                sweep: s, rho, x, ..
+            } => {
+                has_rhos(study, "sweep", s, &opt(rho), &[])?;
+                let told = sweep(study, "sweep", s)?.config.told_apart();
+                varies("x", &format!("sweep `{s}`"), &told, *x)
+            }
+            Panel::Derived { derived, x, .. } => {
+                is_derived(study, derived)?;
+                let d = study.derived.iter().find(|d| d.name == *derived);
+                let told = d.map_or(Vec::new(), |d| d.terms[d.rows].axes.clone());
+                varies("x", &format!("derived `{derived}`"), &told, *x)
+            }
             Panel::Compare { .. }
             | Panel::CompareDerived { .. }
             | Panel::Tension { .. }
@@ -396,9 +467,10 @@ impl Panel {
                 check_chains(study, chains, *rho, u)
             }
             Panel::ChainSpacings { chains, u, rho } => check_chains(study, chains, *rho, u),
-            Panel::ConstraintTable { sweeps } => sweeps
-                .iter()
-                .try_for_each(|s| is_scene(study, "sweeps", s, SceneKind::Tube)),
+            Panel::ConstraintTable { sweeps } => sweeps.iter().try_for_each(|s| {
+                is_scene(study, "sweeps", s, SceneKind::Tube)?;
+                by_rho_u(study, "sweeps", s)
+            }),
             Panel::Phases {
                 single,
                 tube,
@@ -407,6 +479,8 @@ impl Panel {
             } => {
                 is_scene(study, "single", single, SceneKind::Single)?;
                 is_scene(study, "tube", tube, SceneKind::Tube)?;
+                by_rho_u(study, "single", single)?;
+                by_rho_u(study, "tube", tube)?;
                 is_derived(study, derived)
             }
         }

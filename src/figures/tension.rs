@@ -50,7 +50,7 @@ struct Computed {
 /// The branches of (ρ, σ̃) under the settings of `cfg` over `span`.
 fn compute(cfg: &Config, rho: f64, sigma: f64, span: Span) -> Result<Computed, String> {
     let mut cfg = cfg.clone();
-    cfg.model.sigma = Some(sigma);
+    cfg.model.sigma = Some(crate::config::Values::One(sigma));
     let spec = Spec::with_options(rho, span.start, cfg.grid.points, Single::options(&cfg));
     let (t, traces) = transitions::single_in(&spec, &cfg.solver, span)
         .map_err(|e| format!("ρ = {rho}, σ̃ = {sigma}: {e}"))?;

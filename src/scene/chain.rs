@@ -284,20 +284,28 @@ impl Scene for Chain {
 
     /// (A config's validation guarantees the number of particles.)
     fn options(cfg: &Config) -> ChainOptions {
-        let mut o = ChainOptions::new(cfg.scene.particles.unwrap_or(2));
+        let mut o = ChainOptions::new(cfg.scene.particles().unwrap_or(2));
         (o.outer_radius, o.membrane_thickness) = (
             cfg.scene.outer_radius(cfg.model.sigma()),
             cfg.model.membrane_thickness(),
         );
         o.spacing = Spacing::of(cfg);
         o.sigma = cfg.model.sigma();
-        o.repulsion = cfg.model.repulsion;
+        o.repulsion = cfg.model.repulsion();
         o.particle = cfg.model.particle();
         o
     }
 
     fn particle(o: &ChainOptions) -> Particle {
         o.particle
+    }
+
+    fn membrane_thickness(o: &ChainOptions) -> f64 {
+        o.membrane_thickness
+    }
+
+    fn repulsion(o: &ChainOptions) -> Option<Repulsion> {
+        o.repulsion
     }
 
     fn build(spec: &ChainSpec, grid: &Grid) -> Model<Chain> {

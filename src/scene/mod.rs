@@ -169,6 +169,12 @@ pub trait Scene: Sized + Send + Sync + 'static {
     fn sigma(options: &Self::Options) -> f64;
     /// The particles' shape.
     fn particle(options: &Self::Options) -> Particle;
+    /// The bilayer thickness t, the floor of every neck.
+    fn membrane_thickness(options: &Self::Options) -> f64;
+    /// The pair repulsion between the particles (None: none, or a single particle).
+    fn repulsion(_options: &Self::Options) -> Option<crate::physics::Repulsion> {
+        None
+    }
     /// Whether the particles, each enclosed in a shell reaching `shell` from its centre
     /// along the axis, fit the scene (the enveloped state exists).
     fn fits_shells(_options: &Self::Options, _shell: f64) -> bool {

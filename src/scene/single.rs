@@ -276,6 +276,10 @@ impl Scene for Single {
         o.particle
     }
 
+    fn membrane_thickness(o: &SingleOptions) -> f64 {
+        o.membrane_thickness
+    }
+
     fn min_points(_: &SingleOptions) -> usize {
         MIN_POINTS_SINGLE
     }

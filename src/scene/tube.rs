@@ -336,7 +336,7 @@ impl Scene for Tube {
             membrane_thickness: cfg.model.membrane_thickness(),
             spacing: Spacing::of(cfg),
             sigma: cfg.model.sigma(),
-            repulsion: cfg.model.repulsion,
+            repulsion: cfg.model.repulsion(),
             particle: cfg.model.particle(),
         }
     }
@@ -347,6 +347,14 @@ impl Scene for Tube {
 
     fn particle(o: &TubeOptions) -> Particle {
         o.particle
+    }
+
+    fn membrane_thickness(o: &TubeOptions) -> f64 {
+        o.membrane_thickness
+    }
+
+    fn repulsion(o: &TubeOptions) -> Option<Repulsion> {
+        o.repulsion
     }
 
     fn min_points(_: &TubeOptions) -> usize {

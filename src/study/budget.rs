@@ -45,13 +45,16 @@ impl Estimate {
         let share = shard.map_or(1.0, |s| 1.0 / s.count as f64);
         let states = super::states(cfg) as f64 * share;
         let points = cfg.grid.points as f64;
-        let n = cfg.scene.particles.unwrap_or(2) as f64;
+        let most = crate::config::Axis::Particles
+            .values(cfg)
+            .unwrap_or_default();
+        let n = most.into_iter().fold(2.0, f64::max);
         let (secs, bytes) = match cfg.scene.kind {
             SceneKind::Single => (SECONDS_SINGLE, BYTES_SINGLE),
             SceneKind::Tube => (SECONDS_TUBE, BYTES_TUBE),
             SceneKind::Chain => (SECONDS_CHAIN_PER_PARTICLE * n, BYTES_CHAIN_PER_PARTICLE * n),
         };
-        let branches = (cfg.model.rho.values().len() as f64 * share).max(1.0);
+        let branches = (cfg.branches().len() as f64 * share).max(1.0);
         let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as f64;
         Self {
             states: states.ceil() as usize,

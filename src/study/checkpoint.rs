@@ -11,11 +11,12 @@ use std::io::{BufRead, Write};
 use std::path::Path;
 use std::sync::Mutex;
 
-/// The key of a state in a sweep: its (ρ, u) to the bit.
-pub type Key = (u64, u64);
+/// The key of a state in a sweep: its (ρ, u) to the bit and the fingerprint of the rest of
+/// what determines it (every other key's value, the grid, the solver, the code).
+pub type Key = (u64, u64, String);
 
-pub fn key(rho: f64, u: f64) -> Key {
-    (rho.to_bits(), u.to_bits())
+pub fn key(rho: f64, u: f64, fingerprint: &str) -> Key {
+    (rho.to_bits(), u.to_bits(), fingerprint.to_string())
 }
 
 /// One line of a checkpoint.
@@ -49,18 +50,18 @@ pub fn read(path: &Path) -> HashMap<Key, (Identity, StateRecord)> {
     if let Ok(f) = std::fs::File::open(path) {
         for text in std::io::BufReader::new(f).lines().map_while(Result::ok) {
             if let Ok(l) = serde_json::from_str::<Line>(&text) {
-                let r = l.record.into_owned();
-                map.insert(key(r.rho, r.u), (l.identity.into_owned(), r));
+                let (id, r) = (l.identity.into_owned(), l.record.into_owned());
+                map.insert(key(r.rho, r.u, &id.fingerprint()), (id, r));
             }
         }
     }
     map
 }
 
-/// The records as checkpoint lines.
-pub fn lines(identity: &Identity, records: &[StateRecord]) -> String {
+/// The records, each with its identity, as checkpoint lines.
+pub fn lines(records: &[(Identity, StateRecord)]) -> String {
     let mut out = String::new();
-    for l in records.iter().filter_map(|r| line(identity, r)) {
+    for l in records.iter().filter_map(|(id, r)| line(id, r)) {
         out.push_str(&l);
         out.push('\n');
     }

@@ -3,7 +3,7 @@
 //! solution leaves every value column empty.
 
 use super::record::{Active, StateRecord};
-use crate::config::{Config, SceneKind, Units};
+use crate::config::{Axis, Config, SceneKind, Units};
 use crate::observe::Observed;
 use crate::output::num;
 use crate::scene::Role;
@@ -177,40 +177,27 @@ fn limits_by_group(r: &StateRecord) -> String {
 /// The columns every scene has before its own: the state, its branches, its energies (E_te
 /// where the membrane has tension, E_rep where the particles repel) and, if the sweep
 /// estimates it, the error.
-fn leading(
-    error_estimate: bool,
-    (tension, repulsion): (bool, bool),
-    spheroid: bool,
-) -> Vec<Column> {
+fn leading(cfg: &Config, (tension, repulsion): (bool, bool)) -> Vec<Column> {
     let solved = |f: fn(&StateRecord) -> Option<f64>| -> Number {
         Arc::new(move |r| r.values.as_ref().and(f(r)))
     };
-    let mut c = vec![
-        Column::text(
-            "rho",
-            "range of the adhesion potential ρ/R",
-            Box::new(|r| r.rho.to_string()),
-        ),
-        Column::text(
-            "u",
-            "rescaled adhesion energy u = UR²/κ",
-            Box::new(|r| r.u.to_string()),
-        ),
-    ];
-    if tension {
-        c.push(Column::text(
-            "sigma",
-            "membrane tension σ̃ = σR²/κ",
-            Box::new(|r| r.sigma.to_string()),
-        ));
-    }
-    if spheroid {
-        c.push(Column::text(
-            "aspect",
-            "the particles' aspect α = a/b (prolate spheroids, long axis along z)",
-            Box::new(|r| r.aspect.to_string()),
-        ));
-    }
+    let error_estimate = cfg.output.error_estimate;
+    let mut c = vec![coordinate(Axis::Rho), coordinate(Axis::U)];
+    // (Every key the sweep varies, and the tension and aspect wherever they are not the
+    // default: the columns say where each state lies.)
+    let swept = cfg.swept();
+    let shown = |a: &Axis| match a {
+        Axis::Rho | Axis::U => false,
+        Axis::Sigma => tension || swept.contains(a),
+        Axis::Aspect => cfg.model.has_spheroids() || swept.contains(a),
+        _ => swept.contains(a),
+    };
+    c.extend(
+        Axis::ALL
+            .iter()
+            .filter(|a| shown(a))
+            .map(|&a| coordinate(a)),
+    );
     c.extend([
         Column::text(
             "points",
@@ -253,6 +240,12 @@ fn leading(
     }
     c.extend(energy_parts((tension, repulsion)));
     c
+}
+
+/// The column of a state's coordinate along `axis`.
+fn coordinate(axis: Axis) -> Column {
+    let cell = move |r: &StateRecord| r.at(axis).map_or(String::new(), |v| v.to_string());
+    Column::text(axis.column(), axis.meaning(), Box::new(cell))
 }
 
 /// The equilibrium's branch and the lowest metastable state found beside it.
@@ -478,16 +471,16 @@ fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
 
 /// The columns of a sweep's results.csv.
 pub fn columns(cfg: &Config) -> Vec<Column> {
-    let parts = (cfg.model.sigma() > 0.0, cfg.model.repulsion.is_some());
-    let spheroid = !cfg.model.particle().is_sphere();
-    let mut c = leading(cfg.output.error_estimate, parts, spheroid);
+    let parts = (cfg.model.has_tension(), cfg.model.repulsion.is_some());
+    let mut c = leading(cfg, parts);
+    let most = Axis::Particles.values(cfg).unwrap_or_default();
     c.extend(match cfg.scene.kind {
         SceneKind::Single => single_columns(),
         SceneKind::Tube => tube_columns(),
-        SceneKind::Chain => chain_columns(cfg.scene.particles.unwrap_or(2)),
+        SceneKind::Chain => chain_columns(most.into_iter().fold(2.0, f64::max) as usize),
     });
     if let Some(u) = &cfg.units {
-        let phys = physical_columns(&c, u, cfg.model.sigma() > 0.0);
+        let phys = physical_columns(&c, u, cfg.model.has_tension());
         c.extend(phys);
     }
     c.extend(trailing());

@@ -1,10 +1,11 @@
-//! Quantities derived from the sweeps of a study: at each (ρ, u) a linear combination of the
+//! Quantities derived from the sweeps of a study: at each point a linear combination of the
 //! sweeps' energies (such as ΔE = E_tube − E_1p), from the extrapolated energies where the
-//! sweeps have error estimates, with the error bars combined.
+//! sweeps have error estimates, with the error bars combined. The rows are the points of
+//! the term whose sweep varies every key (ρ, u, σ̃, …) any term varies; each other term's
+//! state is the one at the same values of the keys its own sweep varies.
 
-use super::checkpoint::{Key, key};
 use super::record::StateRecord;
-use crate::config::{Derived, Units};
+use crate::config::{Axis, Derived, Units};
 use crate::output::{Csv, num};
 use std::collections::HashMap;
 
@@ -13,6 +14,9 @@ use std::collections::HashMap;
 pub struct DerivedRow {
     pub rho: f64,
     pub u: f64,
+    /// The row's values of the keys besides ρ and u that its sweeps vary.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub at: Vec<(Axis, f64)>,
     /// The value, where every term's state is a physical solution.
     pub value: Option<f64>,
     /// Σ|c|·bar of the terms, where every term has an error estimate: the GCI bars are
@@ -20,6 +24,17 @@ pub struct DerivedRow {
     pub error_bar: Option<f64>,
     /// Each term's energy and error bar.
     pub terms: Vec<(Option<f64>, Option<f64>)>,
+}
+
+impl DerivedRow {
+    /// The row's value of `axis` (None where its sweeps do not vary it).
+    pub fn of(&self, axis: Axis) -> Option<f64> {
+        match axis {
+            Axis::Rho => Some(self.rho),
+            Axis::U => Some(self.u),
+            a => self.at.iter().find(|(b, _)| *b == a).map(|p| p.1),
+        }
+    }
 }
 
 /// The best energy of a state and its bar: extrapolated where estimated.
@@ -31,31 +46,39 @@ fn best(r: &StateRecord) -> (Option<f64>, Option<f64>) {
     }
 }
 
-/// The rows of `d` at every (ρ, u) of its first term's sweep; `records` gives a sweep's
-/// records by name.
+/// The coordinates of a state along `axes`, to the bit (a coordinate it lacks as NaN's).
+fn coords(r: &StateRecord, axes: &[Axis]) -> Vec<u64> {
+    let bits = |a: &Axis| r.at(*a).unwrap_or(f64::NAN).to_bits();
+    axes.iter().map(bits).collect()
+}
+
+/// The rows of `d` at every point of its rows' sweep; `records` gives a sweep's records by
+/// name.
 pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) -> Vec<DerivedRow> {
-    let by_key: HashMap<&str, HashMap<Key, &StateRecord>> = d
+    let by_point: Vec<HashMap<Vec<u64>, &StateRecord>> = d
         .terms
         .iter()
         .map(|t| {
             let recs = records(&t.sweep);
-            (
-                t.sweep.as_str(),
-                recs.iter().map(|r| (key(r.rho, r.u), r)).collect(),
-            )
+            recs.iter().map(|r| (coords(r, &t.axes), r)).collect()
         })
         .collect();
-    let first = records(&d.terms[0].sweep);
-    first
+    let lead = &d.terms[d.rows];
+    let extra: Vec<Axis> = lead
+        .axes
+        .iter()
+        .copied()
+        .filter(|a| !matches!(a, Axis::Rho | Axis::U))
+        .collect();
+    records(&lead.sweep)
         .iter()
         .map(|r0| {
-            let k = key(r0.rho, r0.u);
             let terms: Vec<(Option<f64>, Option<f64>)> = d
                 .terms
                 .iter()
-                .map(|t| {
-                    by_key[t.sweep.as_str()]
-                        .get(&k)
+                .zip(&by_point)
+                .map(|(t, m)| {
+                    m.get(&coords(r0, &t.axes))
                         .map_or((None, None), |r| best(r))
                 })
                 .collect();
@@ -71,9 +94,11 @@ pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) ->
                 .zip(&terms)
                 .map(|(t, e)| e.1.map(|b| t.coef.abs() * b))
                 .sum();
+            let at = extra.iter().filter_map(|&a| Some((a, r0.at(a)?))).collect();
             DerivedRow {
                 rho: r0.rho,
                 u: r0.u,
+                at,
                 value,
                 error_bar,
                 terms,
@@ -82,15 +107,18 @@ pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) ->
         .collect()
 }
 
-/// The table of a derived quantity: ρ, u, its value and bar (and in k_BT with units), and
-/// every term's energy and bar.
+/// The table of a derived quantity: ρ, u and every other key its sweeps vary, its value and
+/// bar (and in k_BT with units), and every term's energy and bar.
 pub fn table(d: &Derived, rows: &[DerivedRow], units: Option<&Units>) -> Csv {
-    let mut head = vec![
-        "rho".to_string(),
-        "u".into(),
-        d.name.clone(),
-        format!("{}_error_bar", d.name),
-    ];
+    let extra: Vec<Axis> = d.terms[d.rows]
+        .axes
+        .iter()
+        .copied()
+        .filter(|a| !matches!(a, Axis::Rho | Axis::U))
+        .collect();
+    let mut head = vec!["rho".to_string(), "u".into()];
+    head.extend(extra.iter().map(|a| a.column().to_string()));
+    head.extend([d.name.clone(), format!("{}_error_bar", d.name)]);
     if units.is_some() {
         head.extend([format!("{}_kT", d.name), format!("{}_error_bar_kT", d.name)]);
     }
@@ -99,12 +127,13 @@ pub fn table(d: &Derived, rows: &[DerivedRow], units: Option<&Units>) -> Csv {
     }
     let mut csv = Csv::new(&head.iter().map(String::as_str).collect::<Vec<_>>());
     for r in rows {
-        let mut row = vec![
-            r.rho.to_string(),
-            r.u.to_string(),
-            num(r.value),
-            num(r.error_bar),
-        ];
+        let mut row = vec![r.rho.to_string(), r.u.to_string()];
+        row.extend(
+            extra
+                .iter()
+                .map(|&a| r.of(a).map_or(String::new(), |v| v.to_string())),
+        );
+        row.extend([num(r.value), num(r.error_bar)]);
         if let Some(u) = units {
             let kt = |v: Option<f64>| num(v.map(|v| u.energy_kt(v)));
             row.extend([kt(r.value), kt(r.error_bar)]);

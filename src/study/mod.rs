@@ -144,24 +144,17 @@ pub fn run(cfg: &Config, opts: &RunOptions) -> Result<RunReport, Error> {
     run_shard(cfg, opts, None)
 }
 
-/// The checkpoint's states computed under `identity`, and how the others' settings differ.
-fn reusable(
-    all: std::collections::HashMap<checkpoint::Key, (Identity, StateRecord)>,
-    identity: &Identity,
-) -> (
-    std::collections::HashMap<checkpoint::Key, StateRecord>,
-    Vec<String>,
-) {
-    let mut changes = Vec::new();
-    let mut done = std::collections::HashMap::new();
-    for (k, (id, rec)) in all {
-        if id == *identity {
-            done.insert(k, rec);
-        } else if changes.is_empty() {
-            changes = identity.changes_from(&id);
-        }
-    }
-    (done, changes)
+/// How the settings of a checkpoint's states differ from this sweep's, where none of them
+/// could be reused: the changes from the stored identity closest to the first state's.
+fn stale(
+    all: &std::collections::HashMap<checkpoint::Key, (Identity, StateRecord)>,
+    cfg: &Config,
+) -> Vec<String> {
+    let first = Identity::of(cfg);
+    all.values()
+        .map(|(id, _)| first.changes_from(id))
+        .min_by_key(Vec::len)
+        .unwrap_or_default()
 }
 
 /// Run the branches of a sweep that belong to `shard` (all without one), profiles written
@@ -179,14 +172,15 @@ pub fn run_shard(
 
 /// The number of states of a sweep.
 pub fn states(cfg: &Config) -> usize {
-    cfg.model.rho.values().len() * cfg.model.u.values().len()
+    cfg.count()
 }
 
-/// The ρ branches of a sweep that belong to `shard`.
-fn branch_rhos(cfg: &Config, shard: Option<Shard>) -> Vec<f64> {
-    let rhos = cfg.model.rho.values().into_iter().enumerate();
-    rhos.filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
-        .map(|(_, r)| r)
+/// The branches of a sweep that belong to `shard`.
+fn shard_branches(cfg: &Config, shard: Option<Shard>) -> Vec<Config> {
+    let branches = cfg.branches().into_iter().enumerate();
+    branches
+        .filter(|&(k, _)| shard.is_none_or(|s| s.takes(k)))
+        .map(|(_, b)| b)
         .collect()
 }
 
@@ -204,43 +198,37 @@ fn run_sweep(
     };
     std::fs::create_dir_all(out).map_err(io("cannot create", out))?;
     let ckpt_path = out.join("checkpoint.jsonl");
-    let identity = Identity::of(cfg);
-    let (done, changes) = reusable(checkpoint::read(&ckpt_path), &identity);
+    let done = checkpoint::read(&ckpt_path);
     let file = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
         .open(&ckpt_path)
         .map_err(io("cannot open", &ckpt_path))?;
     let ckpt = Mutex::new(file);
-    let us = cfg.model.u.values();
     let start = Instant::now();
-    let fingerprint = identity.fingerprint();
     let reused = std::sync::atomic::AtomicUsize::new(0);
-    let branches: Vec<Vec<StateRecord>> = branch_rhos(cfg, shard)
+    let sink = sweep::Sink {
+        done: &done,
+        ckpt: &ckpt,
+        bar,
+        reused: &reused,
+    };
+    let along = cfg.continuation();
+    let branches: Vec<Vec<StateRecord>> = shard_branches(cfg, shard)
         .par_iter()
-        .map(|&rho| {
-            let branch = sweep::Branch {
-                cfg,
-                identity: &identity,
-                fingerprint: &fingerprint,
-                rho,
-                us: &us,
-                done: &done,
-                ckpt: &ckpt,
-                bar,
-                reused: &reused,
-            };
+        .map(|b| {
+            let branch = sweep::Branch::new(b, along, sink);
             crate::with_scene!(cfg.scene.kind, S => branch.run::<S>())
         })
         .collect();
     let records: Vec<StateRecord> = branches.into_iter().flatten().collect();
     let wall = start.elapsed().as_secs_f64();
+    let identity = Identity::of(cfg);
     write_results(cfg, &identity, out, &records, wall, shard, detail)?;
     let reused = reused.into_inner();
-    let changes = if reused < records.len() {
-        changes
-    } else {
-        Vec::new()
+    let changes = match reused {
+        0 => stale(&done, cfg),
+        _ => Vec::new(),
     };
     Ok(RunReport {
         records,

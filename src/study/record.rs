@@ -3,8 +3,9 @@
 //! reached, and what a continuation needs to resume from it.
 
 use super::estimate::ErrorEstimate;
+use crate::config::{Axis, DEFAULT_MEMBRANE_THICKNESS};
 use crate::observe::Observed;
-use crate::physics::{Enveloped, enveloped};
+use crate::physics::{Enveloped, Repulsion, enveloped};
 use crate::scene::branches::Mark;
 use crate::scene::{BranchEnd, BranchKind, Checkpoint, Role, Scene, Spec, State, Verdict};
 use crate::sqp::{ActiveKind, ConstraintRef, Status};
@@ -171,6 +172,22 @@ fn sphere() -> f64 {
     1.0
 }
 
+fn default_thickness() -> f64 {
+    DEFAULT_MEMBRANE_THICKNESS
+}
+
+fn is_default_thickness(t: &f64) -> bool {
+    *t == DEFAULT_MEMBRANE_THICKNESS
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
+}
+
 fn is_sphere(aspect: &f64) -> bool {
     *aspect == 1.0
 }
@@ -186,6 +203,18 @@ pub struct StateRecord {
     /// The particles' aspect α = a/b the state was computed at (absent: 1, spheres).
     #[serde(default = "sphere", skip_serializing_if = "is_sphere")]
     pub aspect: f64,
+    /// The bilayer thickness t the state was computed at (absent: the default).
+    #[serde(
+        default = "default_thickness",
+        skip_serializing_if = "is_default_thickness"
+    )]
+    pub membrane_thickness: f64,
+    /// The pair repulsion the state was computed with (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repulsion: Option<Repulsion>,
+    /// The particles whose energy the state's is (absent: one).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub particles: usize,
     pub points: usize,
     pub status: RecordStatus,
     pub message: String,
@@ -260,7 +289,7 @@ impl StateRecord {
         let ended = st.branch_end.filter(|e| e.above <= spec.u);
         if !S::fits_shells(&spec.options, particle.half_length() + env.distance) {
             return match ended {
-                Some(e) => Self::no_envelope(spec.rho, spec.u, spec.points, e, fingerprint),
+                Some(e) => Self::no_envelope::<S>(spec, e, fingerprint),
                 None => Self::of_state(spec, st, fingerprint),
             };
         }
@@ -288,7 +317,7 @@ impl StateRecord {
     ) -> Self {
         let Some(first) = states.first() else {
             let why = "no state was found".to_string();
-            return Self::failed(spec.rho, spec.u, spec.points, why, fingerprint);
+            return Self::failed_at::<S>(spec, why, fingerprint);
         };
         let mut rec = Self::of(spec, first, fingerprint);
         let enveloped = rec.phase == Some(Phase::Enveloped);
@@ -384,31 +413,28 @@ impl StateRecord {
 
     /// Past the end of the open-neck branch where the enveloped state does not fit (a
     /// pinned spacing below the shells' diameter): no physical state.
-    fn no_envelope(rho: f64, u: f64, points: usize, end: BranchEnd, fingerprint: &str) -> Self {
+    fn no_envelope<S: Scene>(spec: &Spec<S::Options>, end: BranchEnd, fingerprint: &str) -> Self {
         let why = format!(
             "{}, and the enveloped particles do not fit the pinned spacing (L < 2(a + d*)): \
              no physical state",
             end.describe()
         );
-        let mut rec = Self::failed(rho, u, points, why, fingerprint);
+        let mut rec = Self::failed_at::<S>(spec, why, fingerprint);
         rec.branch_end = Some(end);
         rec
     }
 
     /// The enveloped record of `spec` past a branch end a sweep found below it (no solve).
     pub fn past_end<S: Scene>(spec: &Spec<S::Options>, end: BranchEnd, fingerprint: &str) -> Self {
-        let (rho, u, points) = (spec.rho, spec.u, spec.points);
         let particle = S::particle(&spec.options);
         let (env, particles) = (
-            enveloped(particle, rho, u, S::sigma(&spec.options)),
+            enveloped(particle, spec.rho, spec.u, S::sigma(&spec.options)),
             S::particles(&spec.options),
         );
         if !S::fits_shells(&spec.options, particle.half_length() + env.distance) {
-            return Self::no_envelope(rho, u, points, end, fingerprint);
+            return Self::no_envelope::<S>(spec, end, fingerprint);
         }
-        let mut rec = Self::failed(rho, u, points, String::new(), fingerprint);
-        rec.sigma = S::sigma(&spec.options);
-        rec.aspect = particle.aspect;
+        let mut rec = Self::failed_at::<S>(spec, String::new(), fingerprint);
         rec.energy_enveloped = Some(particles as f64 * env.energy);
         rec.branch_end = Some(end);
         rec.path = vec![format!("{} (found by the sweep below)", end.describe())];
@@ -462,11 +488,14 @@ impl StateRecord {
             energy: sol.objective,
             observed: o,
         });
-        Self {
+        let mut rec = Self {
             rho: spec.rho,
             u: spec.u,
-            sigma: S::sigma(&spec.options),
-            aspect: S::particle(&spec.options).aspect,
+            sigma: 0.0,
+            aspect: 1.0,
+            membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
+            repulsion: None,
+            particles: 1,
             points: spec.points,
             status,
             message: sol.message.clone(),
@@ -491,6 +520,43 @@ impl StateRecord {
             last_iterate,
             fingerprint: fingerprint.into(),
             checkpoint: physical.then(|| st.checkpoint()),
+        };
+        rec.place::<S>(spec);
+        rec
+    }
+
+    /// Set the coordinates of `spec` on this record (those besides ρ and u).
+    pub fn place<S: Scene>(&mut self, spec: &Spec<S::Options>) {
+        let o = &spec.options;
+        self.sigma = S::sigma(o);
+        self.aspect = S::particle(o).aspect;
+        self.membrane_thickness = S::membrane_thickness(o);
+        self.repulsion = S::repulsion(o);
+        self.particles = S::particles(o);
+    }
+
+    /// The record of `spec` where no start could be solved.
+    pub fn failed_at<S: Scene>(
+        spec: &Spec<S::Options>,
+        message: String,
+        fingerprint: &str,
+    ) -> Self {
+        let mut rec = Self::failed(spec.rho, spec.u, spec.points, message, fingerprint);
+        rec.place::<S>(spec);
+        rec
+    }
+
+    /// The state's coordinate along `axis` (None where it has none: no repulsion).
+    pub fn at(&self, axis: Axis) -> Option<f64> {
+        match axis {
+            Axis::Rho => Some(self.rho),
+            Axis::U => Some(self.u),
+            Axis::Sigma => Some(self.sigma),
+            Axis::Aspect => Some(self.aspect),
+            Axis::MembraneThickness => Some(self.membrane_thickness),
+            Axis::RepulsionStrength => self.repulsion.map(|r| r.strength),
+            Axis::RepulsionRange => self.repulsion.map(|r| r.range),
+            Axis::Particles => Some(self.particles as f64),
         }
     }
 
@@ -501,6 +567,9 @@ impl StateRecord {
             u,
             sigma: 0.0,
             aspect: 1.0,
+            membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
+            repulsion: None,
+            particles: 1,
             points,
             status: RecordStatus::Failed,
             message,

@@ -6,7 +6,7 @@ use super::estimate::ErrorEstimate;
 use super::identity::Identity;
 use super::record::{Active, LastIterate, Phase, RecordStatus, StateRecord};
 use super::shard::Shard;
-use crate::config::{Config, GridKind, OutputConfig, Study};
+use crate::config::{Axis, Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::BranchEnd;
@@ -46,6 +46,9 @@ struct Summary<'a> {
 struct StateSummary<'a> {
     rho: f64,
     u: f64,
+    /// The state's values of the other keys the sweep varies.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    at: std::collections::BTreeMap<&'static str, f64>,
     status: RecordStatus,
     message: &'a str,
     phase: Option<Phase>,
@@ -82,11 +85,13 @@ struct StateSummary<'a> {
 }
 
 impl<'a> StateSummary<'a> {
-    fn of(r: &'a StateRecord) -> Self {
+    fn of(r: &'a StateRecord, axes: &[Axis]) -> Self {
         let o = r.values.as_ref().map(|v| &v.observed);
+        let others = axes.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
         Self {
             rho: r.rho,
             u: r.u,
+            at: others.filter_map(|&a| Some((a.key(), r.at(a)?))).collect(),
             status: r.status,
             message: &r.message,
             phase: r.phase,
@@ -149,20 +154,28 @@ fn tables(cfg: &Config, records: &[StateRecord], detail: &Detail) -> Vec<(Csv, &
     let cols = columns(cfg);
     let names: Vec<&str> = cols.iter().map(|c| c.name.as_str()).collect();
     let mut t = Csv::new(&names);
-    let mut prof = Csv::new(&["rho", "u", "r", "z"]);
-    let mut dens = Csv::new(&["rho", "u", "z", "e_be", "e_ad", "e"]);
+    let axes = cfg.told_apart();
+    let head = |rest: &[&'static str]| {
+        let keys = axes.iter().map(|a| a.column());
+        keys.chain(rest.iter().copied()).collect::<Vec<&str>>()
+    };
+    let mut prof = Csv::new(&head(&["r", "z"]));
+    let mut dens = Csv::new(&head(&["z", "e_be", "e_ad", "e"]));
     for r in records {
         t.row(&cols.iter().map(|c| c.cell(r)).collect::<Vec<_>>());
-        let (rho, u) = (r.rho.to_string(), r.u.to_string());
+        let at: Vec<String> = axes
+            .iter()
+            .map(|&a| r.at(a).map_or(String::new(), |v| v.to_string()))
+            .collect();
         let Some(v) = r.values.as_ref().filter(|_| detail.profiles) else {
             continue;
         };
         for (x, z) in profile_rows(v, detail.tube_periods) {
-            prof.row(&[rho.clone(), u.clone(), num(Some(x)), num(Some(z))]);
+            prof.row(&[at.as_slice(), &[num(Some(x)), num(Some(z))]].concat());
         }
         for d in &v.observed.densities {
             let v = [d.z, d.e_be, d.e_ad, d.e].map(|v| num(Some(v)));
-            dens.row(&[[rho.clone(), u.clone()].as_slice(), &v].concat());
+            dens.row(&[at.as_slice(), &v].concat());
         }
     }
     match detail.profiles {
@@ -181,10 +194,11 @@ pub fn dictionary(cfg: &Config, detail: &Detail) -> Vec<(&'static str, Vec<Entry
         meaning: meaning.into(),
         unit: unit.into(),
     };
-    let key = [
-        e("rho", "ρ/R of the state", ""),
-        e("u", "u of the state", ""),
-    ];
+    let key: Vec<Entry> = cfg
+        .told_apart()
+        .into_iter()
+        .map(|a| e(a.column(), a.meaning(), ""))
+        .collect();
     let profile = [
         e("r", "distance from the axis", "R"),
         e("z", "height along the axis", "R"),
@@ -200,8 +214,8 @@ pub fn dictionary(cfg: &Config, detail: &Detail) -> Vec<(&'static str, Vec<Entry
         columns(cfg).iter().map(Column::entry).collect(),
     )];
     if detail.profiles {
-        tables.push((PROFILES, [key.clone().to_vec(), profile.to_vec()].concat()));
-        tables.push((DENSITIES, [key.to_vec(), density.to_vec()].concat()));
+        tables.push((PROFILES, [key.clone(), profile.to_vec()].concat()));
+        tables.push((DENSITIES, [key, density.to_vec()].concat()));
     }
     tables
 }
@@ -241,7 +255,10 @@ pub fn write_results(
             .filter(|r| r.is_result() && !r.converged())
             .count(),
         wall_time_s: wall,
-        per_state: records.iter().map(StateSummary::of).collect(),
+        per_state: records
+            .iter()
+            .map(|r| StateSummary::of(r, &cfg.told_apart()))
+            .collect(),
         columns: dictionary(cfg, detail),
     };
     let json = serde_json::to_string_pretty(&summary)

@@ -70,7 +70,7 @@ struct Shards {
     cfg: Option<(Config, Identity)>,
     seen: Vec<Shard>,
     wall: f64,
-    done: HashMap<Key, StateRecord>,
+    done: HashMap<Key, (Identity, StateRecord)>,
 }
 
 impl Shards {
@@ -110,10 +110,8 @@ impl Shards {
         }
         self.seen.push(sh);
         self.wall += sum.wall_time_s;
-        let identity = &self.cfg.as_ref().expect("set above").1;
-        let states = checkpoint::read(&dir.join("checkpoint.jsonl"));
-        let matching = states.into_iter().filter(|(_, (id, _))| id == identity);
-        self.done.extend(matching.map(|(k, (_, r))| (k, r)));
+        self.done
+            .extend(checkpoint::read(&dir.join("checkpoint.jsonl")));
         Ok(())
     }
 }
@@ -138,26 +136,40 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> 
     if let Some(i) = (1..=count).find(|&i| !s.seen.iter().any(|sh| sh.index == i)) {
         return Err(bad(format!("shard {i}/{count} is missing")));
     }
-    let mut records = Vec::new();
-    for (k, &rho) in cfg.model.rho.values().iter().enumerate() {
-        for u in cfg.model.u.values() {
-            let rec = s.done.get(&checkpoint::key(rho, u)).ok_or_else(|| {
+    let mut stored = Vec::new();
+    for (k, branch) in cfg.branches().iter().enumerate() {
+        for point in branch.points() {
+            let id = Identity::of(&point);
+            let (rho, u) = (point.model.rho.first(), point.model.u.first());
+            let found = s.done.get(&checkpoint::key(rho, u, &id.fingerprint()));
+            let rec = found.filter(|(i, _)| *i == id).ok_or_else(|| {
                 bad(format!(
-                    "the state ρ = {rho}, u = {u} is not in shard {}/{count}'s checkpoint: \
-                     rerun that shard (it resumes from what it wrote)",
+                    "the state {} is not in shard {}/{count}'s checkpoint: rerun that shard (it \
+                     resumes from what it wrote)",
+                    where_is(&point),
                     k % count + 1
                 ))
             })?;
-            records.push(rec.clone());
+            stored.push(rec.clone());
         }
     }
+    let records: Vec<StateRecord> = stored.iter().map(|(_, r)| r.clone()).collect();
     std::fs::create_dir_all(out)
         .map_err(|e| Error::io(format!("cannot create {}", out.display()), e))?;
     let ck = out.join("checkpoint.jsonl");
-    write_atomic(&ck, checkpoint::lines(&identity, &records).as_bytes())
+    write_atomic(&ck, checkpoint::lines(&stored).as_bytes())
         .map_err(|e| Error::io(format!("cannot write {}", ck.display()), e))?;
     // The tables the whole sweep's run would have written (`run_shard`'s).
     let detail = super::Detail::of(&cfg.output, false);
     write_results(&cfg, &identity, out, &records, s.wall, None, &detail)?;
     Ok(records)
+}
+
+/// A point of a sweep as a message names it: ρ, u and every other key the point sets.
+fn where_is(point: &Config) -> String {
+    let parts: Vec<String> = crate::config::Axis::ALL
+        .iter()
+        .filter_map(|a| Some(format!("{} = {}", a.key(), a.values(point)?.first()?)))
+        .collect();
+    parts.join(", ")
 }

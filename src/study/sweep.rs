@@ -1,74 +1,148 @@
-//! One branch of a sweep: a fixed ρ, continued in u as the scene's [`Sweep`] says, each
-//! state solved with [`solve_state`] and appended to the checkpoint.
+//! One branch of a sweep: every key at one value but the axis it continues along (u, or
+//! the one key a sweep at fixed u varies), continued as the scene's [`Sweep`] says, each
+//! state solved with [`solve_state`] and appended to the checkpoint under its own identity.
 
 use super::checkpoint::{self, Key};
 use super::identity::Identity;
 use super::record::StateRecord;
 use super::{Reach, solve_state};
-use crate::config::Config;
+use crate::config::{Axis, Config};
 use crate::scene::drive::prefers;
 use crate::scene::{BranchEnd, Scene, Spec, State, Sweep};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// One ρ of a sweep and what it writes to.
-pub(crate) struct Branch<'a> {
-    pub cfg: &'a Config,
-    pub identity: &'a Identity,
-    pub fingerprint: &'a str,
-    pub rho: f64,
-    pub us: &'a [f64],
-    /// The checkpoint's states computed under this run's identity.
-    pub done: &'a HashMap<Key, StateRecord>,
-    pub ckpt: &'a Mutex<std::fs::File>,
-    pub bar: &'a indicatif::ProgressBar,
-    /// States taken from the checkpoint, over all branches.
-    pub reused: &'a AtomicUsize,
+/// One state of a branch: its config (one value per key), identity and fingerprint.
+struct Point {
+    cfg: Config,
+    identity: Identity,
+    fingerprint: String,
 }
 
-impl Branch<'_> {
-    pub fn run<S: Scene>(&self) -> Vec<StateRecord> {
-        match S::sweep(&S::options(self.cfg)) {
-            Sweep::OneWay => self.one_way::<S>(),
-            Sweep::BothWays => self.both_ways::<S>(),
+impl Point {
+    fn of(cfg: Config) -> Self {
+        let identity = Identity::of(&cfg);
+        let fingerprint = identity.fingerprint();
+        Self {
+            cfg,
+            identity,
+            fingerprint,
         }
     }
 
-    fn spec<S: Scene>(&self, u: f64) -> Spec<S::Options> {
-        Spec::with_options(self.rho, u, self.cfg.grid.points, S::options(self.cfg))
+    /// Its key in the checkpoint.
+    fn key(&self) -> Key {
+        checkpoint::key(
+            self.cfg.model.rho.first(),
+            self.cfg.model.u.first(),
+            &self.fingerprint,
+        )
+    }
+}
+
+/// One branch of a sweep (every key at one value but the continuation axis) and what it
+/// writes to.
+pub(crate) struct Branch<'a> {
+    /// The axis the branch continues along (u unless the sweep fixes u).
+    along: Axis,
+    points: Vec<Point>,
+    sink: Sink<'a>,
+}
+
+/// What a branch reads and writes: the checkpoint's states (each with the identity it was
+/// computed under) and its file, the progress bar, and the count of states reused over all
+/// branches.
+#[derive(Clone, Copy)]
+pub(crate) struct Sink<'a> {
+    pub done: &'a HashMap<Key, (Identity, StateRecord)>,
+    pub ckpt: &'a Mutex<std::fs::File>,
+    pub bar: &'a indicatif::ProgressBar,
+    pub reused: &'a AtomicUsize,
+}
+
+impl<'a> Branch<'a> {
+    /// The branch `cfg` (of [`Config::branches`]) continued along `along`.
+    pub fn new(cfg: &Config, along: Axis, sink: Sink<'a>) -> Self {
+        let values = along.values(cfg).unwrap_or_default();
+        let points = values
+            .into_iter()
+            .map(|v| {
+                let mut p = cfg.clone();
+                along.set(&mut p, v);
+                Point::of(p)
+            })
+            .collect();
+        Self {
+            along,
+            points,
+            sink,
+        }
+    }
+
+    pub fn run<S: Scene>(&self) -> Vec<StateRecord> {
+        let both = self
+            .points
+            .iter()
+            .any(|p| S::sweep(&S::options(&p.cfg)) == Sweep::BothWays);
+        match both {
+            false => self.one_way::<S>(),
+            true => self.both_ways::<S>(),
+        }
+    }
+
+    fn spec<S: Scene>(&self, k: usize) -> Spec<S::Options> {
+        let c = &self.points[k].cfg;
+        let (rho, u) = (c.model.rho.first(), c.model.u.first());
+        Spec::with_options(rho, u, c.grid.points, S::options(c))
+    }
+
+    /// The checkpoint's record of point k, where computed under its identity.
+    fn reuse(&self, k: usize) -> Option<&StateRecord> {
+        let p = &self.points[k];
+        let (id, rec) = self.sink.done.get(&p.key())?;
+        (*id == p.identity).then_some(rec)
+    }
+
+    /// A branch end found below point k applies there (a branch continued in u only).
+    fn ended(&self, end: Option<BranchEnd>, k: usize) -> Option<BranchEnd> {
+        let u = self.points[k].cfg.model.u.first();
+        end.filter(|e| self.along == Axis::U && e.above <= u)
     }
 
     /// A state solved (cold, or from `prev`), its record marked failed if no start could
     /// be solved.
     fn solve<S: Scene>(
         &self,
-        u: f64,
+        k: usize,
         prev: Option<&State<S>>,
         reach: Reach,
     ) -> (Option<State<S>>, StateRecord) {
-        match solve_state::<S>(self.cfg, self.fingerprint, &self.spec::<S>(u), prev, reach) {
+        let (p, spec) = (&self.points[k], self.spec::<S>(k));
+        match solve_state::<S>(&p.cfg, &p.fingerprint, &spec, prev, reach) {
             Ok((st, rec)) => (Some(st), rec),
-            Err(e) => {
-                let (points, msg) = (self.cfg.grid.points, e.to_string());
-                let mut rec = StateRecord::failed(self.rho, u, points, msg, self.fingerprint);
-                rec.sigma = self.cfg.model.sigma();
-                rec.aspect = self.cfg.model.particle().aspect;
-                (None, rec)
-            }
+            Err(e) => (
+                None,
+                StateRecord::failed_at::<S>(&spec, e.to_string(), &p.fingerprint),
+            ),
         }
     }
 
-    /// The enveloped record at u, past the end of the branch found below it.
-    fn past_end<S: Scene>(&self, u: f64, end: BranchEnd) -> StateRecord {
-        let mut rec = StateRecord::past_end::<S>(&self.spec::<S>(u), end, self.fingerprint);
-        super::exact_error(self.cfg, &mut rec);
+    /// The enveloped record at point k, past the end of the branch found below it.
+    fn past_end<S: Scene>(&self, k: usize, end: BranchEnd) -> StateRecord {
+        let p = &self.points[k];
+        let mut rec = StateRecord::past_end::<S>(&self.spec::<S>(k), end, &p.fingerprint);
+        super::exact_error(&p.cfg, &mut rec);
         rec
     }
 
+    fn append(&self, k: usize, rec: &StateRecord) {
+        checkpoint::append(self.sink.ckpt, &self.points[k].identity, rec);
+    }
+
     fn report(&self, rec: &StateRecord) {
-        self.bar.inc(1);
-        self.bar.set_message(format!(
+        self.sink.bar.inc(1);
+        self.sink.bar.set_message(format!(
             "ρ = {}, u = {}: {}{}",
             rec.rho,
             rec.u,
@@ -79,24 +153,25 @@ impl Branch<'_> {
         ));
     }
 
-    /// Continue in u in the order given, each state from the last converged one (restored
-    /// from its checkpoint record, so a resumed sweep continues from the same states).
+    /// Continue along the axis in the order given, each state from the last converged one
+    /// (restored from its checkpoint record, so a resumed sweep continues from the same
+    /// states).
     fn one_way<S: Scene>(&self) -> Vec<StateRecord> {
         let mut out = Vec::new();
         let mut prev: Option<State<S>> = None;
         let mut end: Option<BranchEnd> = None;
-        for &u in self.us {
-            let rec = match self.done.get(&checkpoint::key(self.rho, u)) {
+        for k in 0..self.points.len() {
+            let rec = match self.reuse(k) {
                 Some(r) => {
-                    self.reused.fetch_add(1, Ordering::Relaxed);
+                    self.sink.reused.fetch_add(1, Ordering::Relaxed);
                     r.clone()
                 }
                 None => {
-                    let rec = match end.filter(|e| e.above <= u) {
-                        Some(e) => self.past_end::<S>(u, e),
-                        None => self.solve(u, prev.as_ref(), Reach::Search).1,
+                    let rec = match self.ended(end, k) {
+                        Some(e) => self.past_end::<S>(k, e),
+                        None => self.solve(k, prev.as_ref(), Reach::Search).1,
                     };
-                    checkpoint::append(self.ckpt, self.identity, &rec);
+                    self.append(k, &rec);
                     rec
                 }
             };
@@ -105,7 +180,7 @@ impl Branch<'_> {
                 && let Some(s) = rec
                     .checkpoint
                     .as_ref()
-                    .and_then(|c| State::restore(&self.spec::<S>(u), c))
+                    .and_then(|c| State::restore(&self.spec::<S>(k), c))
             {
                 prev = Some(s);
             }
@@ -115,25 +190,24 @@ impl Branch<'_> {
         out
     }
 
-    /// One pass over the u in `order`, each state from the last converged one, reached as
-    /// `reach` says.
+    /// One pass over the points in `order`, each state from the last converged one,
+    /// reached as `reach` says.
     fn pass<S: Scene>(
         &self,
         order: impl Iterator<Item = usize>,
         reach: Reach,
     ) -> Vec<(Option<State<S>>, StateRecord)> {
         let mut out: Vec<Option<(Option<State<S>>, StateRecord)>> =
-            (0..self.us.len()).map(|_| None).collect();
+            (0..self.points.len()).map(|_| None).collect();
         let mut prev: Option<usize> = None;
         let mut end: Option<BranchEnd> = None;
         for k in order {
             let from = prev
                 .and_then(|p| out[p].as_ref())
                 .and_then(|(s, _)| s.as_ref());
-            let u = self.us[k];
-            let (st, rec) = match end.filter(|e| e.above <= u) {
-                Some(e) => (None, self.past_end::<S>(u, e)),
-                None => self.solve(u, from, reach),
+            let (st, rec) = match self.ended(end, k) {
+                Some(e) => (None, self.past_end::<S>(k, e)),
+                None => self.solve(k, from, reach),
             };
             end = rec.branch_end.or(end);
             let ok = st.as_ref().is_some_and(State::converged);
@@ -143,32 +217,29 @@ impl Branch<'_> {
             }
         }
         out.into_iter()
-            .map(|o| o.expect("every u solved"))
+            .map(|o| o.expect("every point solved"))
             .collect()
     }
 
     /// Search every point upwards (continuing from each state too), continue downwards, and
-    /// keep at each u the better state, every state found listed. A branch
+    /// keep at each point the better state, every state found listed. A branch
     /// whose states are all in the checkpoint is read back; otherwise it is recomputed
     /// whole (deterministically, so the results are those of a straight run).
     fn both_ways<S: Scene>(&self) -> Vec<StateRecord> {
-        let keys: Vec<Key> = self
-            .us
-            .iter()
-            .map(|&u| checkpoint::key(self.rho, u))
-            .collect();
-        if keys.iter().all(|k| self.done.contains_key(k)) {
-            self.bar.inc(self.us.len() as u64);
-            self.reused.fetch_add(keys.len(), Ordering::Relaxed);
-            return keys.iter().map(|k| self.done[k].clone()).collect();
+        let n = self.points.len();
+        let stored: Vec<&StateRecord> = (0..n).filter_map(|k| self.reuse(k)).collect();
+        if stored.len() == n {
+            self.sink.bar.inc(n as u64);
+            self.sink.reused.fetch_add(n, Ordering::Relaxed);
+            return stored.into_iter().cloned().collect();
         }
         // (The passes share nothing until compared: each on its own thread where one is free.)
         let (up, down) = rayon::join(
-            || self.pass::<S>(0..self.us.len(), Reach::Search),
-            || self.pass::<S>((0..self.us.len()).rev(), Reach::Continue),
+            || self.pass::<S>(0..n, Reach::Search),
+            || self.pass::<S>((0..n).rev(), Reach::Continue),
         );
         let mut recs = Vec::new();
-        for ((sa, mut ra), (sb, mut rb)) in up.into_iter().zip(down) {
+        for (k, ((sa, mut ra), (sb, mut rb))) in up.into_iter().zip(down).enumerate() {
             // (The searched pass's state where both reached the same one: its answer is the
             // point's own, not its path's.)
             let first = match (ra.energy(), rb.energy(), &sa, &sb) {
@@ -188,7 +259,7 @@ impl Branch<'_> {
                 rb.merge_branches(&ra);
                 rb
             };
-            checkpoint::append(self.ckpt, self.identity, &rec);
+            self.append(k, &rec);
             self.report(&rec);
             recs.push(rec);
         }

@@ -1,0 +1,241 @@
+//! The keys a sweep can vary ([`Axis`]) and a sweep's split into branches: the product of
+//! every axis but the one it continues along, each branch continued along that one (u, or
+//! where u is fixed the one other key that varies).
+
+use super::{Config, RepulsionValues, Values};
+use serde::{Deserialize, Serialize};
+
+/// A numeric key of the model a sweep can vary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Axis {
+    /// The range ρ/R of the adhesion potential.
+    Rho,
+    /// The number of particles of a chain.
+    Particles,
+    /// The membrane tension σ̃ = σR²/κ.
+    Sigma,
+    /// The particles' aspect α = a/b.
+    Aspect,
+    /// The bilayer thickness t/R.
+    MembraneThickness,
+    /// The repulsion's strength ε/κ.
+    #[serde(rename = "repulsion.strength")]
+    RepulsionStrength,
+    /// The repulsion's range λ_D/R.
+    #[serde(rename = "repulsion.range")]
+    RepulsionRange,
+    /// The adhesion strength u = UR²/κ.
+    U,
+}
+
+impl Axis {
+    /// Every axis, in the order a sweep's branches nest (outermost first; u last).
+    pub const ALL: [Axis; 8] = [
+        Axis::Rho,
+        Axis::Particles,
+        Axis::Sigma,
+        Axis::Aspect,
+        Axis::MembraneThickness,
+        Axis::RepulsionStrength,
+        Axis::RepulsionRange,
+        Axis::U,
+    ];
+
+    /// The key as a sweep writes it (`sigma`, `repulsion.strength`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Axis::Rho => "rho",
+            Axis::Particles => "particles",
+            Axis::Sigma => "sigma",
+            Axis::Aspect => "aspect",
+            Axis::MembraneThickness => "membrane_thickness",
+            Axis::RepulsionStrength => "repulsion.strength",
+            Axis::RepulsionRange => "repulsion.range",
+            Axis::U => "u",
+        }
+    }
+
+    /// Its column in the tables (`repulsion_strength`).
+    pub fn column(self) -> &'static str {
+        match self {
+            Axis::RepulsionStrength => "repulsion_strength",
+            Axis::RepulsionRange => "repulsion_range",
+            other => other.key(),
+        }
+    }
+
+    /// What it is, for the data dictionary.
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Axis::Rho => "range of the adhesion potential ρ/R",
+            Axis::Particles => "number of particles of the chain",
+            Axis::Sigma => "membrane tension σ̃ = σR²/κ",
+            Axis::Aspect => "the particles' aspect α = a/b (prolate spheroids, long axis along z)",
+            Axis::MembraneThickness => "bilayer thickness t/R (the floor of every neck)",
+            Axis::RepulsionStrength => "strength ε/κ of the pair repulsion",
+            Axis::RepulsionRange => "range λ_D/R of the pair repulsion",
+            Axis::U => "rescaled adhesion energy u = UR²/κ",
+        }
+    }
+
+    /// Its axis label in rich text (the quantity in the model's units).
+    pub fn label(self) -> &'static str {
+        match self {
+            Axis::Rho => "ρ/R",
+            Axis::Particles => "particles n",
+            Axis::Sigma => "σR^{2}/κ",
+            Axis::Aspect => "aspect α = a/b",
+            Axis::MembraneThickness => "t/R",
+            Axis::RepulsionStrength => "ε/κ",
+            Axis::RepulsionRange => "λ_{D}/R",
+            Axis::U => "u = UR^{2}/κ",
+        }
+    }
+
+    /// Its symbol in a curve's legend (`σ̃ = 0.5`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Axis::Rho => "ρ",
+            Axis::Particles => "n",
+            Axis::Sigma => "σ̃",
+            Axis::Aspect => "α",
+            Axis::MembraneThickness => "t",
+            Axis::RepulsionStrength => "ε",
+            Axis::RepulsionRange => "λ_D",
+            Axis::U => "u",
+        }
+    }
+
+    /// Whether a branch may continue its states along this axis: not along ρ (its grids
+    /// differ too much) nor the number of particles (a chain of another length is another
+    /// problem).
+    pub fn continues(self) -> bool {
+        !matches!(self, Axis::Rho | Axis::Particles)
+    }
+
+    /// The key's values in `cfg` (None where the config does not have the key: a repulsion
+    /// or a particle count it does not set); a key left at its default has that one value.
+    pub fn values(self, cfg: &Config) -> Option<Vec<f64>> {
+        let m = &cfg.model;
+        let or = |v: &Option<Values>, d: f64| v.as_ref().map_or(vec![d], Values::values);
+        let rep = |f: fn(&RepulsionValues) -> &Values| m.repulsion.as_ref().map(|r| f(r).values());
+        match self {
+            Axis::Rho => Some(m.rho.values()),
+            Axis::U => Some(m.u.values()),
+            Axis::Sigma => Some(or(&m.sigma, 0.0)),
+            Axis::Aspect => Some(or(&m.aspect, 1.0)),
+            Axis::MembraneThickness => {
+                Some(or(&m.membrane_thickness, super::DEFAULT_MEMBRANE_THICKNESS))
+            }
+            Axis::RepulsionStrength => rep(|r| &r.strength),
+            Axis::RepulsionRange => rep(|r| &r.range),
+            Axis::Particles => cfg.scene.particles.as_ref().map(Values::values),
+        }
+    }
+
+    /// Set the key to the one value `v` (a key the config lacks stays absent).
+    pub fn set(self, cfg: &mut Config, v: f64) {
+        let m = &mut cfg.model;
+        let one = Values::One(v);
+        match self {
+            Axis::Rho => m.rho = one,
+            Axis::U => m.u = one,
+            Axis::Sigma => m.sigma = Some(one),
+            Axis::Aspect => m.aspect = Some(one),
+            Axis::MembraneThickness => m.membrane_thickness = Some(one),
+            Axis::RepulsionStrength => {
+                if let Some(r) = &mut m.repulsion {
+                    r.strength = one;
+                }
+            }
+            Axis::RepulsionRange => {
+                if let Some(r) = &mut m.repulsion {
+                    r.range = one;
+                }
+            }
+            Axis::Particles => {
+                if cfg.scene.particles.is_some() {
+                    cfg.scene.particles = Some(one);
+                }
+            }
+        }
+    }
+}
+
+impl Config {
+    /// The axes this sweep varies (more than one value), in [`Axis::ALL`]'s order.
+    pub fn swept(&self) -> Vec<Axis> {
+        let many = |a: &Axis| a.values(self).is_some_and(|v| v.len() > 1);
+        Axis::ALL.into_iter().filter(many).collect()
+    }
+
+    /// The axes the states of this sweep are told apart by: ρ, u and every other key it
+    /// varies.
+    pub fn told_apart(&self) -> Vec<Axis> {
+        let mut axes = vec![Axis::Rho, Axis::U];
+        let others = self.swept().into_iter();
+        axes.extend(others.filter(|a| !matches!(a, Axis::Rho | Axis::U)));
+        axes
+    }
+
+    /// The axis each branch continues along: u, or where u is fixed the first other key that
+    /// varies and can be continued in (u where none does: a branch of one state).
+    pub fn continuation(&self) -> Axis {
+        let swept = self.swept();
+        match swept.contains(&Axis::U) {
+            true => Axis::U,
+            false => swept.into_iter().find(|a| a.continues()).unwrap_or(Axis::U),
+        }
+    }
+
+    /// The branches of the sweep: one config per combination of the values of every axis
+    /// but the continuation axis (outermost axis first), each holding the continuation
+    /// axis's values.
+    pub fn branches(&self) -> Vec<Config> {
+        let along = self.continuation();
+        let mut out = vec![self.clone()];
+        for axis in Axis::ALL.into_iter().filter(|&a| a != along) {
+            let Some(values) = axis.values(self) else {
+                continue;
+            };
+            out = out
+                .into_iter()
+                .flat_map(|c| {
+                    values.iter().map(move |&v| {
+                        let mut b = c.clone();
+                        axis.set(&mut b, v);
+                        b
+                    })
+                })
+                .collect();
+        }
+        out
+    }
+
+    /// The states of the sweep, each a config of one value per key, in the order of the
+    /// branches and along each.
+    pub fn points(&self) -> Vec<Config> {
+        let along = self.continuation();
+        self.branches()
+            .into_iter()
+            .flat_map(|b| {
+                let values = along.values(&b).unwrap_or_default();
+                values.into_iter().map(move |v| {
+                    let mut p = b.clone();
+                    along.set(&mut p, v);
+                    p
+                })
+            })
+            .collect()
+    }
+
+    /// The number of states of the sweep.
+    pub fn count(&self) -> usize {
+        Axis::ALL
+            .iter()
+            .filter_map(|a| a.values(self))
+            .map(|v| v.len())
+            .product()
+    }
+}
