@@ -38,7 +38,7 @@ phases: build
 	$(BIN) index results
 
 # Membrane tension: E_1p and x against u on both branches, the (σ̃, u) wrapping diagrams at
-# ρ = 0.01 and 0.1, and ΔE and the tube's L under tension: results/tension/ (about 45 s; not
+# ρ = 0.01 and 0.1, and ΔE and the tube's L under tension: results/tension/ (about 60 s; not
 # part of `figures`).
 tension: build
 	$(BIN) figure configs/tension.toml --out results/tension

@@ -93,16 +93,17 @@ impl Axis {
         }
     }
 
-    /// Its symbol in a curve's legend (`σ̃ = 0.5`).
+    /// Its symbol in a curve's legend, in rich text (`σR^{2}/κ = 0.5`: the plots' fonts
+    /// draw no combining tilde).
     pub fn symbol(self) -> &'static str {
         match self {
             Axis::Rho => "ρ",
             Axis::Particles => "n",
-            Axis::Sigma => "σ̃",
+            Axis::Sigma => "σR^{2}/κ",
             Axis::Aspect => "α",
-            Axis::MembraneThickness => "t",
-            Axis::RepulsionStrength => "ε",
-            Axis::RepulsionRange => "λ_D",
+            Axis::MembraneThickness => "t/R",
+            Axis::RepulsionStrength => "ε/κ",
+            Axis::RepulsionRange => "λ_{D}/R",
             Axis::U => "u",
         }
     }

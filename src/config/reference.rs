@@ -175,7 +175,7 @@ pub fn panel_kinds() -> Vec<PanelKind> {
     vec![
         k("potential", "the Morse potential V(d)/U against d/ρ", "—", "{}"),
         k("curves", "a quantity against a key the sweep varies (x, default u), one curve per value of the other keys it varies, error bars on energies", "sweep, y (energy, bending, adhesion, wrapped_fraction, contact_angle, neck_radius, spacing, dE_dL, energy_per_particle, multiplier), [x: rho, u, sigma, aspect, membrane_thickness, repulsion.strength, repulsion.range, particles], [rho], [lines: zero, contact_limit, bending_bound]", "{ sweep = \"s\", y = \"energy\", lines = [\"contact_limit\"] }"),
-        k("derived", "a derived quantity against a key its sweeps vary (x, default u) with its error bars, one curve per value of the other keys", "derived, [x (as for curves)], [rho], [lines]", "{ derived = \"dE\", x = \"sigma\", lines = [\"zero\"] }"),
+        k("derived", "a derived quantity against a key its sweeps vary (x, default u) with its error bars, one curve per value of the other keys", "derived, [x (as for curves)], [rho], [lines]", "{ derived = \"dE\", x = \"u\", lines = [\"zero\"] }"),
         k("profiles", "profiles of states at one ρ (tubes: three periods)", "sweep, u (list), [rho: the sweep's first], [r_max]", "{ sweep = \"t\", u = [2.0, 3.0] }"),
         k("densities", "an energy density against z", "sweep, density (e_be, e_ad, e), [rho], [u], [z_max], [lines]", "{ sweep = \"t\", density = \"e_be\", u = [3.0], lines = [\"bending_bound\"] }"),
         k("views3d", "shaded 3D views side by side, with OBJ meshes", "states: list of { sweep, u, [rho], [title] }", "{ states = [{ sweep = \"s\", u = 3.0 }, { sweep = \"c\", u = 3.0 }] }"),

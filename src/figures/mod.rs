@@ -252,7 +252,7 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             ctx,
             n,
             sweep,
-            (rho, sigma),
+            (rho, &sigma.values()),
             *u,
             (*branches_rho, branches_sigma),
         ),

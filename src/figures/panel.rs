@@ -220,7 +220,8 @@ pub enum Panel {
         /// The single-particle sweep whose points, thickness and solver settings are used.
         sweep: String,
         rho: Vec<f64>,
-        sigma: Vec<f64>,
+        /// The tensions: a list or a range.
+        sigma: Values,
         /// The branches are followed from u[0] to u[1].
         u: [f64; 2],
         branches_rho: f64,
@@ -530,7 +531,7 @@ impl Panel {
                 branches_sigma,
             } => {
                 is_scene(study, "sweep", s, SceneKind::Single)?;
-                check_tension(rho, sigma, *u, *branches_rho, branches_sigma)
+                check_tension(rho, &sigma.values(), *u, *branches_rho, branches_sigma)
             }
             _ => Ok(()),
         }

@@ -59,12 +59,15 @@ fn files(ctx: &Ctx, out: &mut String) {
         );
     }
     for d in &s.derived {
+        let keys: Vec<&str> = d.terms[d.rows].axes.iter().map(|a| a.key()).collect();
         let _ = writeln!(
             out,
-            "- **{0}** (`{0}.csv`): {1} at each (ρ, u), from extrapolated energies where the sweeps \
-             have error estimates, with their bars added (columns `{0}`, `{0}_error_bar`, each \
-             term's `E_<sweep>` and bar).",
-            d.name, d.formula
+            "- **{0}** (`{0}.csv`): {1} at each ({2}), from extrapolated energies where the \
+             sweeps have error estimates, with their bars added (columns `{0}`, \
+             `{0}_error_bar`, each term's `E_<sweep>` and bar).",
+            d.name,
+            d.formula,
+            keys.join(", ")
         );
     }
 }
