@@ -538,7 +538,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let file = config.display();
             for sw in &s.sweeps {
                 let c = &sw.config;
-                let states = study::states(c);
+                let states = c.count();
                 let (kind, points, name) = (c.scene.kind, c.grid.points, &sw.name);
                 let cost = Estimate::of(c, None).describe();
                 let line = format!(

@@ -341,32 +341,13 @@ fn shards_merge_into_the_files_of_one_run_and_threads_do_not_change_results() {
         .arg(&serial)
         .assert()
         .success();
-    let mut shard_dirs = Vec::new();
-    for i in 1..=2 {
-        let d = dir.path().join(format!("shard{i}"));
-        tubewrap()
-            .arg("run")
-            .arg(f.path())
-            .args(["--shard", &format!("{i}/2"), "--out"])
-            .arg(&d)
-            .assert()
-            .success();
-        shard_dirs.push(d);
-    }
+    let shard_dirs = common::run_shards(f.path(), 2, dir.path());
     // A missing shard is named.
-    tubewrap()
-        .args(["merge", "--out"])
-        .arg(&merged)
-        .arg(&shard_dirs[0])
-        .assert()
+    common::merge(&merged, &shard_dirs[..1])
         .failure()
         .stderr(predicate::str::contains("shard 2/2 is missing"));
-    tubewrap()
-        .args(["merge", "--out"])
-        .arg(&merged)
-        .args(shard_dirs.iter().rev())
-        .assert()
-        .success();
+    let reversed: Vec<_> = shard_dirs.iter().rev().cloned().collect();
+    common::merge(&merged, &reversed).success();
     for other in [&serial, &merged] {
         assert_eq!(results_without_times(&whole), results_without_times(other));
         for name in ["profiles.csv", "densities.csv"] {

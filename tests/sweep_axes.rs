@@ -28,8 +28,9 @@ fn cell(head: &[String], row: &[String], name: &str) -> f64 {
 }
 
 /// States at the same point agree to this (relative): both are the lowest state found
-/// there, settled on the grid it fits, each converged to the solver's tolerance 1e-8.
-const SAME_STATE: f64 = 1e-7;
+/// there, settled on the grid it fits, each converged to the solver's tolerance 1e-8
+/// (measured: bit-identical in every case below).
+const SAME_STATE: f64 = 1e-8;
 
 const TENSION_SCAN: &str = "\
 [[sweep]]
@@ -124,25 +125,9 @@ fn a_sweep_over_tension_resumes_and_shards_merge_to_the_whole() {
     sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
     assert_eq!(order, sorted, "branches by ρ then σ̃, each along u");
     // Shards split the four branches and merge into the whole run's files.
-    let mut shards = Vec::new();
-    for i in 1..=3 {
-        let d = dir.path().join(format!("shard{i}"));
-        tubewrap()
-            .arg("run")
-            .arg(f.path())
-            .args(["--shard", &format!("{i}/3"), "--out"])
-            .arg(&d)
-            .assert()
-            .success();
-        shards.push(d);
-    }
+    let shards = common::run_shards(f.path(), 3, dir.path());
     let merged = dir.path().join("merged");
-    tubewrap()
-        .args(["merge", "--out"])
-        .arg(&merged)
-        .args(&shards)
-        .assert()
-        .success();
+    common::merge(&merged, &shards).success();
     assert_eq!(
         results_without_times(&whole),
         results_without_times(&merged)

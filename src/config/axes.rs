@@ -190,6 +190,20 @@ impl Config {
         }
     }
 
+    /// This config at each of its values of `axis`, in order (itself where it lacks the
+    /// key).
+    pub fn along(&self, axis: Axis) -> Vec<Config> {
+        let Some(values) = axis.values(self) else {
+            return vec![self.clone()];
+        };
+        let at = |v: f64| {
+            let mut c = self.clone();
+            axis.set(&mut c, v);
+            c
+        };
+        values.into_iter().map(at).collect()
+    }
+
     /// The branches of the sweep: one config per combination of the values of every axis
     /// but the continuation axis (outermost axis first), each holding the continuation
     /// axis's values.
@@ -197,38 +211,29 @@ impl Config {
         let along = self.continuation();
         let mut out = vec![self.clone()];
         for axis in Axis::ALL.into_iter().filter(|&a| a != along) {
-            let Some(values) = axis.values(self) else {
-                continue;
-            };
-            out = out
-                .into_iter()
-                .flat_map(|c| {
-                    values.iter().map(move |&v| {
-                        let mut b = c.clone();
-                        axis.set(&mut b, v);
-                        b
-                    })
-                })
-                .collect();
+            out = out.iter().flat_map(|c| c.along(axis)).collect();
         }
         out
     }
 
-    /// The states of the sweep, each a config of one value per key, in the order of the
-    /// branches and along each.
-    pub fn points(&self) -> Vec<Config> {
+    /// The states of the sweep, each a config of one value per key, by branch and along
+    /// each; the index of each state's branch beside it.
+    pub fn points(&self) -> Vec<(usize, Config)> {
         let along = self.continuation();
-        self.branches()
-            .into_iter()
-            .flat_map(|b| {
-                let values = along.values(&b).unwrap_or_default();
-                values.into_iter().map(move |v| {
-                    let mut p = b.clone();
-                    along.set(&mut p, v);
-                    p
-                })
-            })
-            .collect()
+        let branches = self.branches().into_iter().enumerate();
+        let each = |(k, b): (usize, Config)| b.along(along).into_iter().map(move |p| (k, p));
+        branches.flat_map(each).collect()
+    }
+
+    /// ρ and u of a point (their first values).
+    pub fn rho_u(&self) -> (f64, f64) {
+        (self.model.rho.first(), self.model.u.first())
+    }
+
+    /// The largest value of `axis` in the sweep (None where the config lacks the key).
+    pub fn largest(&self, axis: Axis) -> Option<f64> {
+        let values = axis.values(self)?;
+        values.into_iter().reduce(f64::max)
     }
 
     /// The number of states of the sweep.

@@ -196,20 +196,6 @@ impl ModelConfig {
             range: r.range.first(),
         })
     }
-
-    /// Whether any point of the sweep has tension.
-    pub fn has_tension(&self) -> bool {
-        self.sigma
-            .as_ref()
-            .is_some_and(|s| s.values().iter().any(|&v| v > 0.0))
-    }
-
-    /// Whether any point of the sweep has spheroids.
-    pub fn has_spheroids(&self) -> bool {
-        self.aspect
-            .as_ref()
-            .is_some_and(|s| s.values().iter().any(|&v| v != 1.0))
-    }
 }
 
 /// How the profile is discretised.

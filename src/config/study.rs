@@ -63,6 +63,19 @@ pub struct Derived {
     pub rows: usize,
 }
 
+impl Derived {
+    /// The axes its rows are told apart by: ρ, u and every key its sweeps vary.
+    pub fn axes(&self) -> &[Axis] {
+        &self.terms[self.rows].axes
+    }
+
+    /// The axes of its rows besides ρ and u.
+    pub fn beside_rho_u(&self) -> Vec<Axis> {
+        let other = |a: &&Axis| !matches!(a, Axis::Rho | Axis::U);
+        self.axes().iter().filter(other).copied().collect()
+    }
+}
+
 /// The term whose sweep varies every key the others vary, or why there is none.
 fn row_term(terms: &[Term]) -> Result<usize, String> {
     let covers = |t: &Term| {

@@ -96,10 +96,7 @@ impl Config {
             );
             return Err(err(name, "grid.points", p.to_string(), why));
         }
-        let most = Axis::Particles
-            .values(self)
-            .map(|v| v.into_iter().fold(0.0, f64::max));
-        if let (SceneKind::Chain, Some(n)) = (self.scene.kind, most)
+        if let (SceneKind::Chain, Some(n)) = (self.scene.kind, self.largest(Axis::Particles))
             && p < MIN_POINTS_SINGLE * n as usize
         {
             let why = format!(
@@ -152,10 +149,8 @@ impl Config {
         if !(l.is_finite() && l > 0.0) {
             return Err(err(name, key, l.to_string(), "must be a finite number > 0"));
         }
-        let longest = Axis::Aspect
-            .values(self)
-            .map(|v| v.into_iter().fold(1.0, f64::max));
-        let particle = crate::physics::Particle::spheroid(longest.unwrap_or(1.0));
+        let longest = self.largest(Axis::Aspect).unwrap_or(1.0);
+        let particle = crate::physics::Particle::spheroid(longest);
         let contact = crate::scene::spacing::contact(particle);
         if self.scene.hard_sphere && l < contact {
             let why = format!(

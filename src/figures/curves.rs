@@ -263,12 +263,7 @@ pub fn derived(
     let Some(d) = ctx.study.derived.iter().find(|d| d.name == name) else {
         return Ok(());
     };
-    let others: Vec<Axis> = d.terms[d.rows]
-        .axes
-        .iter()
-        .copied()
-        .filter(|&a| a != x)
-        .collect();
+    let others: Vec<Axis> = d.axes().iter().copied().filter(|&a| a != x).collect();
     let rows = ctx.report.derived(name);
     let listed = rows
         .iter()

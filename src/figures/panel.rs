@@ -323,7 +323,8 @@ fn sweep<'a>(
 fn by_rho_u(study: &Study, key: &str, name: &str) -> Result<(), Refusal> {
     let s = sweep(study, key, name)?;
     let told = s.config.told_apart();
-    let extra: Vec<&str> = told[2..].iter().map(|a| a.key()).collect();
+    let beside = told.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
+    let extra: Vec<&str> = beside.map(|a| a.key()).collect();
     match extra.is_empty() {
         true => Ok(()),
         false => Err(refuse(
@@ -430,7 +431,7 @@ impl Panel {
             Panel::Derived { derived, x, .. } => {
                 is_derived(study, derived)?;
                 let d = study.derived.iter().find(|d| d.name == *derived);
-                let told = d.map_or(Vec::new(), |d| d.terms[d.rows].axes.clone());
+                let told = d.map_or(Vec::new(), |d| d.axes().to_vec());
                 varies("x", &format!("derived `{derived}`"), &told, *x)
             }
             Panel::Compare { .. }

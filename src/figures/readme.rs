@@ -59,7 +59,7 @@ fn files(ctx: &Ctx, out: &mut String) {
         );
     }
     for d in &s.derived {
-        let keys: Vec<&str> = d.terms[d.rows].axes.iter().map(|a| a.key()).collect();
+        let keys: Vec<&str> = d.axes().iter().map(|a| a.key()).collect();
         let _ = writeln!(
             out,
             "- **{0}** (`{0}.csv`): {1} at each ({2}), from extrapolated energies where the \

@@ -43,12 +43,9 @@ impl Estimate {
     /// The cost of one sweep (of `shard`'s share, if given).
     pub fn of(cfg: &Config, shard: Option<Shard>) -> Self {
         let share = shard.map_or(1.0, |s| 1.0 / s.count as f64);
-        let states = super::states(cfg) as f64 * share;
+        let states = cfg.count() as f64 * share;
         let points = cfg.grid.points as f64;
-        let most = crate::config::Axis::Particles
-            .values(cfg)
-            .unwrap_or_default();
-        let n = most.into_iter().fold(2.0, f64::max);
+        let n = cfg.largest(crate::config::Axis::Particles).unwrap_or(2.0);
         let (secs, bytes) = match cfg.scene.kind {
             SceneKind::Single => (SECONDS_SINGLE, BYTES_SINGLE),
             SceneKind::Tube => (SECONDS_TUBE, BYTES_TUBE),

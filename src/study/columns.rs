@@ -189,7 +189,8 @@ fn leading(cfg: &Config, (tension, repulsion): (bool, bool)) -> Vec<Column> {
     let shown = |a: &Axis| match a {
         Axis::Rho | Axis::U => false,
         Axis::Sigma => tension || swept.contains(a),
-        Axis::Aspect => cfg.model.has_spheroids() || swept.contains(a),
+        // (Aspects are ≥ 1: spheroids wherever the largest is above.)
+        Axis::Aspect => cfg.largest(Axis::Aspect) > Some(1.0) || swept.contains(a),
         _ => swept.contains(a),
     };
     c.extend(
@@ -471,16 +472,17 @@ fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
 
 /// The columns of a sweep's results.csv.
 pub fn columns(cfg: &Config) -> Vec<Column> {
-    let parts = (cfg.model.has_tension(), cfg.model.repulsion.is_some());
+    let tension = cfg.largest(Axis::Sigma) > Some(0.0);
+    let parts = (tension, cfg.model.repulsion.is_some());
     let mut c = leading(cfg, parts);
-    let most = Axis::Particles.values(cfg).unwrap_or_default();
+    let most = cfg.largest(Axis::Particles).unwrap_or(2.0) as usize;
     c.extend(match cfg.scene.kind {
         SceneKind::Single => single_columns(),
         SceneKind::Tube => tube_columns(),
-        SceneKind::Chain => chain_columns(most.into_iter().fold(2.0, f64::max) as usize),
+        SceneKind::Chain => chain_columns(most),
     });
     if let Some(u) = &cfg.units {
-        let phys = physical_columns(&c, u, cfg.model.has_tension());
+        let phys = physical_columns(&c, u, tension);
         c.extend(phys);
     }
     c.extend(trailing());

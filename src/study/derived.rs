@@ -63,14 +63,8 @@ pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) ->
             recs.iter().map(|r| (coords(r, &t.axes), r)).collect()
         })
         .collect();
-    let lead = &d.terms[d.rows];
-    let extra: Vec<Axis> = lead
-        .axes
-        .iter()
-        .copied()
-        .filter(|a| !matches!(a, Axis::Rho | Axis::U))
-        .collect();
-    records(&lead.sweep)
+    let extra = d.beside_rho_u();
+    records(&d.terms[d.rows].sweep)
         .iter()
         .map(|r0| {
             let terms: Vec<(Option<f64>, Option<f64>)> = d
@@ -110,12 +104,7 @@ pub fn evaluate<'a>(d: &Derived, records: impl Fn(&str) -> &'a [StateRecord]) ->
 /// The table of a derived quantity: ρ, u and every other key its sweeps vary, its value and
 /// bar (and in k_BT with units), and every term's energy and bar.
 pub fn table(d: &Derived, rows: &[DerivedRow], units: Option<&Units>) -> Csv {
-    let extra: Vec<Axis> = d.terms[d.rows]
-        .axes
-        .iter()
-        .copied()
-        .filter(|a| !matches!(a, Axis::Rho | Axis::U))
-        .collect();
+    let extra = d.beside_rho_u();
     let mut head = vec!["rho".to_string(), "u".into()];
     head.extend(extra.iter().map(|a| a.column().to_string()));
     head.extend([d.name.clone(), format!("{}_error_bar", d.name)]);

@@ -164,15 +164,10 @@ pub fn run_shard(
     opts: &RunOptions,
     shard: Option<Shard>,
 ) -> Result<RunReport, Error> {
-    let bar = progress_bar(states(cfg) as u64, opts.progress);
+    let bar = progress_bar(cfg.count() as u64, opts.progress);
     let rep = run_sweep(cfg, &opts.out, shard, &bar, &Detail::of(&cfg.output, false));
     bar.finish_and_clear();
     rep
-}
-
-/// The number of states of a sweep.
-pub fn states(cfg: &Config) -> usize {
-    cfg.count()
 }
 
 /// The branches of a sweep that belong to `shard`.
@@ -261,7 +256,7 @@ impl StudyReport {
 /// a one-sweep study into `out` itself, several sweeps into `out/<name>/`, derived tables as
 /// `out/<name>.csv`. Profiles and densities are written as the study's output says.
 pub fn run_study(study: &Study, out: &Path, progress: bool) -> Result<StudyReport, Error> {
-    let total: usize = study.sweeps.iter().map(|s| states(&s.config)).sum();
+    let total: usize = study.sweeps.iter().map(|s| s.config.count()).sum();
     let bar = progress_bar(total as u64, progress);
     let reports: Result<Vec<(String, RunReport)>, Error> = study
         .sweeps

@@ -238,6 +238,7 @@ pub fn write_results(
     if !detail.profiles {
         remove_stale(out)?;
     }
+    let axes = cfg.told_apart();
     let summary = Summary {
         tubewrap_version: env!("CARGO_PKG_VERSION"),
         scene: cfg.scene.kind.to_string(),
@@ -255,10 +256,7 @@ pub fn write_results(
             .filter(|r| r.is_result() && !r.converged())
             .count(),
         wall_time_s: wall,
-        per_state: records
-            .iter()
-            .map(|r| StateSummary::of(r, &cfg.told_apart()))
-            .collect(),
+        per_state: records.iter().map(|r| StateSummary::of(r, &axes)).collect(),
         columns: dictionary(cfg, detail),
     };
     let json = serde_json::to_string_pretty(&summary)

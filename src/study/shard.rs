@@ -137,21 +137,19 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> 
         return Err(bad(format!("shard {i}/{count} is missing")));
     }
     let mut stored = Vec::new();
-    for (k, branch) in cfg.branches().iter().enumerate() {
-        for point in branch.points() {
-            let id = Identity::of(&point);
-            let (rho, u) = (point.model.rho.first(), point.model.u.first());
-            let found = s.done.get(&checkpoint::key(rho, u, &id.fingerprint()));
-            let rec = found.filter(|(i, _)| *i == id).ok_or_else(|| {
-                bad(format!(
-                    "the state {} is not in shard {}/{count}'s checkpoint: rerun that shard (it \
-                     resumes from what it wrote)",
-                    where_is(&point),
-                    k % count + 1
-                ))
-            })?;
-            stored.push(rec.clone());
-        }
+    for (k, point) in cfg.points() {
+        let id = Identity::of(&point);
+        let (rho, u) = point.rho_u();
+        let found = s.done.get(&checkpoint::key(rho, u, &id.fingerprint()));
+        let rec = found.filter(|(i, _)| *i == id).ok_or_else(|| {
+            bad(format!(
+                "the state {} is not in shard {}/{count}'s checkpoint: rerun that shard (it \
+                 resumes from what it wrote)",
+                where_is(&point),
+                k % count + 1
+            ))
+        })?;
+        stored.push(rec.clone());
     }
     let records: Vec<StateRecord> = stored.iter().map(|(_, r)| r.clone()).collect();
     std::fs::create_dir_all(out)

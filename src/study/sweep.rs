@@ -33,11 +33,8 @@ impl Point {
 
     /// Its key in the checkpoint.
     fn key(&self) -> Key {
-        checkpoint::key(
-            self.cfg.model.rho.first(),
-            self.cfg.model.u.first(),
-            &self.fingerprint,
-        )
+        let (rho, u) = self.cfg.rho_u();
+        checkpoint::key(rho, u, &self.fingerprint)
     }
 }
 
@@ -64,15 +61,7 @@ pub(crate) struct Sink<'a> {
 impl<'a> Branch<'a> {
     /// The branch `cfg` (of [`Config::branches`]) continued along `along`.
     pub fn new(cfg: &Config, along: Axis, sink: Sink<'a>) -> Self {
-        let values = along.values(cfg).unwrap_or_default();
-        let points = values
-            .into_iter()
-            .map(|v| {
-                let mut p = cfg.clone();
-                along.set(&mut p, v);
-                Point::of(p)
-            })
-            .collect();
+        let points = cfg.along(along).into_iter().map(Point::of).collect();
         Self {
             along,
             points,
@@ -93,7 +82,7 @@ impl<'a> Branch<'a> {
 
     fn spec<S: Scene>(&self, k: usize) -> Spec<S::Options> {
         let c = &self.points[k].cfg;
-        let (rho, u) = (c.model.rho.first(), c.model.u.first());
+        let (rho, u) = c.rho_u();
         Spec::with_options(rho, u, c.grid.points, S::options(c))
     }
 
@@ -106,7 +95,7 @@ impl<'a> Branch<'a> {
 
     /// A branch end found below point k applies there (a branch continued in u only).
     fn ended(&self, end: Option<BranchEnd>, k: usize) -> Option<BranchEnd> {
-        let u = self.points[k].cfg.model.u.first();
+        let (_, u) = self.points[k].cfg.rho_u();
         end.filter(|e| self.along == Axis::U && e.above <= u)
     }
 

@@ -110,3 +110,33 @@ pub fn results_without_times(dir: &std::path::Path) -> String {
         .collect::<Vec<_>>()
         .join("\n")
 }
+
+/// Run `config` as `count` shards into `dir/shard<i>`: the shards' folders.
+pub fn run_shards(
+    config: &std::path::Path,
+    count: usize,
+    dir: &std::path::Path,
+) -> Vec<std::path::PathBuf> {
+    (1..=count)
+        .map(|i| {
+            let d = dir.join(format!("shard{i}"));
+            tubewrap()
+                .arg("run")
+                .arg(config)
+                .args(["--shard", &format!("{i}/{count}"), "--out"])
+                .arg(&d)
+                .assert()
+                .success();
+            d
+        })
+        .collect()
+}
+
+/// `tubewrap merge --out <out> <shards…>`, asserted on by the caller.
+pub fn merge(out: &std::path::Path, shards: &[std::path::PathBuf]) -> assert_cmd::assert::Assert {
+    tubewrap()
+        .args(["merge", "--out"])
+        .arg(out)
+        .args(shards)
+        .assert()
+}
