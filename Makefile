@@ -46,7 +46,8 @@ tension: build
 
 # Prolate and charged particles: E_1p, E_tube and ΔE against u for spheroids of aspect 1.5
 # and 2, ΔE at u = 3 against the aspect, a tube's L and contact multiplier against a pair
-# repulsion, 3D views: results/particles/ (about 25 s; not part of `figures`).
+# repulsion, the (α, u) wrapping diagrams, 3D views: results/particles/ (about 75 s; not part
+# of `figures`).
 particles: build
 	$(BIN) figure configs/particles.toml --out results/particles
 	$(BIN) index results

@@ -267,13 +267,14 @@ sigma = 1.0
 
 [[panel]]
 name = "t"
-kind = "tension"
+kind = "transitions"
 sweep = "s0"
 rho = [0.1]
-sigma = [1.0]
+along = "sigma"
+values = [1.0]
 u = [3.5, 4.8]
 branches_rho = 0.1
-branches_sigma = [1.0]
+branches = [1.0]
 caption = "test"
 
 [[panel]]

@@ -8,11 +8,11 @@ mod chains;
 mod constraints;
 pub mod convergence;
 mod curves;
+mod diagram;
 pub mod panel;
 mod phases;
 mod profiles;
 mod readme;
-mod tension;
 pub mod views;
 
 pub use readme::index;
@@ -241,20 +241,21 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             rho,
             lines,
         } => curves::scan_derived(ctx, n, (derived, x), (*u, rho), lines),
-        Panel::Tension {
+        Panel::Transitions {
             sweep,
             rho,
-            sigma,
+            along,
+            values,
             u,
             branches_rho,
-            branches_sigma,
-        } => tension::tension(
+            branches,
+        } => diagram::diagrams(
             ctx,
             n,
-            sweep,
-            (rho, &sigma.values()),
+            (sweep, *along),
+            (rho, &values.values()),
             *u,
-            (*branches_rho, branches_sigma),
+            (*branches_rho, branches),
         ),
         _ => unreachable!("draw handles the other kinds"),
     }

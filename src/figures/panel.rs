@@ -212,20 +212,23 @@ pub enum Panel {
         #[serde(default)]
         lines: Vec<Line>,
     },
-    /// Wrapping under tension: per (ρ, σ̃) the single particle's branches (the one from weak
-    /// wrapping, and past its jump the deeply wrapped one) followed over u, with their ends
-    /// and crossings bracketed to 1e-3; drawn as E and x against u at `branches_rho` for
-    /// `branches_sigma`, and as the (σ̃, u) wrapping diagram of each ρ.
-    Tension {
-        /// The single-particle sweep whose points, thickness and solver settings are used.
+    /// The single particle's wrapping diagram over (key, u): per (ρ, value of `along`) its
+    /// branches (the one from weak wrapping, and past its jump the deeply wrapped one)
+    /// followed over u, with their ends and crossings bracketed to 1e-3; drawn as E and x
+    /// against u at `branches_rho` for the values `branches`, and as the (key, u) diagram of
+    /// each ρ.
+    Transitions {
+        /// The single-particle sweep whose points, other keys and solver settings are used.
         sweep: String,
         rho: Vec<f64>,
-        /// The tensions: a list or a range.
-        sigma: Values,
+        /// The key the diagram runs along: sigma, aspect or membrane_thickness.
+        along: Axis,
+        /// Its values: a list or a range.
+        values: Values,
         /// The branches are followed from u[0] to u[1].
         u: [f64; 2],
         branches_rho: f64,
-        branches_sigma: Vec<f64>,
+        branches: Vec<f64>,
     },
     /// Speed against accuracy: cold solves against the number of points and the tolerance.
     Convergence {
@@ -436,7 +439,7 @@ impl Panel {
             }
             Panel::Compare { .. }
             | Panel::CompareDerived { .. }
-            | Panel::Tension { .. }
+            | Panel::Transitions { .. }
             | Panel::Scan { .. }
             | Panel::ScanDerived { .. } => self.check_beyond(study),
             Panel::Profiles {
@@ -523,16 +526,27 @@ impl Panel {
                 one_each(("x", "values"), x.len(), derived.len(), "derived")?;
                 derived.iter().try_for_each(|d| is_derived(study, d))
             }
-            Panel::Tension {
+            Panel::Transitions {
                 sweep: s,
                 rho,
-                sigma,
+                along,
+                values,
                 u,
                 branches_rho,
-                branches_sigma,
+                branches,
             } => {
                 is_scene(study, "sweep", s, SceneKind::Single)?;
-                check_tension(rho, &sigma.values(), *u, *branches_rho, branches_sigma)
+                let base = &sweep(study, "sweep", s)?.config;
+                check_along(base, *along, &values.values())?;
+                check_span(rho, *u, *branches_rho)?;
+                let values = values.values();
+                match branches.iter().find(|v| !values.contains(v)) {
+                    Some(v) => Err(refuse(
+                        "branches",
+                        format!("{v} is not among values = {values:?}"),
+                    )),
+                    None => Ok(()),
+                }
             }
             _ => Ok(()),
         }
@@ -567,36 +581,44 @@ fn one_each(
     }
 }
 
-/// Check a tension panel's values: tensions ≥ 0, an increasing span of u, and branches
-/// drawn at a ρ and tensions the panel computes.
-fn check_tension(
-    rho: &[f64],
-    sigma: &[f64],
-    u: [f64; 2],
-    branches_rho: f64,
-    branches_sigma: &[f64],
-) -> Result<(), Refusal> {
-    if let Some(s) = sigma.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
-        return Err(refuse("sigma", format!("{s} is not a tension ≥ 0")));
+/// The keys a single particle's transitions can be followed along: a tension, a shape and
+/// a thickness are options of the single scene (ρ has its own list; u is the followed key).
+const DIAGRAM_KEYS: [Axis; 3] = [Axis::Sigma, Axis::Aspect, Axis::MembraneThickness];
+
+/// Check a diagram's key and values: a key of [`DIAGRAM_KEYS`], each value one the sweep
+/// accepts at that key (as its config would be validated).
+fn check_along(base: &crate::config::Config, along: Axis, values: &[f64]) -> Result<(), Refusal> {
+    if !DIAGRAM_KEYS.contains(&along) {
+        let keys: Vec<&str> = DIAGRAM_KEYS.iter().map(|a| a.key()).collect();
+        let why = format!(
+            "must be one of {} (a key of the single scene)",
+            keys.join(", ")
+        );
+        return Err(refuse("along", why));
     }
+    for &v in values {
+        let mut c = base.clone();
+        along.set(&mut c, v);
+        c.validate("panel")
+            .map_err(|e| refuse("values", format!("{v}: {}", e.reason)))?;
+    }
+    Ok(())
+}
+
+/// Check a diagram's span of u and the ρ its branches are drawn at.
+fn check_span(rho: &[f64], u: [f64; 2], branches_rho: f64) -> Result<(), Refusal> {
     if !(u[0].is_finite() && u[0] > 0.0 && u[1] > u[0]) {
         return Err(refuse(
             "u",
             format!("{u:?} is not a span [start, end] with 0 < start < end"),
         ));
     }
-    if !rho.contains(&branches_rho) {
-        return Err(refuse(
+    match rho.contains(&branches_rho) {
+        true => Ok(()),
+        false => Err(refuse(
             "branches_rho",
             format!("{branches_rho} is not among rho = {rho:?}"),
-        ));
-    }
-    match branches_sigma.iter().find(|s| !sigma.contains(s)) {
-        Some(s) => Err(refuse(
-            "branches_sigma",
-            format!("{s} is not among sigma = {sigma:?}"),
         )),
-        None => Ok(()),
     }
 }
 
