@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test figures convergence phases tension particles bench speed lint clean-results $(FIGURES)
+.PHONY: all build test figures convergence phases necks tension particles bench speed lint clean-results $(FIGURES)
 
 all: build
 
@@ -31,15 +31,21 @@ $(FIGURES): build
 convergence: build
 	$(BIN) figure configs/convergence.toml --out results/convergence
 
-# The wrapping phase diagram over (log ρ, u) with its transition lines bracketed to 1e-3 and
-# the ΔE map of tubes: results/phases/ (about 1.5 minutes; not part of `figures`).
+# The wrapping phase diagram over (log ρ, u) on 24 ρ with its transition lines bracketed to
+# 1e-3 and the ΔE map of tubes: results/phases/ (about 2.1 minutes; not part of `figures`).
 phases: build
 	$(BIN) figure configs/phases.toml --out results/phases
 	$(BIN) index results
 
+# Where the tube's gain vanishes for tight necks, over (ρ, t): results/necks/ (about 2
+# minutes; not part of `figures`).
+necks: build
+	$(BIN) figure configs/necks.toml --out results/necks
+	$(BIN) index results
+
 # Membrane tension: E_1p and x against u on both branches, the (σ̃, u) wrapping diagrams at
-# ρ = 0.01 and 0.1, and ΔE and the tube's L under tension: results/tension/ (about 60 s; not
-# part of `figures`).
+# ρ = 0.01 and 0.1 with their contact limit, and ΔE and the tube's L under tension:
+# results/tension/ (about 2.3 minutes; not part of `figures`).
 tension: build
 	$(BIN) figure configs/tension.toml --out results/tension
 	$(BIN) index results

@@ -295,8 +295,9 @@ fn on_a_thick_membrane_the_neck_rests_on_it_and_then_the_particle_is_enveloped()
     );
 }
 
-/// A small phase diagram: both plots, every grid state classed, and the lines from
-/// `transitions` with brackets of 1e-3 that agree with the classes of the states either side.
+/// A small phase diagram: both plots, every grid state classed, the lines from
+/// `transitions` with brackets of 1e-3, and the diagram's regions (read off the followed
+/// branches on the panel's own ρ) giving every state of the sweeps its class and ΔE.
 #[test]
 fn a_phase_diagram_draws_classes_and_bracketed_lines() {
     let cfg = common::config(
@@ -305,14 +306,14 @@ fn a_phase_diagram_draws_classes_and_bracketed_lines() {
 name = "single"
 scene = "single"
 rho = [0.1]
-u = [1.5, 2.5]
+u = [1.5, 2.5, 4.0, 8.0]
 points = 300
 
 [[sweep]]
 name = "tube"
 scene = "tube"
 rho = [0.1]
-u = [1.5, 2.5]
+u = [1.5, 2.5, 4.0, 8.0]
 points = 300
 
 [[derived]]
@@ -326,6 +327,7 @@ single = "single"
 tube = "tube"
 derived = "dE"
 levels = [-1.0]
+rho = [0.05, 0.1]
 caption = "test"
 "#,
     );
@@ -338,9 +340,20 @@ caption = "test"
     let class = head.iter().position(|h| h == "class").unwrap();
     let classes: Vec<&str> = states.iter().map(|r| r[class].as_str()).collect();
     assert_eq!(
-        classes,
+        classes[..2],
         ["weakly wrapped (x < 1/2)", "deeply wrapped, open neck"]
     );
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    for r in &states {
+        assert_eq!(r[col("class")], r[col("class_in_diagram")], "{r:?}");
+        let d = |n: &str| r[col(n)].parse::<f64>().unwrap();
+        // Between the followed branches' steps (h ≤ 0.5 in u) each E is interpolated
+        // linearly, to h²/8 · |E''| with |E''| = 4π |dx/du| ≲ 4π · 0.25 here; ΔE takes two.
+        let h: f64 = 0.5;
+        let bound = 2.0 * h * h / 8.0 * 4.0 * std::f64::consts::PI * 0.25;
+        let (sweep, diagram) = (d("delta_E"), d("delta_E_in_diagram"));
+        assert!((sweep - diagram).abs() <= bound, "{r:?}");
+    }
     let (head, lines) = common::read_csv(&dir.path().join("p_lines.csv"));
     let col = |n: &str| head.iter().position(|h| h == n).unwrap();
     let half = lines

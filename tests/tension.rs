@@ -312,3 +312,49 @@ caption = "test"
         assert!(names.contains(&l), "{l} in {names:?}");
     }
 }
+
+/// The contact limit of the (σ̃, u) diagram's lines against Deserno's contact theory at
+/// σ̃ = 1 (envelopment u = 3.0710, the partially wrapped branch's spinodal 3.7321):
+/// extrapolated from ρ = 0.01, 0.005, 0.0025 (1000 points) with the order fitted to the three.
+/// The crossing of the branches approaches its limit like ρ^0.65 and the spinodal like ρ^0.95,
+/// so the next order is unknown: 0.03, as for the energies' extrapolation above.
+#[test]
+fn the_diagrams_contact_limit_meets_deserno_at_unit_tension() {
+    let cfg = common::config(
+        r#"
+[[sweep]]
+name = "s"
+scene = "single"
+rho = [0.01]
+u = [3.0]
+points = 1000
+sigma = 1.0
+
+[[panel]]
+name = "t"
+kind = "transitions"
+sweep = "s"
+rho = [0.01]
+along = "sigma"
+values = [1.0]
+u = [1.5, 5.0]
+branches_rho = 0.01
+branches = [1.0]
+contact_limit = { rho = [0.01, 0.005, 0.0025], points = 1000 }
+caption = "test"
+"#,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    common::out_to("figure", cfg.path(), dir.path()).success();
+    let (head, rows) = common::read_csv(&dir.path().join("t_contact_limit.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let limit = |line: &str| -> f64 {
+        let r = rows.iter().find(|r| r[col("line")] == line).expect(line);
+        r[col("u_limit")]
+            .parse()
+            .unwrap_or_else(|_| panic!("{r:?}"))
+    };
+    let (switch, jump) = (limit("u_switch"), limit("u_jump"));
+    assert!((switch - 3.0710).abs() < 0.03, "{switch}");
+    assert!((jump - 3.7321).abs() < 0.03, "{jump}");
+}

@@ -1,19 +1,37 @@
-//! Swept parameters: one value, a list, or a range `{ from, to, step }` whose values are the
-//! decimals a person writes.
+//! Swept parameters: one value, a list, a range `{ from, to, step }` whose values are the
+//! decimals a person writes, or a logarithmic range `{ from, to, per_decade }`.
 
 use super::MAX_SWEEP;
 use crate::error::InputError;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
-/// One value, a list of values, or `{ from, to, step }`.
+/// One value, a list of values, `{ from, to, step }`, or `{ from, to, per_decade }`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Values {
     One(f64),
     List(Vec<f64>),
-    Range { from: f64, to: f64, step: f64 },
+    Range {
+        from: f64,
+        to: f64,
+        step: f64,
+    },
+    /// The values 10^(k/per_decade) for whole k within [from, to]: anchored at the decades,
+    /// so that 0.01 and 0.1 are among them, each to [`LOG_DIGITS`] significant digits.
+    Log {
+        from: f64,
+        to: f64,
+        per_decade: u32,
+    },
 }
+
+/// Significant digits of a logarithmic range's values (0.0316, not 0.031622776601683791):
+/// at up to [`MAX_PER_DECADE`] values a decade neighbours stay apart.
+pub const LOG_DIGITS: usize = 3;
+/// The most values a decade a logarithmic range takes: neighbours then differ by 2.3 %,
+/// well apart at [`LOG_DIGITS`] digits.
+pub const MAX_PER_DECADE: u32 = 100;
 
 /// A range's end counts as on its step grid when (to − from)/step is within this of a whole
 /// number (relative): round-off in the division, not a step off.
@@ -43,6 +61,11 @@ impl Values {
                     .map(|i| as_written(from + step * i as f64, d))
                     .collect()
             }
+            Values::Log {
+                from,
+                to,
+                per_decade,
+            } => log_values(*from, *to, *per_decade),
         }
     }
 
@@ -52,6 +75,7 @@ impl Values {
             Values::One(v) => *v,
             Values::List(v) => v.first().copied().unwrap_or(f64::NAN),
             Values::Range { from, .. } => *from,
+            Values::Log { .. } => self.values().first().copied().unwrap_or(f64::NAN),
         }
     }
 
@@ -70,13 +94,33 @@ impl Values {
     }
 }
 
+/// The decade-anchored values 10^(k/n) within [from, to] (relative slack [`ON_GRID`] at the
+/// ends, so that `to = 0.1` includes 0.1), to [`LOG_DIGITS`] significant digits.
+fn log_values(from: f64, to: f64, n: u32) -> Vec<f64> {
+    if !(from > 0.0 && to >= from && n >= 1) {
+        return Vec::new();
+    }
+    let n = n as f64;
+    let k0 = (n * from.log10() - ON_GRID * n).ceil() as i64;
+    let k1 = (n * to.log10() + ON_GRID * n).floor() as i64;
+    (k0..=k1)
+        .map(|k| {
+            let v = 10f64.powf(k as f64 / n);
+            format!("{v:.*e}", LOG_DIGITS - 1).parse().unwrap_or(v)
+        })
+        .collect()
+}
+
 impl<'de> Deserialize<'de> for Values {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct V;
         impl<'de> Visitor<'de> for V {
             type Value = Values;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a number, a list of numbers, or a table { from, to, step }")
+                f.write_str(
+                    "a number, a list of numbers, or a table { from, to, step } or \
+                     { from, to, per_decade }",
+                )
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<Values, E> {
                 Ok(Values::One(v))
@@ -95,23 +139,32 @@ impl<'de> Deserialize<'de> for Values {
                 Ok(Values::List(v))
             }
             fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Values, A::Error> {
-                let (mut from, mut to, mut step) = (None, None, None);
+                const KEYS: &[&str] = &["from", "to", "step", "per_decade"];
+                let (mut from, mut to, mut step, mut per_decade) = (None, None, None, None);
                 while let Some(k) = map.next_key::<String>()? {
-                    let slot = match k.as_str() {
-                        "from" => &mut from,
-                        "to" => &mut to,
-                        "step" => &mut step,
-                        other => {
-                            return Err(de::Error::unknown_field(other, &["from", "to", "step"]));
-                        }
-                    };
-                    *slot = Some(map.next_value::<f64>()?);
+                    match k.as_str() {
+                        "from" => from = Some(map.next_value::<f64>()?),
+                        "to" => to = Some(map.next_value::<f64>()?),
+                        "step" => step = Some(map.next_value::<f64>()?),
+                        "per_decade" => per_decade = Some(map.next_value::<u32>()?),
+                        other => return Err(de::Error::unknown_field(other, KEYS)),
+                    }
                 }
-                Ok(Values::Range {
-                    from: from.ok_or_else(|| de::Error::missing_field("from"))?,
-                    to: to.ok_or_else(|| de::Error::missing_field("to"))?,
-                    step: step.ok_or_else(|| de::Error::missing_field("step"))?,
-                })
+                let from = from.ok_or_else(|| de::Error::missing_field("from"))?;
+                let to = to.ok_or_else(|| de::Error::missing_field("to"))?;
+                match (step, per_decade) {
+                    (Some(step), None) => Ok(Values::Range { from, to, step }),
+                    (None, Some(per_decade)) => Ok(Values::Log {
+                        from,
+                        to,
+                        per_decade,
+                    }),
+                    (None, None) => Err(de::Error::missing_field("step")),
+                    (Some(_), Some(_)) => Err(de::Error::custom(
+                        "takes either step (a linear range) or per_decade (a logarithmic \
+                         one), not both",
+                    )),
+                }
             }
         }
         d.deserialize_any(V)
@@ -164,6 +217,14 @@ pub(crate) fn check_values<R: Into<String>>(
             ));
         }
     }
+    if let Values::Log {
+        from,
+        to,
+        per_decade,
+    } = values
+    {
+        check_log(name, key, (*from, *to, *per_decade))?;
+    }
     let vals = values.values();
     if vals.is_empty() {
         return Err(InputError::new(
@@ -195,6 +256,33 @@ pub(crate) fn check_values<R: Into<String>>(
     Ok(())
 }
 
+/// A logarithmic range: 0 < from ≤ to, finite, 1 … [`MAX_PER_DECADE`] values a decade.
+fn check_log(name: &str, key: &str, (from, to, n): (f64, f64, u32)) -> Result<(), InputError> {
+    let shown = format!("{{ from = {from}, to = {to}, per_decade = {n} }}");
+    if !(1..=MAX_PER_DECADE).contains(&n) {
+        let why = format!("must be 1 … {MAX_PER_DECADE}");
+        return Err(InputError::new(
+            name,
+            format!("{key}.per_decade"),
+            Some(n.to_string()),
+            why,
+        ));
+    }
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to >= from) {
+        let why = "needs finite 0 < from ≤ to (a logarithmic range)";
+        return Err(InputError::new(name, key, Some(shown), why));
+    }
+    if (to / from).log10() * n as f64 > MAX_SWEEP as f64 {
+        let why = format!("gives more than {MAX_SWEEP} values");
+        return Err(InputError::new(name, key, Some(shown), why));
+    }
+    if log_values(from, to, n).is_empty() {
+        let why = "holds no value 10^(k/per_decade) between from and to";
+        return Err(InputError::new(name, key, Some(shown), why));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,5 +309,20 @@ mod tests {
         assert_eq!(r(1.0, 1.6, 0.2).values(), [1.0, 1.2, 1.4, 1.6]);
         assert_eq!(r(1.5, 4.0, 0.3).off_grid_ends(), Some((3.9, 4.2)));
         assert_eq!(r(1.0, 4.0, 0.1).off_grid_ends(), None);
+    }
+
+    #[test]
+    fn a_log_range_is_anchored_at_the_decades() {
+        let r = |from, to, per_decade| Values::Log {
+            from,
+            to,
+            per_decade,
+        };
+        let v = r(0.003, 0.3, 12).values();
+        assert_eq!(v.len(), 24);
+        assert_eq!((v[0], v[6], v[18], v[23]), (0.00316, 0.01, 0.1, 0.261));
+        assert_eq!(r(0.01, 1.0, 2).values(), [0.01, 0.0316, 0.1, 0.316, 1.0]);
+        assert!(check_values("f", "rho", &r(0.011, 0.012, 1), |_| Ok::<_, String>(())).is_err());
+        assert!(check_values("f", "rho", &r(0.0, 0.1, 4), |_| Ok::<_, String>(())).is_err());
     }
 }

@@ -7,8 +7,9 @@
 //! E_env, and the contact limit's onset (with Deserno's values under tension).
 
 use super::Ctx;
-use super::panel::PanelConfig;
-use super::phases::cell_edges;
+use super::limit::{Limit, extrapolate};
+use super::panel::{ContactLimit, PanelConfig};
+use super::regions::{Column, polygons};
 use crate::config::{Axis, Config};
 use crate::error::Error;
 use crate::output::plot::{PALETTE, Plot, Region, Series, Style, tint};
@@ -291,30 +292,37 @@ fn lowest_class(c: &Computed, u: f64) -> Class {
     Class::of(best.1)
 }
 
-/// The regions of the (key, u) diagram of one ρ: a cell per value and step of
-/// [`DIAGRAM_DU`].
-fn regions(at: &[&Computed], values: &[f64], span: Span) -> Vec<Region> {
+/// The regions of the (key, u) diagram of one ρ: each value's column of classes, sampled
+/// every [`DIAGRAM_DU`] with its edges on the bracketed lines, joined value to value.
+fn regions(at: &[&Computed], span: Span) -> Vec<Region> {
     let steps = ((span.end - span.start) / DIAGRAM_DU).round() as usize;
-    let mut rects: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new(); Class::ALL.len()];
-    for c in at {
-        let (x0, x1) = cell_edges(values, c.value, |s| s);
-        for j in 0..=steps {
-            let u = span.start + j as f64 * DIAGRAM_DU;
-            let class = lowest_class(c, u);
-            let k = Class::ALL.iter().position(|&k| k == class).unwrap_or(0);
-            let half = 0.5 * DIAGRAM_DU;
-            rects[k].push((x0, x1, (u - half).max(span.start), (u + half).min(span.end)));
-        }
-    }
+    let us: Vec<f64> = (0..=steps)
+        .map(|j| (span.start + j as f64 * DIAGRAM_DU).min(span.end))
+        .collect();
+    let mut columns: Vec<Column<Class>> = at
+        .iter()
+        .map(|c| {
+            let lines: Vec<f64> = Line::ALL
+                .iter()
+                .filter_map(|l| Some(l.of(&c.t)?.mid()))
+                .collect();
+            Column::sampled(c.value, &us, |u| lowest_class(c, u), &lines)
+        })
+        .collect();
+    columns.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let polys = polygons(&columns, (span.start, span.end));
     Class::ALL
         .iter()
-        .zip(rects)
-        .filter(|(_, r)| !r.is_empty())
-        .map(|(c, rects)| Region {
-            label: c.label().into(),
-            fill: c.fill(),
-            rects,
+        .map(|&k| Region {
+            label: k.label().into(),
+            fill: k.fill(),
+            polygons: polys
+                .iter()
+                .filter(|(c, _)| *c == k)
+                .map(|(_, p)| p.clone())
+                .collect(),
         })
+        .filter(|r| !r.polygons.is_empty())
         .collect()
 }
 
@@ -340,15 +348,109 @@ fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
     out
 }
 
+/// The lines whose contact limit is extrapolated: the two branches' ends and their crossing.
+const LIMIT_LINES: [Line; 3] = [Line::Switch, Line::Jump, Line::Unwrap];
+
+/// One line's contact limit at one value of the key.
+struct LineLimit {
+    line: Line,
+    value: f64,
+    /// u at the three ρ, largest ρ first.
+    at: [(f64, f64); 3],
+    limit: Result<Limit, &'static str>,
+}
+
+/// The contact limit of every line of [`LIMIT_LINES`] at every value where all three ρ have
+/// it, from branches under `cfg` at `c.points`.
+fn contact_limits(
+    cfg: &Config,
+    along: Axis,
+    c: &ContactLimit,
+    (values, span): (&[f64], Span),
+) -> Vec<LineLimit> {
+    let mut cfg = cfg.clone();
+    if let Some(n) = c.points {
+        cfg.grid.points = n;
+    }
+    let values = c.values.as_ref().map_or(values.to_vec(), |v| v.values());
+    let all = compute_all(&cfg, along, &c.rho, &values, span);
+    let mut out = Vec::new();
+    for &value in &values {
+        for line in LIMIT_LINES {
+            let u_at = |r: f64| {
+                let c = all.iter().find(|k| k.rho == r && k.value == value)?;
+                Some((r, line.of(&c.t)?.mid()))
+            };
+            if let [Some(a), Some(b), Some(d)] = [0, 1, 2].map(|k| u_at(c.rho[k])) {
+                let at = [a, b, d];
+                out.push(LineLimit {
+                    line,
+                    value,
+                    at,
+                    limit: extrapolate(at),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// `<name>_contact_limit.csv`: each line's u at the three ρ, its limit, fitted order and
+/// first-order limit, or why it has none.
+fn limits_csv(ctx: &Ctx, p: &PanelConfig, along: Axis, ls: &[LineLimit]) -> Result<(), Error> {
+    let Some(first) = ls.first() else {
+        return Ok(());
+    };
+    let at: Vec<String> = first.at.iter().map(|(r, _)| format!("u_rho_{r}")).collect();
+    let mut head = vec!["line", along.column()];
+    head.extend(at.iter().map(String::as_str));
+    head.extend([
+        "u_limit",
+        "order",
+        "u_limit_first_order",
+        "no_limit_because",
+    ]);
+    let mut csv = Csv::new(&head);
+    for l in ls {
+        let mut row = vec![l.line.key().to_string(), l.value.to_string()];
+        row.extend(l.at.iter().map(|&(_, u)| num(Some(u))));
+        match l.limit {
+            Ok(m) => row.extend([m.value, m.order, m.first_order].map(|v| num(Some(v)))),
+            Err(_) => row.extend([String::new(), String::new(), String::new()]),
+        }
+        row.push(l.limit.err().unwrap_or_default().to_string());
+        csv.row(&row);
+    }
+    ctx.csv(&format!("{}_contact_limit", p.name), &csv)
+}
+
+/// The extrapolated limits as dashed lines in their line's colour (a line needs two values
+/// with a limit; a lone one stays in the table).
+fn limit_series(ls: &[LineLimit], span: Span) -> Vec<Series> {
+    LIMIT_LINES
+        .iter()
+        .filter_map(|&line| {
+            let pts: Vec<(f64, f64)> = ls
+                .iter()
+                .filter(|l| l.line == line)
+                .filter_map(|l| Some((l.value, l.limit.ok()?.value)))
+                .filter(|p| (span.start..=span.end).contains(&p.1))
+                .collect();
+            let label = format!("{}, ρ → 0 (extrapolated)", line.label());
+            let s = Series::new(Style::Dashed, label, pts).with_color(line.color());
+            (s.points.len() >= 2).then_some(s)
+        })
+        .collect()
+}
+
 /// The diagram of one ρ: classes, lines against the key, the contact limit's references.
 fn diagram(
     ctx: &Ctx,
     p: &PanelConfig,
     (along, rho): (Axis, f64),
-    at: &[&Computed],
+    (at, limits): (&[&Computed], &[Series]),
     span: Span,
 ) -> Result<(), Error> {
-    let values: Vec<f64> = at.iter().map(|c| c.value).collect();
     // (x = 1/2 is left to the phase diagram: black is Deserno's here.)
     let drawn = Line::ALL.iter().filter(|&&l| l != Line::Half);
     let mut series: Vec<Series> = drawn
@@ -361,12 +463,13 @@ fn diagram(
             (!s.points.is_empty()).then_some(s)
         })
         .collect();
+    series.extend(limits.iter().cloned());
     series.extend(contact_limit(along, at, span));
     let plot = Plot {
         x_label: p.x_label(along.label()),
         y_label: p.y_label("u"),
         series,
-        regions: regions(at, &values, span),
+        regions: regions(at, span),
         y_range: Some((span.start, span.end)),
         ..Plot::default()
     };
@@ -384,6 +487,7 @@ pub fn diagrams(
     (rhos, values): (&[f64], &[f64]),
     u: [f64; 2],
     (branches_rho, branches): (f64, &[f64]),
+    limit: Option<&ContactLimit>,
 ) -> Result<(), Error> {
     let Some(base) = ctx.study.sweep(sweep) else {
         return Ok(());
@@ -406,10 +510,16 @@ pub fn diagrams(
         (along, at),
         ("fraction", "wrapped fraction x", fraction),
     )?;
+    let limits = match limit {
+        Some(c) => contact_limits(&base.config, along, c, (values, span)),
+        None => Vec::new(),
+    };
+    limits_csv(ctx, p, along, &limits)?;
+    let dashed = limit_series(&limits, span);
     for &rho in rhos {
         let at: Vec<&Computed> = all.iter().filter(|c| c.rho == rho).collect();
         if !at.is_empty() {
-            diagram(ctx, p, (along, rho), &at, span)?;
+            diagram(ctx, p, (along, rho), (&at, &dashed), span)?;
         }
     }
     Ok(())

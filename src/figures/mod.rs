@@ -9,10 +9,13 @@ mod constraints;
 pub mod convergence;
 mod curves;
 mod diagram;
+mod gain;
+mod limit;
 pub mod panel;
 mod phases;
 mod profiles;
 mod readme;
+mod regions;
 pub mod views;
 
 pub use readme::index;
@@ -212,7 +215,14 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             tube,
             derived,
             levels,
-        } => phases::phases(ctx, n, (single, tube, derived), levels),
+            rho,
+        } => phases::phases(ctx, n, (single, tube, derived), (levels, rho.as_ref())),
+        Panel::Gain {
+            tube,
+            thickness,
+            rho,
+            levels,
+        } => gain::gain(ctx, n, tube, (thickness, rho), levels),
         Panel::Compare {
             sweeps,
             labels,
@@ -249,6 +259,7 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             u,
             branches_rho,
             branches,
+            contact_limit,
         } => diagram::diagrams(
             ctx,
             n,
@@ -256,6 +267,7 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             (rho, &values.values()),
             *u,
             (*branches_rho, branches),
+            contact_limit.as_ref(),
         ),
         _ => unreachable!("draw handles the other kinds"),
     }

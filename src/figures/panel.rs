@@ -58,6 +58,20 @@ pub struct StateRef {
     pub title: Option<String>,
 }
 
+/// The contact limit ρ → 0 of a diagram's lines, extrapolated at each value from branches
+/// at three ρ in a geometric sequence (e.g. 0.01, 0.005, 0.0025).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactLimit {
+    pub rho: Vec<f64>,
+    /// Points of those branches (default the sweep's: small ρ needs more).
+    #[serde(default)]
+    pub points: Option<usize>,
+    /// The values extrapolated at (default the diagram's).
+    #[serde(default)]
+    pub values: Option<Values>,
+}
+
 /// A reference case of the convergence study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -172,6 +186,20 @@ pub enum Panel {
         derived: String,
         #[serde(default)]
         levels: Vec<f64>,
+        /// The ρ of the diagram's columns (default the tube sweep's): a list or a range.
+        #[serde(default)]
+        rho: Option<Values>,
+    },
+    /// Where the tube's gain vanishes for tight necks: per membrane thickness and ρ the u
+    /// from which ΔE = 0, against ρ and in the (ρ, t) plane.
+    Gain {
+        /// The tube sweep whose points and options are used.
+        tube: String,
+        /// The thicknesses t (R).
+        thickness: Vec<f64>,
+        rho: Values,
+        /// The u whose lines of vanishing gain are drawn in the (ρ, t) plane.
+        levels: Vec<f64>,
     },
     /// A quantity of several sweeps against u at one ρ, a curve per sweep with its label
     /// (e.g. one sweep per tension).
@@ -229,6 +257,9 @@ pub enum Panel {
         u: [f64; 2],
         branches_rho: f64,
         branches: Vec<f64>,
+        /// The lines' contact limit, drawn dashed (none: not drawn).
+        #[serde(default)]
+        contact_limit: Option<ContactLimit>,
     },
     /// Speed against accuracy: cold solves against the number of points and the tolerance.
     Convergence {
@@ -480,13 +511,30 @@ impl Panel {
                 single,
                 tube,
                 derived,
+                rho,
                 ..
             } => {
+                if let Some(r) = rho {
+                    check_rho(r)?;
+                }
                 is_scene(study, "single", single, SceneKind::Single)?;
                 is_scene(study, "tube", tube, SceneKind::Tube)?;
                 by_rho_u(study, "single", single)?;
                 by_rho_u(study, "tube", tube)?;
                 is_derived(study, derived)
+            }
+            Panel::Gain {
+                tube,
+                thickness,
+                rho,
+                levels,
+            } => {
+                is_scene(study, "tube", tube, SceneKind::Tube)?;
+                check_gain(
+                    &sweep(study, "tube", tube)?.config,
+                    thickness,
+                    (rho, levels),
+                )
             }
         }
     }
@@ -534,11 +582,15 @@ impl Panel {
                 u,
                 branches_rho,
                 branches,
+                contact_limit,
             } => {
                 is_scene(study, "sweep", s, SceneKind::Single)?;
                 let base = &sweep(study, "sweep", s)?.config;
                 check_along(base, *along, &values.values())?;
                 check_span(rho, *u, *branches_rho)?;
+                if let Some(c) = contact_limit {
+                    check_contact_limit(base, *along, c)?;
+                }
                 let values = values.values();
                 match branches.iter().find(|v| !values.contains(v)) {
                     Some(v) => Err(refuse(
@@ -603,6 +655,68 @@ fn check_along(base: &crate::config::Config, along: Axis, values: &[f64]) -> Res
             .map_err(|e| refuse("values", format!("{v}: {}", e.reason)))?;
     }
     Ok(())
+}
+
+/// Check a contact limit: three ρ in (0, 1], each the last over the same ratio; points as
+/// a sweep's; its values as the diagram's.
+fn check_contact_limit(
+    base: &crate::config::Config,
+    along: Axis,
+    c: &ContactLimit,
+) -> Result<(), Refusal> {
+    let geometric = c.rho.len() == 3
+        && c.rho.iter().all(|&r| r > 0.0 && r <= 1.0)
+        && c.rho[0] > c.rho[1]
+        && ((c.rho[0] / c.rho[1]) / (c.rho[1] / c.rho[2]) - 1.0).abs() < GEOMETRIC;
+    if !geometric {
+        let why = format!(
+            "{:?} is not three decreasing ρ in (0, 1] of one ratio",
+            c.rho
+        );
+        return Err(refuse("contact_limit.rho", why));
+    }
+    if let Some(n) = c.points {
+        let mut cfg = base.clone();
+        cfg.grid.points = n;
+        cfg.validate("panel")
+            .map_err(|e| refuse("contact_limit.points", format!("{n}: {}", e.reason)))?;
+    }
+    match &c.values {
+        Some(v) => check_along(base, along, &v.values()),
+        None => Ok(()),
+    }
+}
+
+/// Check a gain map: each thickness as the tube sweep would take it, ρ in (0, 1], finite
+/// levels.
+fn check_gain(
+    base: &crate::config::Config,
+    thickness: &[f64],
+    (rho, levels): (&Values, &[f64]),
+) -> Result<(), Refusal> {
+    check_along(base, Axis::MembraneThickness, thickness)
+        .map_err(|(_, why)| refuse("thickness", why))?;
+    check_rho(rho)?;
+    match levels.iter().all(|l| l.is_finite()) && !levels.is_empty() {
+        true => Ok(()),
+        false => Err(refuse("levels", "needs at least one finite u")),
+    }
+}
+
+/// Three ρ are one geometric sequence when their two ratios agree to this (relative): the
+/// round-off of values written with a few digits.
+const GEOMETRIC: f64 = 1e-6;
+
+/// Check the ρ of a diagram's columns: as a sweep's ρ, in (0, 1].
+fn check_rho(rho: &Values) -> Result<(), Refusal> {
+    let in_range = |r: f64| match r > 0.0 && r <= 1.0 {
+        true => Ok(()),
+        false => Err("must be in (0, 1]"),
+    };
+    crate::config::check_values("panel", "rho", rho, in_range).map_err(|e| {
+        let v = e.value.map_or(String::new(), |v| format!("{v}: "));
+        refuse("rho", format!("{v}{}", e.reason))
+    })
 }
 
 /// Check a diagram's span of u and the ρ its branches are drawn at.

@@ -1,15 +1,21 @@
-//! The wrapping phase diagram over (log₁₀ ρ, u): every state of a single-particle sweep
-//! shaded by its class (weakly wrapped, deeply wrapped with an open neck, tight neck,
-//! enveloped), with the lines where wrapping changes character bracketed to 1e-3 by
-//! `transitions` (the sweep's grid only shades the regions); and beside it the map of
-//! ΔE = E_tube − E_1p in bands, where the tube beats single wrapping.
+//! The wrapping phase diagram over (log₁₀ ρ, u): the single particle's equilibrium by
+//! class (weakly wrapped, deeply wrapped with an open neck, tight neck, enveloped), read off
+//! the branches `transitions` follows at each ρ, with the lines where wrapping changes
+//! character bracketed to 1e-3, the regions polygons between them; and beside it the map of
+//! ΔE = E_tube − E_1p in bands, where the tube beats single wrapping. The sweeps' states
+//! are listed with the class the diagram gives them.
 
 use super::Ctx;
 use super::panel::PanelConfig;
+use super::regions::{Column, polygons};
+use crate::config::{Axis, Values};
 use crate::error::Error;
 use crate::output::plot::{PALETTE, Plot, Region, Series, Style, tint};
 use crate::output::{Csv, num};
+use crate::physics::Particle;
+use crate::scene::follow::TracePoint;
 use crate::scene::transitions::{Bracket, Transitions};
+use crate::study::transitions::Traced;
 use crate::study::{Phase, StateRecord};
 use plotters::style::RGBColor;
 
@@ -19,6 +25,9 @@ const HALF: f64 = 0.5;
 const CLASS_TINT: f64 = 0.35;
 /// The bands of ΔE are shades of vermillion, so that the blue lines over them stand out.
 const BAND_COLOR: usize = 1;
+/// The columns are sampled in u at this spacing (finer than the follow's steps of ≤ 0.5,
+/// and every edge is then placed on its bracketed line or bisected).
+const SAMPLE_DU: f64 = 0.05;
 
 /// What a physical single-particle state is, for the diagram.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,41 +103,6 @@ fn grid(ctx: &Ctx, single: &str, derived: &str) -> Vec<GridState> {
     v
 }
 
-/// The interval of `v` among the sorted values `all` (through `map`): halfway to each
-/// neighbour, as far outwards at the ends.
-pub(super) fn cell_edges(all: &[f64], v: f64, map: impl Fn(f64) -> f64) -> (f64, f64) {
-    let m: Vec<f64> = all.iter().map(|&a| map(a)).collect();
-    let k = all.iter().position(|&a| a == v).unwrap_or(0);
-    let half_gap = |j: usize| 0.5 * (m[j + 1] - m[j]);
-    let (below, above) = match (k > 0, k + 1 < m.len()) {
-        (true, true) => (half_gap(k - 1), half_gap(k)),
-        (true, false) => (half_gap(k - 1), half_gap(k - 1)),
-        (false, true) => (half_gap(0), half_gap(0)),
-        (false, false) => (0.5, 0.5),
-    };
-    (m[k] - below, m[k] + above)
-}
-
-/// The rectangles of the grid states `pick` selects, in (log₁₀ ρ, u).
-fn rects(states: &[GridState], pick: impl Fn(&GridState) -> bool) -> Vec<(f64, f64, f64, f64)> {
-    let mut rhos: Vec<f64> = states.iter().map(|s| s.rho).collect();
-    rhos.dedup();
-    states
-        .iter()
-        .filter(|s| pick(s))
-        .map(|s| {
-            let us: Vec<f64> = states
-                .iter()
-                .filter(|t| t.rho == s.rho)
-                .map(|t| t.u)
-                .collect();
-            let (x0, x1) = cell_edges(&rhos, s.rho, f64::log10);
-            let (y0, y1) = cell_edges(&us, s.u, |u| u);
-            (x0, x1, y0, y1)
-        })
-        .collect()
-}
-
 /// A line of the diagram: a transition `transitions` brackets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Line {
@@ -198,7 +172,7 @@ impl Line {
 }
 
 /// The lines `which` through the brackets' midpoints.
-fn line_series(ts: &[Transitions], which: &[Line]) -> Vec<Series> {
+fn line_series(ts: &[&Transitions], which: &[Line]) -> Vec<Series> {
     which
         .iter()
         .filter_map(|&l| {
@@ -212,23 +186,118 @@ fn line_series(ts: &[Transitions], which: &[Line]) -> Vec<Series> {
         .collect()
 }
 
-/// The transitions of every ρ of the tube sweep (its points, thickness and options): an
-/// error at one ρ leaves its lines out and is said on stderr.
-fn transitions(ctx: &Ctx, tube: &str) -> Vec<Transitions> {
+/// The transitions and branches of every ρ of `rho` (default the tube sweep's) under the
+/// tube sweep's points and options, at thickness `t` (default the sweep's): an error at
+/// one ρ leaves its column out and is said on stderr.
+pub(super) fn traced(ctx: &Ctx, tube: &str, rho: Option<&Values>, t: Option<f64>) -> Vec<Traced> {
     let Some(sweep) = ctx.study.sweep(tube) else {
         return Vec::new();
     };
-    crate::study::transitions::run(&sweep.config)
+    let mut cfg = sweep.config.clone();
+    if let Some(r) = rho {
+        cfg.model.rho = r.clone();
+    }
+    if let Some(t) = t {
+        Axis::MembraneThickness.set(&mut cfg, t);
+    }
+    let mut out: Vec<Traced> = crate::study::transitions::run_traced(&cfg)
         .into_iter()
         .filter_map(|t| {
-            t.map_err(|e| eprintln!("phases: {e}: its lines are left out"))
+            t.map_err(|e| eprintln!("phases: {e}: its column is left out"))
                 .ok()
         })
+        .collect();
+    out.sort_by(|a, b| a.lines.rho.total_cmp(&b.lines.rho));
+    out
+}
+
+/// What the diagram knows at one ρ: the equilibrium's branch, the tube's, E_env.
+pub(super) struct At<'a> {
+    t: &'a Transitions,
+    equilibrium: Vec<TracePoint>,
+    tube: &'a [TracePoint],
+    particle: Particle,
+}
+
+impl<'a> At<'a> {
+    pub(super) fn of(t: &'a Traced) -> Self {
+        Self {
+            t: &t.lines,
+            equilibrium: t.single.equilibrium(),
+            tube: &t.scene,
+            particle: Particle::spheroid(t.lines.aspect),
+        }
+    }
+
+    fn enveloped(&self, u: f64) -> f64 {
+        crate::physics::enveloped(self.particle, self.t.rho, u, self.t.sigma).energy
+    }
+
+    /// The single particle's equilibrium at u: the followed branch where it lies below
+    /// E_env, else enveloped.
+    fn class(&self, u: f64) -> Class {
+        let w = self
+            .equilibrium
+            .windows(2)
+            .find(|w| w[0].u <= u && u <= w[1].u);
+        let Some((e, x)) = TracePoint::interpolate(&self.equilibrium, u) else {
+            return Class::Enveloped;
+        };
+        let nearer = w.map(|w| if u - w[0].u <= w[1].u - u { w[0] } else { w[1] });
+        match () {
+            _ if self.enveloped(u) < e => Class::Enveloped,
+            _ if nearer.is_some_and(|p| p.tight_neck) => Class::Tight,
+            _ if x < HALF => Class::Weak,
+            _ => Class::Open,
+        }
+    }
+
+    /// ΔE = E_tube − E_1p at u, each the lower of its followed branch and E_env.
+    pub(super) fn delta_e(&self, u: f64) -> f64 {
+        let env = self.enveloped(u);
+        let lowest = |trace: &[TracePoint]| {
+            TracePoint::interpolate(trace, u).map_or(env, |(e, _)| e.min(env))
+        };
+        lowest(self.tube) - lowest(&self.equilibrium)
+    }
+
+    /// The bracketed lines' midpoints: where the columns' edges go.
+    fn lines(&self) -> Vec<f64> {
+        let all = Line::ALL
+            .iter()
+            .filter_map(|l| l.of(self.t))
+            .map(|b| b.mid());
+        let single = [self.t.u_jump, self.t.u_switch, self.t.u_unwrap];
+        all.chain(single.into_iter().flatten().map(|b| b.mid()))
+            .collect()
+    }
+}
+
+/// The u at which the columns are sampled: the span of the branches in steps of
+/// [`SAMPLE_DU`].
+pub(super) fn samples(span: (f64, f64)) -> Vec<f64> {
+    let n = ((span.1 - span.0) / SAMPLE_DU).round() as usize;
+    (0..=n)
+        .map(|k| (span.0 + k as f64 * SAMPLE_DU).min(span.1))
         .collect()
 }
 
+/// The regions of `class` (one polygon set per value it takes) in (log₁₀ ρ, u).
+fn regions_of<'a, C: Copy + PartialEq>(
+    ats: &[At<'a>],
+    span: (f64, f64),
+    class: impl Fn(&At<'a>, f64) -> C,
+) -> Vec<(C, Vec<(f64, f64)>)> {
+    let us = samples(span);
+    let columns: Vec<Column<C>> = ats
+        .iter()
+        .map(|a| Column::sampled(a.t.rho.log10(), &us, |u| class(a, u), &a.lines()))
+        .collect();
+    polygons(&columns, span)
+}
+
 /// `<name>_lines.csv`: every line's point per ρ with its bracket.
-fn lines_csv(ctx: &Ctx, p: &PanelConfig, ts: &[Transitions]) -> Result<(), Error> {
+fn lines_csv(ctx: &Ctx, p: &PanelConfig, ts: &[&Transitions]) -> Result<(), Error> {
     let mut csv = Csv::new(&["line", "rho", "points", "u", "u_lo", "u_hi"]);
     for l in Line::ALL {
         for t in ts {
@@ -242,81 +311,111 @@ fn lines_csv(ctx: &Ctx, p: &PanelConfig, ts: &[Transitions]) -> Result<(), Error
     ctx.csv(&format!("{}_lines", p.name), &csv)
 }
 
-/// `<name>_states.csv`: every grid state's class, energy and ΔE.
-fn states_csv(ctx: &Ctx, p: &PanelConfig, states: &[GridState]) -> Result<(), Error> {
-    let mut csv = Csv::new(&["rho", "u", "class", "wrapped_fraction", "E_1p", "delta_E"]);
+/// `<name>_states.csv`: every grid state's class, energy and ΔE, and the class the diagram
+/// gives it where its ρ is one of the diagram's.
+fn states_csv(ctx: &Ctx, p: &PanelConfig, states: &[GridState], ats: &[At]) -> Result<(), Error> {
+    let head = [
+        "rho",
+        "u",
+        "class",
+        "class_in_diagram",
+        "wrapped_fraction",
+        "E_1p",
+        "delta_E",
+        "delta_E_in_diagram",
+    ];
+    let mut csv = Csv::new(&head);
     for s in states {
         let class = s.class.map_or("not a physical state", Class::label);
-        let row = [s.rho.to_string(), s.u.to_string(), class.to_string()];
-        let v = [s.wrapped_fraction, s.energy, s.delta_e].map(num);
+        let column = ats.iter().find(|a| a.t.rho == s.rho);
+        let in_diagram = column.map_or("", |a| a.class(s.u).label());
+        let row = [&s.rho.to_string(), &s.u.to_string(), class, in_diagram].map(String::from);
+        let d = column.map(|a| a.delta_e(s.u));
+        let v = [s.wrapped_fraction, s.energy, s.delta_e, d].map(num);
         csv.row(&[&row[..], &v[..]].concat());
     }
     ctx.csv(&format!("{}_states", p.name), &csv)
 }
 
 /// The phase diagram of sweeps `single` and `tube` (ΔE from `derived`, banded at `levels`
-/// in κ): `<name>` shades the classes, `<name>_delta_e` the bands of ΔE.
+/// in κ) on the ρ of `rho` (default the tube sweep's): `<name>` shades the classes,
+/// `<name>_delta_e` the bands of ΔE.
 pub fn phases(
     ctx: &Ctx,
     p: &PanelConfig,
     (single, tube, derived): (&str, &str, &str),
-    levels: &[f64],
+    (levels, rho): (&[f64], Option<&Values>),
 ) -> Result<(), Error> {
-    let states = grid(ctx, single, derived);
-    states_csv(ctx, p, &states)?;
-    let ts = transitions(ctx, tube);
+    let traced = traced(ctx, tube, rho, None);
+    let ats: Vec<At> = traced.iter().map(At::of).collect();
+    let ts: Vec<&Transitions> = ats.iter().map(|a| a.t).collect();
+    states_csv(ctx, p, &grid(ctx, single, derived), &ats)?;
     lines_csv(ctx, p, &ts)?;
+    let span = ts.first().map_or((0.0, 1.0), |t| t.span);
+    let classes = regions_of(&ats, span, At::class);
     let regions = Class::ALL
         .iter()
         .map(|&c| Region {
             label: c.label().into(),
             fill: c.fill(),
-            rects: rects(&states, |s| s.class == Some(c)),
+            polygons: of_class(&classes, c),
         })
-        .filter(|r| !r.rects.is_empty())
+        .filter(|r| !r.polygons.is_empty())
         .collect();
     let plot = Plot {
         x_label: p.x_label("log_{10}(ρ/R)"),
         y_label: p.y_label("u"),
         series: line_series(&ts, &Line::ALL),
         regions,
+        y_range: Some(span),
         ..Plot::default()
     };
     ctx.plot(&p.name, &plot)?;
     let plot = Plot {
         series: line_series(&ts, &[Line::DeltaEZero, Line::LeavesContact]),
-        regions: bands(&states, levels),
+        regions: bands(&ats, span, levels),
         ..plot
     };
     ctx.plot(&format!("{}_delta_e", p.name), &plot)
 }
 
+/// The polygons of class `c`.
+fn of_class<C: PartialEq>(all: &[(C, Vec<(f64, f64)>)], c: C) -> Vec<Vec<(f64, f64)>> {
+    all.iter()
+        .filter(|(k, _)| *k == c)
+        .map(|(_, p)| p.clone())
+        .collect()
+}
+
 /// The bands of ΔE between `levels` (κ, any order): ΔE ≥ 0 in grey, then darker shades for
 /// each level ΔE falls below.
-fn bands(states: &[GridState], levels: &[f64]) -> Vec<Region> {
+fn bands(ats: &[At], span: (f64, f64), levels: &[f64]) -> Vec<Region> {
     let mut edges: Vec<f64> = levels.iter().copied().filter(|l| *l < 0.0).collect();
     edges.sort_by(|a, b| b.total_cmp(a));
     edges.insert(0, 0.0);
     let n = edges.len();
+    let band = |a: &At, u: f64| {
+        let d = a.delta_e(u);
+        edges.iter().take_while(|&&e| d < e).count()
+    };
+    let polys = regions_of(ats, span, band);
     let mut out = vec![Region {
         label: "ΔE ≥ 0 (no gain in the tube)".into(),
         fill: RGBColor(225, 225, 225),
-        rects: rects(states, |s| s.delta_e.is_some_and(|d| d >= 0.0)),
+        polygons: of_class(&polys, 0),
     }];
     for (k, &hi) in edges.iter().enumerate() {
-        let lo = edges.get(k + 1).copied();
-        let inside = |d: f64| d < hi && lo.is_none_or(|lo| d >= lo);
-        let label = match lo {
-            Some(lo) => format!("{} ≤ ΔE/κ < {}", minus(lo), minus(hi)),
+        let label = match edges.get(k + 1) {
+            Some(lo) => format!("{} ≤ ΔE/κ < {}", minus(*lo), minus(hi)),
             None => format!("ΔE/κ < {}", minus(hi)),
         };
         out.push(Region {
             label,
             fill: tint(PALETTE[BAND_COLOR], (k + 1) as f64 / n as f64),
-            rects: rects(states, |s| s.delta_e.is_some_and(inside)),
+            polygons: of_class(&polys, k + 1),
         });
     }
-    out.into_iter().filter(|r| !r.rects.is_empty()).collect()
+    out.into_iter().filter(|r| !r.polygons.is_empty()).collect()
 }
 
 /// A level with a true minus sign.

@@ -100,14 +100,15 @@ impl Series {
     }
 }
 
-/// A shaded region of the plane: the rectangles (x0, x1, y0, y1) of a class of states on a
-/// grid, filled beneath the series.
+/// A shaded region of the plane: the polygons of a class of states, filled beneath the
+/// series.
 #[derive(Clone, Debug)]
 pub struct Region {
     /// Its legend entry in rich text (empty: no entry).
     pub label: String,
     pub fill: RGBColor,
-    pub rects: Vec<(f64, f64, f64, f64)>,
+    /// Its polygons, each a list of corners.
+    pub polygons: Vec<Vec<(f64, f64)>>,
 }
 
 /// `c` mixed into white: `amount` 0 is white, 1 is `c` (light tints keep the lines and
@@ -188,8 +189,8 @@ impl Plot {
         for &(cx, cy, rx, ry) in &self.circles {
             pts.extend([(cx - rx, cy - ry), (cx + rx, cy + ry)]);
         }
-        for &(x0, x1, y0, y1) in self.regions.iter().flat_map(|r| &r.rects) {
-            pts.extend([(x0, y0), (x1, y1)]);
+        for poly in self.regions.iter().flat_map(|r| &r.polygons) {
+            pts.extend(poly);
         }
         let ((x0, x1), (y0, y1)) = bounds(pts.iter()).unwrap_or(((0.0, 1.0), (0.0, 1.0)));
         (
@@ -390,11 +391,15 @@ impl Plot {
     {
         for r in &self.regions {
             let fill = r.fill.filled();
-            let rects = r
-                .rects
-                .iter()
-                .map(|&(x0, x1, y0, y1)| Rectangle::new([(x0, y0), (x1, y1)], fill));
-            chart.draw_series(rects).map_err(draw_err)?;
+            let polys = r.polygons.iter().map(|p| Polygon::new(p.clone(), fill));
+            chart.draw_series(polys).map_err(draw_err)?;
+            // Outlined in their own colour: no hairline seams between neighbours.
+            let seam = r.fill.stroke_width(1);
+            let outlines = r.polygons.iter().map(|p| {
+                let closed: Vec<(f64, f64)> = p.iter().chain(p.first()).copied().collect();
+                PathElement::new(closed, seam)
+            });
+            chart.draw_series(outlines).map_err(draw_err)?;
         }
         Ok(())
     }

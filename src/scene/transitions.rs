@@ -739,13 +739,14 @@ fn switch(
 }
 
 /// The transitions of a tube or chain `spec` added to those of the single particle
-/// (`single`: its followed branches and its spec; ΔE is taken against its equilibrium).
+/// (`single`: its followed branches and its spec; ΔE is taken against its equilibrium);
+/// the scene's followed branch, energies per particle.
 pub fn scene<S: Scene>(
     t: &mut Transitions,
     spec: &Spec<S::Options>,
     single: (&Traces, &Spec<SingleOptions>),
     settings: &Settings,
-) -> Result<(), SceneError> {
+) -> Result<Vec<TracePoint>, SceneError> {
     let span = Span::default();
     let (_, f) = branch::<S>(spec, settings, span)?;
     t.u_fold_scene = fold(&f);
@@ -762,7 +763,12 @@ pub fn scene<S: Scene>(
     };
     t.u_delta_e_zero = delta_e_zero::<S>(spec, single, settings, &f)?;
     t.absent.extend(scene_absent(t, &f, single.0, span));
-    Ok(())
+    let n = S::particles(&spec.options) as f64;
+    let per_particle = |p: &TracePoint| TracePoint {
+        energy: p.energy / n,
+        ..*p
+    };
+    Ok(f.trace.iter().map(per_particle).collect())
 }
 
 /// Where ΔE = E/n − E_1p of the followed branch `f` of `spec` turns negative, E_1p the

@@ -2,31 +2,56 @@
 //! the config sets them), in parallel over ρ, as a table or JSON.
 
 use crate::config::{Config, SceneKind};
+use crate::scene::follow::TracePoint;
 use crate::scene::single::Single;
-use crate::scene::transitions::{self, Bracket, Line, Transitions};
+use crate::scene::transitions::{self, Bracket, Line, Traces, Transitions};
 use crate::scene::{Scene, SceneError, Spec};
 use rayon::prelude::*;
 
+/// The transitions of one ρ with the branches they were read off.
+pub struct Traced {
+    pub lines: Transitions,
+    /// The single particle's followed branches.
+    pub single: Traces,
+    /// A tube's or chain's followed branch, energies per particle (empty for a single
+    /// particle).
+    pub scene: Vec<TracePoint>,
+}
+
 /// The transitions of ρ under `cfg`: the single particle's, and the config's scene's if it
 /// is a tube or chain.
-fn of_rho(cfg: &Config, rho: f64) -> Result<Transitions, SceneError> {
+fn of_rho(cfg: &Config, rho: f64) -> Result<Traced, SceneError> {
     let points = cfg.grid.points;
     let single = Spec::with_options(rho, 0.0, points, Single::options(cfg));
     let (mut t, traces) = transitions::single(&single, &cfg.solver)?;
+    let mut scene = Vec::new();
     if cfg.scene.kind != SceneKind::Single {
         crate::with_scene!(cfg.scene.kind, S => {
             let spec = Spec::with_options(rho, 0.0, points, S::options(cfg));
-            transitions::scene::<S>(&mut t, &spec, (&traces, &single), &cfg.solver)?;
+            scene = transitions::scene::<S>(&mut t, &spec, (&traces, &single), &cfg.solver)?;
         });
     }
-    Ok(t)
+    Ok(Traced {
+        lines: t,
+        single: traces,
+        scene,
+    })
+}
+
+/// The transitions of every ρ of `cfg` with their branches (each an error line where a
+/// branch could not start).
+pub fn run_traced(cfg: &Config) -> Vec<Result<Traced, String>> {
+    let rhos = cfg.model.rho.values();
+    rhos.par_iter()
+        .map(|&rho| of_rho(cfg, rho).map_err(|e| format!("ρ = {rho}: {e}")))
+        .collect()
 }
 
 /// The transitions of every ρ of `cfg` (each an error line where a branch could not start).
 pub fn run(cfg: &Config) -> Vec<Result<Transitions, String>> {
-    let rhos = cfg.model.rho.values();
-    rhos.par_iter()
-        .map(|&rho| of_rho(cfg, rho).map_err(|e| format!("ρ = {rho}: {e}")))
+    run_traced(cfg)
+        .into_iter()
+        .map(|t| t.map(|t| t.lines))
         .collect()
 }
 
