@@ -180,42 +180,7 @@ pub(crate) fn check_values<R: Into<String>>(
     ok: impl Fn(f64) -> Result<(), R>,
 ) -> Result<(), InputError> {
     if let Values::Range { from, to, step } = values {
-        let shown = format!("{{ from = {from}, to = {to}, step = {step} }}");
-        if !(step.is_finite() && *step > 0.0) {
-            return Err(InputError::new(
-                name,
-                format!("{key}.step"),
-                Some(step.to_string()),
-                "must be > 0",
-            ));
-        }
-        if !(from.is_finite() && to.is_finite() && to >= from) {
-            return Err(InputError::new(
-                name,
-                key,
-                Some(shown),
-                "needs finite from ≤ to",
-            ));
-        }
-        if let Some((below, above)) = values.off_grid_ends() {
-            return Err(InputError::new(
-                name,
-                format!("{key}.to"),
-                Some(to.to_string()),
-                format!(
-                    "is not on the grid from {from} in steps of {step}: the nearest ends are \
-                     {below} and {above}"
-                ),
-            ));
-        }
-        if (to - from) / step > MAX_SWEEP as f64 {
-            return Err(InputError::new(
-                name,
-                key,
-                Some(shown),
-                format!("gives more than {MAX_SWEEP} values"),
-            ));
-        }
+        check_range(name, key, values, (*from, *to, *step))?;
     }
     if let Values::Log {
         from,
@@ -252,6 +217,53 @@ pub(crate) fn check_values<R: Into<String>>(
             ));
         }
         ok(v).map_err(|r| InputError::new(name, key, Some(v.to_string()), r))?;
+    }
+    Ok(())
+}
+
+/// A linear range: a positive step, finite from ≤ to, `to` on the step grid, at most
+/// [`MAX_SWEEP`] values.
+fn check_range(
+    name: &str,
+    key: &str,
+    values: &Values,
+    (from, to, step): (f64, f64, f64),
+) -> Result<(), InputError> {
+    let shown = format!("{{ from = {from}, to = {to}, step = {step} }}");
+    if !(step.is_finite() && step > 0.0) {
+        return Err(InputError::new(
+            name,
+            format!("{key}.step"),
+            Some(step.to_string()),
+            "must be > 0",
+        ));
+    }
+    if !(from.is_finite() && to.is_finite() && to >= from) {
+        return Err(InputError::new(
+            name,
+            key,
+            Some(shown),
+            "needs finite from ≤ to",
+        ));
+    }
+    if let Some((below, above)) = values.off_grid_ends() {
+        return Err(InputError::new(
+            name,
+            format!("{key}.to"),
+            Some(to.to_string()),
+            format!(
+                "is not on the grid from {from} in steps of {step}: the nearest ends are \
+                 {below} and {above}"
+            ),
+        ));
+    }
+    if (to - from) / step > MAX_SWEEP as f64 {
+        return Err(InputError::new(
+            name,
+            key,
+            Some(shown),
+            format!("gives more than {MAX_SWEEP} values"),
+        ));
     }
     Ok(())
 }

@@ -470,9 +470,11 @@ impl Panel {
             }
             Panel::Compare { .. }
             | Panel::CompareDerived { .. }
-            | Panel::Transitions { .. }
             | Panel::Scan { .. }
             | Panel::ScanDerived { .. } => self.check_beyond(study),
+            Panel::Transitions { .. } | Panel::Phases { .. } | Panel::Gain { .. } => {
+                self.check_diagram(study)
+            }
             Panel::Profiles {
                 sweep: s, rho, u, ..
             } => has_states(study, "u", s, &[*rho], u),
@@ -507,35 +509,6 @@ impl Panel {
                 is_scene(study, "sweeps", s, SceneKind::Tube)?;
                 by_rho_u(study, "sweeps", s)
             }),
-            Panel::Phases {
-                single,
-                tube,
-                derived,
-                rho,
-                ..
-            } => {
-                if let Some(r) = rho {
-                    check_rho(r)?;
-                }
-                is_scene(study, "single", single, SceneKind::Single)?;
-                is_scene(study, "tube", tube, SceneKind::Tube)?;
-                by_rho_u(study, "single", single)?;
-                by_rho_u(study, "tube", tube)?;
-                is_derived(study, derived)
-            }
-            Panel::Gain {
-                tube,
-                thickness,
-                rho,
-                levels,
-            } => {
-                is_scene(study, "tube", tube, SceneKind::Tube)?;
-                check_gain(
-                    &sweep(study, "tube", tube)?.config,
-                    thickness,
-                    (rho, levels),
-                )
-            }
         }
     }
 }
@@ -574,6 +547,13 @@ impl Panel {
                 one_each(("x", "values"), x.len(), derived.len(), "derived")?;
                 derived.iter().try_for_each(|d| is_derived(study, d))
             }
+            _ => Ok(()),
+        }
+    }
+
+    /// The checks of the diagrams, which follow branches of their own.
+    fn check_diagram(&self, study: &Study) -> Result<(), Refusal> {
+        match self {
             Panel::Transitions {
                 sweep: s,
                 rho,
@@ -599,6 +579,35 @@ impl Panel {
                     )),
                     None => Ok(()),
                 }
+            }
+            Panel::Phases {
+                single,
+                tube,
+                derived,
+                rho,
+                ..
+            } => {
+                if let Some(r) = rho {
+                    check_rho(r)?;
+                }
+                is_scene(study, "single", single, SceneKind::Single)?;
+                is_scene(study, "tube", tube, SceneKind::Tube)?;
+                by_rho_u(study, "single", single)?;
+                by_rho_u(study, "tube", tube)?;
+                is_derived(study, derived)
+            }
+            Panel::Gain {
+                tube,
+                thickness,
+                rho,
+                levels,
+            } => {
+                is_scene(study, "tube", tube, SceneKind::Tube)?;
+                check_gain(
+                    &sweep(study, "tube", tube)?.config,
+                    thickness,
+                    (rho, levels),
+                )
             }
             _ => Ok(()),
         }
