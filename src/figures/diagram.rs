@@ -302,10 +302,7 @@ fn regions(at: &[&Computed], span: Span) -> Vec<Region> {
     let mut columns: Vec<Column<Class>> = at
         .iter()
         .map(|c| {
-            let lines: Vec<f64> = Line::ALL
-                .iter()
-                .filter_map(|l| Some(l.of(&c.t)?.mid()))
-                .collect();
+            let lines = c.t.mids(&transitions::Line::SINGLE);
             Column::sampled(c.value, &us, |u| lowest_class(c, u), &lines)
         })
         .collect();

@@ -14,7 +14,7 @@ use crate::output::plot::{PALETTE, Plot, Region, Series, Style, tint};
 use crate::output::{Csv, num};
 use crate::physics::Particle;
 use crate::scene::follow::TracePoint;
-use crate::scene::transitions::{Bracket, Transitions};
+use crate::scene::transitions::{Bracket, Line as TLine, Transitions};
 use crate::study::transitions::Traced;
 use crate::study::{Phase, StateRecord};
 use plotters::style::RGBColor;
@@ -260,17 +260,6 @@ impl<'a> At<'a> {
         };
         lowest(self.tube) - lowest(&self.equilibrium)
     }
-
-    /// The bracketed lines' midpoints: where the columns' edges go.
-    fn lines(&self) -> Vec<f64> {
-        let all = Line::ALL
-            .iter()
-            .filter_map(|l| l.of(self.t))
-            .map(|b| b.mid());
-        let single = [self.t.u_jump, self.t.u_switch, self.t.u_unwrap];
-        all.chain(single.into_iter().flatten().map(|b| b.mid()))
-            .collect()
-    }
 }
 
 /// The u at which the columns are sampled: the span of the branches in steps of
@@ -282,16 +271,17 @@ pub(super) fn samples(span: (f64, f64)) -> Vec<f64> {
         .collect()
 }
 
-/// The regions of `class` (one polygon set per value it takes) in (log₁₀ ρ, u).
+/// The regions of `class` (one polygon set per value it takes) in (log₁₀ ρ, u), the edges
+/// put on the bracketed `lines` where they change class.
 fn regions_of<'a, C: Copy + PartialEq>(
     ats: &[At<'a>],
-    span: (f64, f64),
+    (span, lines): ((f64, f64), &[TLine]),
     class: impl Fn(&At<'a>, f64) -> C,
 ) -> Vec<(C, Vec<(f64, f64)>)> {
     let us = samples(span);
     let columns: Vec<Column<C>> = ats
         .iter()
-        .map(|a| Column::sampled(a.t.rho.log10(), &us, |u| class(a, u), &a.lines()))
+        .map(|a| Column::sampled(a.t.rho.log10(), &us, |u| class(a, u), &a.t.mids(lines)))
         .collect();
     polygons(&columns, span)
 }
@@ -352,7 +342,8 @@ pub fn phases(
     states_csv(ctx, p, &grid(ctx, single, derived), &ats)?;
     lines_csv(ctx, p, &ts)?;
     let span = ts.first().map_or((0.0, 1.0), |t| t.span);
-    let classes = regions_of(&ats, span, At::class);
+    // The single particle's lines bound its classes (a tube's line is no edge of them).
+    let classes = regions_of(&ats, (span, &TLine::SINGLE), At::class);
     let regions = Class::ALL
         .iter()
         .map(|&c| Region {
@@ -398,7 +389,8 @@ fn bands(ats: &[At], span: (f64, f64), levels: &[f64]) -> Vec<Region> {
         let d = a.delta_e(u);
         edges.iter().take_while(|&&e| d < e).count()
     };
-    let polys = regions_of(ats, span, band);
+    // Where ΔE turns negative is bracketed; the levels' edges are bisected.
+    let polys = regions_of(ats, (span, &[TLine::DeltaEZero]), band);
     let mut out = vec![Region {
         label: "ΔE ≥ 0 (no gain in the tube)".into(),
         fill: RGBColor(225, 225, 225),

@@ -458,6 +458,14 @@ fn enveloped_energy(spec: &Spec<SingleOptions>) -> impl Fn(f64) -> f64 {
 }
 
 impl Transitions {
+    /// The midpoints of the lines of `lines` that are bracketed here.
+    pub fn mids(&self, lines: &[Line]) -> Vec<f64> {
+        lines
+            .iter()
+            .filter_map(|l| Some(l.of(self)?.mid()))
+            .collect()
+    }
+
     /// No line yet, for the options of `spec` over `span`.
     fn of(spec: &Spec<SingleOptions>, span: Span) -> Self {
         Self {
