@@ -150,7 +150,6 @@ impl TransitionsArgs {
                 kind: self.scene,
                 particles: self.particles.map(|n| Values::One(n as f64)),
                 pin_spacing: None,
-                hard_sphere: true,
                 outer_radius: None,
             },
             model: tubewrap::config::ModelConfig {
@@ -264,9 +263,6 @@ struct SolveArgs {
     /// Pin the particle spacing L (tube, chain), in units of R.
     #[arg(long, allow_negative_numbers = true)]
     pin_spacing: Option<f64>,
-    /// Drop the hard-core bound L ≥ 2a (2R for spheres).
-    #[arg(long)]
-    no_hard_sphere: bool,
     /// Truncation radius of the free membrane (single, chain), in units of R.
     #[arg(long, allow_negative_numbers = true)]
     outer_radius: Option<f64>,
@@ -367,8 +363,7 @@ impl SolveArgs {
             scene: SceneConfig {
                 kind: self.scene,
                 particles: self.particles.map(|n| Values::One(n as f64)),
-                pin_spacing: self.pin_spacing,
-                hard_sphere: !self.no_hard_sphere,
+                pin_spacing: self.pin_spacing.map(Values::One),
                 outer_radius: self.outer_radius,
             },
             model,

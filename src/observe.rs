@@ -3,9 +3,7 @@
 //! axis. Computed from the pieces and the solution vector alone, so every scene shares it.
 
 use crate::physics::Particle;
-use crate::scene::chain::ChainRecord;
 use crate::scene::curve::{Chart, FarField, NodeEnergy, Piece};
-use crate::scene::tube::Branch;
 use serde::{Deserialize, Serialize};
 
 /// What a scene reports of a state, besides the solver's outcome: the columns of a results
@@ -26,20 +24,17 @@ pub struct Observed {
     pub neck_radius: Option<f64>,
     /// The charts of the profile, e.g. `z(r) | r(z) | z(r)`.
     pub charts: String,
-    /// Tube: the spacing L, dE/dL where L is held, and the branch.
+    /// Tube: the spacing L…
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spacing: Option<f64>,
+    /// …dE/dL where L is held (pinned, or on the hard-core bound)…
+    #[serde(default, rename = "dE_dL", skip_serializing_if = "Option::is_none")]
+    pub de_dl: Option<f64>,
+    /// …and the same only where the hard-core bound holds it: the particles touch and
+    /// dE/dL is the force between them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact_force: Option<f64>,
-    /// (Serialised apart from the record's `branch`, the equilibrium's, which says the
-    /// same for a tube.)
-    #[serde(
-        default,
-        rename = "spacing_branch",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub branch: Option<Branch>,
-    /// Chain: spacings, contact forces and wrapped fractions of every particle.
+    /// Chain: spacings, dE/dL and wrapped fractions of every particle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chain: Option<ChainRecord>,
     pub profile: Vec<(f64, f64)>,
@@ -59,8 +54,8 @@ impl Observed {
             neck_radius: obs.neck_radius,
             charts: charts.into(),
             spacing: None,
+            de_dl: None,
             contact_force: None,
-            branch: None,
             chain: None,
             profile: obs.profile,
             densities: obs.densities,
@@ -95,8 +90,8 @@ impl Observed {
             neck_radius: None,
             charts: String::new(),
             spacing: None,
+            de_dl: None,
             contact_force: None,
-            branch: None,
             chain: None,
             profile: Vec::new(),
             densities: Vec::new(),
@@ -320,4 +315,24 @@ mod tests {
         assert!((x - exact).abs() < 1e-6, "{x} vs {exact}");
         assert!((x - (1.0 - theta.cos()) / 2.0).abs() > 0.01);
     }
+}
+
+/// What a chain state adds to a record.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ChainRecord {
+    pub particles: usize,
+    /// E_np / n.
+    pub energy_per_particle: f64,
+    /// L_1 … L_(n−1).
+    pub spacings: Vec<f64>,
+    /// dE/dL_k where L_k is held (on the hard-core bound, or pinned), else None.
+    #[serde(rename = "dE_dL")]
+    pub de_dl: Vec<Option<f64>>,
+    /// dE/dL_k only where the hard-core bound holds L_k (the particles touch), else None.
+    pub contact_forces: Vec<Option<f64>>,
+    /// Each particle's wrapped fraction.
+    pub wrapped_fractions: Vec<f64>,
+    /// Narrowest radius between neighbours, then of the exit neck.
+    pub necks: Vec<f64>,
+    pub centres: Vec<f64>,
 }

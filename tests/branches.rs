@@ -138,14 +138,16 @@ fn a_tube_state_at_the_gradients_precision_reports_its_floor() {
     let (code, v) = solve_json(&["--scene", "tube", "--rho", "0.05", "--u", "4"]);
     assert_eq!(code, 0, "{v}");
     let (kkt, raw, floor) = (num(&v, "kkt"), num(&v, "kkt_raw"), num(&v, "kkt_floor"));
-    // The scaled residual is within tolerance exactly because the raw one is at its floor.
-    assert!(kkt <= 1e-8 && raw > 1e-8 && raw <= floor, "{v}");
+    // The scaled residual is within tolerance although the gradient's is not: certified by
+    // the Newton step (the gradient's residual at 1000 points is at its floor).
     assert!(
-        v["message"].as_str().unwrap().contains("round-off floor"),
-        "{v}"
+        kkt <= 1e-8 && raw > 1e-8 && raw <= floor,
+        "{kkt} {raw} {floor}"
     );
+    let message = v["message"].as_str().unwrap();
+    assert!(message.contains("by the Newton step"), "{message}");
     // E agrees with the state the decrease test had stopped at (f7cf648: −27.036083).
-    assert!((num(&v, "energy") - (-27.036083)).abs() < 5e-7, "{v}");
+    assert!((num(&v, "energy") - (-27.036083)).abs() < 5e-7);
 }
 
 #[test]
@@ -157,9 +159,10 @@ fn a_state_the_kkt_test_did_not_certify_is_stalled_with_its_numbers() {
     let rec = StateRecord::of_states(&spec, std::slice::from_ref(&st), "test");
     assert_eq!(rec.status, RecordStatus::Converged);
     // The same state as a decrease-test stop above its floor (stationarity 1e-5 against
-    // a tolerance of 1e-8 and a floor of 1e-6): flagged, numbers kept.
+    // a tolerance of 1e-8 and a floor of 1e-6, no Newton step): flagged, numbers kept.
     let kkt = st.solution.kkt.as_mut().unwrap();
     (kkt.stationarity, kkt.stationarity_floor, kkt.tolerance) = (1e-5, 1e-6, 1e-8);
+    kkt.newton_step = None;
     let stalled = StateRecord::of_states(&spec, std::slice::from_ref(&st), "test");
     assert_eq!(stalled.status, RecordStatus::Stalled);
     assert!(!stalled.converged() && stalled.is_result());

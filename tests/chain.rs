@@ -6,7 +6,8 @@
 use tubewrap::figures::views::{
     MESH_PROFILE_POINTS, MESH_SEGMENTS, MESH_SPHERE_RINGS, state_meshes,
 };
-use tubewrap::scene::chain::{Chain, ChainRecord, ChainSpec, ChainState};
+use tubewrap::observe::ChainRecord;
+use tubewrap::scene::chain::{Chain, ChainSpec, ChainState};
 use tubewrap::scene::single::{Single, SingleSpec};
 use tubewrap::scene::spacing::Spacing;
 use tubewrap::scene::tube::{Tube, TubeSpec};
@@ -31,7 +32,7 @@ fn chain(n: usize, u: f64, spacing: Spacing) -> ChainState {
     st
 }
 
-const FREE: Spacing = Spacing::Free { hard_sphere: true };
+const FREE: Spacing = Spacing::Free;
 
 fn chain_record(st: &ChainState) -> ChainRecord {
     Chain::observe(st)
@@ -63,6 +64,7 @@ fn two_particles_touch_at_u_2_and_part_at_u_4() {
         .expect("the bound is active");
     assert!(a.multiplier > 0.1, "{a:?}");
     assert_eq!(obs.contact_forces[0], Some(a.multiplier));
+    assert_eq!(obs.de_dl[0], Some(a.multiplier));
     // u = 4: the optimum has L > 2R (the paper's right-hand profile) and the bound is
     // inactive; pinning L at 2R costs energy, and its multiplier says which way L wants to go.
     let free = chain(2, 4.0, FREE);
@@ -71,7 +73,10 @@ fn two_particles_touch_at_u_2_and_part_at_u_4() {
     assert!(free.solution.active("hard_sphere[1]").is_none());
     let pinned = chain(2, 4.0, Spacing::Pinned(2.0));
     assert!(pinned.solution.objective > free.solution.objective);
-    let f = chain_record(&pinned).contact_forces[0].expect("a pinned spacing reports dE/dL");
+    let rec = chain_record(&pinned);
+    let f = rec.de_dl[0].expect("a pinned spacing reports dE/dL");
+    // (Pinned, not on the hard core: dE/dL, and no contact force.)
+    assert_eq!(rec.contact_forces[0], None);
     assert!(
         f < 0.0,
         "dE/dL at L = 2R should pull the particles apart: {f}"

@@ -170,7 +170,7 @@ fn values_out_of_range() {
     );
     rejects(
         "[scene]\nkind = \"tube\"\npin_spacing = 1.5\n[model]\nrho = 0.1\nu = 3\n",
-        &["scene.pin_spacing", "1.5", "hard-sphere"],
+        &["scene.pin_spacing", "1.5", "overlap"],
     );
 }
 
@@ -574,7 +574,9 @@ fn multipliers_and_labels_are_those_of_the_spacing_itself() {
         (a["name"].as_str(), a["kind"].as_str()),
         (Some("pinned_spacing"), Some("fixed"))
     );
-    let f = v["contact_force"].as_f64().unwrap();
+    // (Pinned at 2.4R the particles do not touch: dE/dL, no contact force.)
+    assert!(v.get("contact_force").is_none(), "{}", v["dE_dL"]);
+    let f = v["dE_dL"].as_f64().unwrap();
     assert!((a["multiplier"].as_f64().unwrap() - f).abs() < 1e-12 * f.abs());
     let out = tubewrap().args(args).assert().success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
@@ -649,4 +651,57 @@ fn a_range_whose_end_is_off_its_step_names_the_nearest_ends() {
         "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = { from = 1.5, to = 4.0, step = 0.3 }\n",
         &["model.u.to", "3.9", "4.2"],
     );
+}
+
+/// `solve --json` at `--tol tol` for one scene at ρ = 0.1, u = 3: (E, scaled KKT residual).
+fn at_tolerance(scene: &str, tol: &str) -> (f64, f64) {
+    let args = [
+        "solve", "--scene", scene, "--rho", "0.1", "--u", "3", "--tol", tol,
+    ];
+    let out = tubewrap().args(args).arg("--json").assert().success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["status"], "converged", "{v}");
+    (v["energy"].as_f64().unwrap(), v["kkt"].as_f64().unwrap())
+}
+
+#[test]
+fn the_tolerance_is_honoured_by_the_tube_as_by_a_single_particle() {
+    // A looser tolerance stops earlier, on the Newton step where the gradient's residual
+    // (ill-conditioned at 1000 points: its round-off floor is 5e-2 for the tube) cannot
+    // certify: the energies differ, each state's residual is below its tolerance, and the
+    // looser energy is within its tolerance of the tighter one (relative to 1 + |E|).
+    for scene in ["tube", "single"] {
+        let (loose, r_loose) = at_tolerance(scene, "1e-4");
+        let (tight, r_tight) = at_tolerance(scene, "1e-10");
+        assert!(loose != tight, "{scene}: E = {loose} at both tolerances");
+        assert!(
+            r_loose <= 1e-4 && r_tight <= 1e-10,
+            "{scene}: {r_loose}, {r_tight}"
+        );
+        assert!(
+            (loose - tight).abs() <= 1e-4 * (1.0 + tight.abs()),
+            "{scene}"
+        );
+    }
+}
+
+#[test]
+fn particles_never_overlap() {
+    // The hard core is the model: no switch drops it, and no pinned spacing goes below it.
+    let tube = "[scene]\nkind = \"tube\"\n";
+    let model = "[model]\nrho = 0.1\nu = 3.0\n";
+    rejects(
+        &format!("{tube}hard_sphere = false\n{model}"),
+        &["scene.hard_sphere", "unknown key"],
+    );
+    rejects(
+        &format!("{tube}pin_spacing = [2.0, 1.5]\n{model}"),
+        &["scene.pin_spacing", "1.5", "overlap"],
+    );
+    let args = ["solve", "--scene", "tube", "--rho", "0.1", "--u", "3"];
+    tubewrap()
+        .args(args)
+        .arg("--no-hard-sphere")
+        .assert()
+        .code(2);
 }

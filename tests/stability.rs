@@ -254,7 +254,7 @@ fn tube_at_the_extremes() {
     ]);
     let v = pinned.json.unwrap();
     assert!(finite(&v["energy"], "pinned") > free);
-    assert!(finite(&v["contact_force"], "pinned dE/dL") < 0.0);
+    assert!(finite(&v["dE_dL"], "pinned dE/dL") < 0.0);
 }
 
 #[test]

@@ -20,7 +20,7 @@ fn tube(rho: f64, u: f64, points: usize, spacing: Spacing) -> TubeState {
     st
 }
 
-const FREE: Spacing = Spacing::Free { hard_sphere: true };
+const FREE: Spacing = Spacing::Free;
 
 /// Richardson extrapolation at order 2 from N and 2N.
 fn extrapolate(coarse: f64, fine: f64) -> f64 {
@@ -152,20 +152,21 @@ fn the_largest_optimal_spacing_at_short_range_is_between_2_4_and_2_6() {
     );
 }
 
-/// Without the hard-sphere bound L falls to its floor R at ρ = 0.1, u = 2, and then image
+/// At ρ = 0.3 the potential reaches 20ρ = 6R: with L at contact (2R, u = 2) image
 /// particles up to three periods away reach the half period. The reported energy must equal
 /// that of the same profile with every image out to 50 periods: the Morse tail beyond the
 /// 20ρ the scene models is below 2u·e^(−20) ≈ 8e-9 per unit area, on a membrane of area < 4.
 #[test]
-fn at_the_spacing_floor_every_image_particle_in_range_adheres() {
+fn at_contact_every_image_particle_in_range_adheres() {
     use tubewrap::nlp::LocalTerm;
     use tubewrap::scene::curve::{Adhesion, Locals, NodeEnergy, Part};
-    let st = tube(0.1, 2.0, 600, Spacing::Free { hard_sphere: false });
-    assert_eq!(st.spacings()[0], 1.0, "L rests on its floor");
+    let st = tube(0.3, 2.0, 600, FREE);
+    assert_eq!(st.spacings()[0], 2.0, "L rests on the hard core");
+    assert!(st.model.energy.adhesion.images.len() >= 6);
     let all = NodeEnergy {
         adhesion: Adhesion {
             u: 2.0,
-            rho: 0.1,
+            rho: 0.3,
             particle: tubewrap::physics::Particle::SPHERE,
             centres: vec![0.0],
             images: (-50..=50).filter(|&k| k != 0).map(|k| k as f64).collect(),
@@ -186,5 +187,56 @@ fn at_the_spacing_floor_every_image_particle_in_range_adheres() {
     assert!(
         (e - brute).abs() < 1e-7,
         "E = {e}, with every image {brute}"
+    );
+}
+
+/// The equilibrium of the tube at ρ = 0.01, u = 3 with L pinned at `l` (1000 points): the
+/// record `solve` answers.
+fn pinned(rho: f64, l: f64) -> tubewrap::study::StateRecord {
+    let text = format!(
+        "[scene]\nkind = \"tube\"\npin_spacing = {l}\n[model]\nrho = {rho}\nu = 3.0\n[grid]\npoints = 1000\n"
+    );
+    let cfg = tubewrap::config::Config::parse(&text, "test").unwrap();
+    tubewrap::study::solve_one(&cfg, rho, 3.0).unwrap()
+}
+
+#[test]
+fn at_a_pinned_spacing_the_equilibrium_is_the_lowest_branch_and_named_by_its_shape() {
+    use tubewrap::scene::BranchKind;
+    use tubewrap::study::Phase;
+    // ρ = 0.01, u = 3 (the constraints figure): at L = 2R the shallow state (x = 0.70);
+    // at 2.05R the deeply wrapped one (x ≈ 1, a neck of 0.01R), below the enveloped state
+    // (−12.570) and the shallow one (−11.33, listed as metastable): a jump; at 3R the
+    // enveloped state, its L kept and dE/dL = 0 (nothing depends on L there).
+    let (touch, near, far) = (pinned(0.01, 2.0), pinned(0.01, 2.05), pinned(0.01, 3.0));
+    assert_eq!(touch.branch, Some(BranchKind::Shallow));
+    assert_eq!(near.branch, Some(BranchKind::Deep));
+    let (e, env) = (near.energy().unwrap(), near.energy_enveloped.unwrap());
+    // (Below the enveloped state by 0.16κ, a hundred times the 1000-point error.)
+    assert!(e < env - 0.1, "E = {e}, E_env = {env}");
+    assert_eq!(
+        near.lowest_metastable().map(|m| m.branch),
+        Some(BranchKind::Shallow)
+    );
+    assert!(touch.jumps_to(&near));
+    assert_eq!(far.phase, Some(Phase::Enveloped));
+    let o = &far.values.as_ref().unwrap().observed;
+    assert_eq!(
+        (o.spacing, o.de_dl, o.contact_force),
+        (Some(3.0), Some(0.0), None)
+    );
+    // A pinned spacing has dE/dL and no contact force; at ρ = 0.1 its dE/dL at 2R is the
+    // free optimum's contact force (the hard core holds it there), 0.2008κ/R.
+    let o = touch.values.as_ref().unwrap().observed.clone();
+    assert!(o.de_dl.is_some_and(|f| f < 0.0) && o.contact_force.is_none());
+    let at_contact = pinned(0.1, 2.0).values.unwrap().observed;
+    let free = tube(0.1, 3.0, 1000, FREE);
+    let force = Tube::observe(&free)
+        .contact_force
+        .expect("held by the hard core");
+    let f = at_contact.de_dl.unwrap();
+    assert!(
+        (f - force).abs() < 1e-6 && (f - 0.2008).abs() < 5e-5,
+        "{f} {force}"
     );
 }

@@ -25,13 +25,15 @@ pub enum Axis {
     /// The repulsion's range λ_D/R.
     #[serde(rename = "repulsion.range")]
     RepulsionRange,
+    /// A pinned particle spacing L/R (tube, chain).
+    PinSpacing,
     /// The adhesion strength u = UR²/κ.
     U,
 }
 
 impl Axis {
     /// Every axis, in the order a sweep's branches nest (outermost first; u last).
-    pub const ALL: [Axis; 8] = [
+    pub const ALL: [Axis; 9] = [
         Axis::Rho,
         Axis::Particles,
         Axis::Sigma,
@@ -39,6 +41,7 @@ impl Axis {
         Axis::MembraneThickness,
         Axis::RepulsionStrength,
         Axis::RepulsionRange,
+        Axis::PinSpacing,
         Axis::U,
     ];
 
@@ -52,6 +55,7 @@ impl Axis {
             Axis::MembraneThickness => "membrane_thickness",
             Axis::RepulsionStrength => "repulsion.strength",
             Axis::RepulsionRange => "repulsion.range",
+            Axis::PinSpacing => "pin_spacing",
             Axis::U => "u",
         }
     }
@@ -75,6 +79,7 @@ impl Axis {
             Axis::MembraneThickness => "bilayer thickness t/R (the floor of every neck)",
             Axis::RepulsionStrength => "strength ε/κ of the pair repulsion",
             Axis::RepulsionRange => "range λ_D/R of the pair repulsion",
+            Axis::PinSpacing => "the pinned particle spacing L/R",
             Axis::U => "rescaled adhesion energy u = UR²/κ",
         }
     }
@@ -89,6 +94,7 @@ impl Axis {
             Axis::MembraneThickness => "t/R",
             Axis::RepulsionStrength => "ε/κ",
             Axis::RepulsionRange => "λ_{D}/R",
+            Axis::PinSpacing => "pinned spacing L/R",
             Axis::U => "u = UR^{2}/κ",
         }
     }
@@ -104,6 +110,7 @@ impl Axis {
             Axis::MembraneThickness => "t/R",
             Axis::RepulsionStrength => "ε/κ",
             Axis::RepulsionRange => "λ_{D}/R",
+            Axis::PinSpacing => "L/R",
             Axis::U => "u",
         }
     }
@@ -132,6 +139,7 @@ impl Axis {
             Axis::RepulsionStrength => rep(|r| &r.strength),
             Axis::RepulsionRange => rep(|r| &r.range),
             Axis::Particles => cfg.scene.particles.as_ref().map(Values::values),
+            Axis::PinSpacing => cfg.scene.pin_spacing.as_ref().map(Values::values),
         }
     }
 
@@ -158,6 +166,11 @@ impl Axis {
             Axis::Particles => {
                 if cfg.scene.particles.is_some() {
                     cfg.scene.particles = Some(one);
+                }
+            }
+            Axis::PinSpacing => {
+                if cfg.scene.pin_spacing.is_some() {
+                    cfg.scene.pin_spacing = Some(one);
                 }
             }
         }

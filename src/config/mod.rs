@@ -106,19 +106,13 @@ pub struct SceneConfig {
     /// Number of particles (chain only, ≥ 2): one, a list or a range.
     #[serde(default)]
     pub particles: Option<Values>,
-    /// Pin every spacing L to this value (tube and chain), in units of R.
+    /// Pin every spacing L to this value (tube and chain), in units of R: one, a list or a
+    /// range (a sweep axis). Free spacings rest on the hard core L ≥ 2a (2R for spheres).
     #[serde(default)]
-    pub pin_spacing: Option<f64>,
-    /// Enforce the hard core L ≥ 2a, 2R for spheres (default true).
-    #[serde(default = "yes")]
-    pub hard_sphere: bool,
+    pub pin_spacing: Option<Values>,
     /// Radius where the free membrane is truncated, in units of R (default 3).
     #[serde(default)]
     pub outer_radius: Option<f64>,
-}
-
-pub(crate) fn yes() -> bool {
-    true
 }
 
 impl SceneConfig {

@@ -43,8 +43,7 @@ fn one_sweep() -> Vec<Key> {
     vec![
         key("scene.kind", "\"chain\"", "required", "single, tube, chain", "all", "the arrangement minimised"),
         key("scene.particles", "[2, 3, 4]", "required for chain", "2 … 8; a value, a list, { from, to, step } or { from, to, per_decade }", "chain", "number of particles"),
-        key("scene.pin_spacing", "2.2", "free", "> 0; ≥ 2a (2 for spheres) with the hard-core bound", "tube, chain", "hold every spacing L at this value (R)"),
-        key("scene.hard_sphere", "false", "true", "true, false", "tube, chain", "the hard core L ≥ 2a, 2R for spheres (without: L ≥ a)"),
+        key("scene.pin_spacing", "[2.0, 2.2]", "free (L ≥ 2a, the hard core)", "≥ 2a (2 for spheres); a value, a list, { from, to, step } or { from, to, per_decade }", "tube, chain", "hold every spacing L at this value (R); free spacings rest on the hard core L ≥ 2a (2R for spheres)"),
         key("scene.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100", "single, chain", "truncation radius of the free membrane (R)"),
         key("model.rho", "[0.01, 0.1]", "required (or range_nm)", "(0, 1]; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "range of the adhesion potential ρ/R"),
         key("model.u", "{ from = 1.0, to = 2.0, step = 0.5 }", "required (or U_kT_per_nm2)", "≥ 0; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "rescaled adhesion energy u = UR²/κ"),
@@ -76,8 +75,8 @@ fn solver() -> Vec<Key> {
     let d = Settings::default();
     let f = |v: f64| format!("{v:e}");
     vec![
-        key("solver.tol", "1e-6", &f(d.tol), "(0, 1)", "all", "tolerance on the scaled KKT residuals"),
-        key("solver.decrease_tol", "1e-12", &f(d.decrease_tol), "> 0", "all", "converged when feasible and the predicted decrease is below this × (1 + |f|)"),
+        key("solver.tol", "1e-6", &f(d.tol), "(0, 1)", "all", "tolerance on the scaled KKT residuals: feasibility, complementarity, and stationarity by the gradient or by the undamped Newton step (‖p‖∞/(1 + ‖x‖∞), with the predicted decrease ≤ tol·(1 + |f|))"),
+        key("solver.decrease_tol", "1e-12", &f(d.decrease_tol), "> 0", "all", "converged when feasible and the predicted decrease is below this × (1 + |f|) where no residual test passes (the round-off floor)"),
         key("solver.max_iterations", "100", &d.max_iterations.to_string(), "≥ 1", "all", "most SQP iterations"),
         key("solver.qp_tol", "1e-9", &f(d.qp_tol), "> 0", "all", "Clarabel's tolerance per QP"),
         key("solver.qp_max_iterations", "100", &d.qp_max_iterations.to_string(), "≥ 1", "all", "most interior-point iterations per QP"),
@@ -110,8 +109,7 @@ fn study() -> Vec<Key> {
         key("sweep.points", "400", "1000", "as grid.points", "all", "profile points"),
         key("sweep.grid", "\"graded\"", "\"uniform\"", "uniform, graded", "single", "the grid"),
         key("sweep.particles", "2", "required for chain", "as scene.particles", "chain", "number of particles"),
-        key("sweep.pin_spacing", "2.2", "free", "as scene.pin_spacing", "tube, chain", "hold every spacing at this value"),
-        key("sweep.hard_sphere", "false", "true", "true, false", "tube, chain", "L ≥ 2R"),
+        key("sweep.pin_spacing", "[2.0, 2.2]", "free", "as scene.pin_spacing", "tube, chain", "hold every spacing at this value"),
         key("sweep.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100", "single, chain", "truncation radius"),
         key("sweep.membrane_thickness", "0.1", "0.005", "as model.membrane_thickness", "all", "bilayer thickness t (R)"),
         key("sweep.repulsion", "{ strength = 0.5, range = 0.1 }", "none", "as model.repulsion", "tube, chain", "pair repulsion between neighbouring particles"),
@@ -121,7 +119,7 @@ fn study() -> Vec<Key> {
         key("derived.name", "\"delta_E\"", "required", "a file name", "—", "the table `<name>.csv`"),
         key("derived.formula", "\"tube - single\"", "required", "a − b + 2 c over sweep names", "—", "a linear combination of the sweeps' energies at each point: the rows are the points of the sweep that varies every key the others vary, each other sweep's state the one at the same values of the keys it varies"),
         key("panel.name", "\"fig5b\"", "required", "a file name", "—", "the plot `<name>.svg`/`.png` and its data `<name>.csv`"),
-        key("panel.kind", "\"potential\"", "required", "potential, curves, derived, profiles, densities, views3d, chain_energy, chain_increment, chain_spacings, constraint_table, interaction, phases, gain, compare, compare_derived, scan, scan_derived, transitions, convergence", "—", "what the panel draws; the keys of each kind are in configs/*.toml"),
+        key("panel.kind", "\"potential\"", "required", "potential, curves, derived, profiles, densities, views3d, chain_energy, chain_increment, chain_spacings, constraint_table, interaction, bound, phases, gain, compare, compare_derived, scan, scan_derived, transitions, convergence", "—", "what the panel draws; the keys of each kind are in configs/*.toml"),
         key("panel.caption", "\"…\"", "empty", "text", "—", "the caption in the figure's README"),
         key("panel.x_label", "\"u\"", "the kind's", "rich text: E_{tube}, x^{2}", "—", "x-axis label"),
         key("panel.y_label", "\"ΔE (κ)\"", "the kind's", "rich text", "—", "y-axis label"),
@@ -159,7 +157,8 @@ pub struct PanelKind {
     pub draws: &'static str,
     pub keys: &'static str,
     /// Its keys as a TOML inline table, for a study with sweeps `s` (single), `t` (tube) and
-    /// `c` (a chain of two) at ρ = 0.1, u = 2 and 3, and the derived `dE = t - s`.
+    /// `c` (a chain of two) at ρ = 0.1, u = 2 and 3, `l` (tube, L pinned at 2.0 and 2.2R,
+    /// u = 3), and the derived `dE = t - s`.
     pub example: &'static str,
 }
 
@@ -174,7 +173,7 @@ pub fn panel_kinds() -> Vec<PanelKind> {
     };
     vec![
         k("potential", "the Morse potential V(d)/U against d/ρ", "—", "{}"),
-        k("curves", "a quantity against a key the sweep varies (x, default u), one curve per value of the other keys it varies, error bars on energies", "sweep, y (energy, bending, adhesion, wrapped_fraction, contact_angle, neck_radius, spacing, dE_dL, energy_per_particle, multiplier), [x: rho, u, sigma, aspect, membrane_thickness, repulsion.strength, repulsion.range, particles], [rho], [lines: zero, contact_limit, bending_bound]", "{ sweep = \"s\", y = \"energy\", lines = [\"contact_limit\"] }"),
+        k("curves", "a quantity against a key the sweep varies (x, default u), one curve per value of the other keys it varies, error bars on energies", "sweep, y (energy, bending, adhesion, wrapped_fraction, contact_angle, neck_radius, spacing, dE_dL, energy_per_particle, multiplier), [x: rho, u, sigma, aspect, membrane_thickness, repulsion.strength, repulsion.range, particles, pin_spacing], [rho], [lines: zero, contact_limit, bending_bound]", "{ sweep = \"s\", y = \"energy\", lines = [\"contact_limit\"] }"),
         k("derived", "a derived quantity against a key its sweeps vary (x, default u) with its error bars, one curve per value of the other keys", "derived, [x (as for curves)], [rho], [lines]", "{ derived = \"dE\", x = \"u\", lines = [\"zero\"] }"),
         k("profiles", "profiles of states at one ρ (tubes: three periods)", "sweep, u (list), [rho: the sweep's first], [r_max]", "{ sweep = \"t\", u = [2.0, 3.0] }"),
         k("densities", "an energy density against z", "sweep, density (e_be, e_ad, e), [rho], [u], [z_max], [lines]", "{ sweep = \"t\", density = \"e_be\", u = [3.0], lines = [\"bending_bound\"] }"),
@@ -182,8 +181,9 @@ pub fn panel_kinds() -> Vec<PanelKind> {
         k("chain_energy", "E_np/n against n beside (E_1p + (n − 1)E_tube)/n", "chains (sweep names), single, tube, u (list), [rho]", "{ chains = [\"c\"], single = \"s\", tube = \"t\", u = [3.0] }"),
         k("chain_increment", "E_np − E_(n−1)p − E_tube against n", "chains, single, tube, u (list), [rho]", "{ chains = [\"c\"], single = \"s\", tube = \"t\", u = [3.0] }"),
         k("chain_spacings", "the spacings L_k along each chain", "chains, u (list), [rho]", "{ chains = [\"c\"], u = [2.0] }"),
-        k("constraint_table", "tube optima side by side with active constraints and multipliers (CSV only)", "sweeps (tube sweeps)", "{ sweeps = [\"t\"] }"),
-        k("interaction", "E_tube with L pinned against L, continued in L", "rho (list), u, spacing (a range), [points: 1000]", "{ rho = [0.1], u = 3.0, spacing = { from = 2.0, to = 2.4, step = 0.2 } }"),
+        k("constraint_table", "tube optima side by side with their phase, branch, L, dE/dL and active constraints with multipliers: a CSV and its picture (cells tinted by what holds L: hard core, pin, enveloped)", "sweeps (tube sweeps), [u (list): default every u of the first]", "{ sweeps = [\"t\"] }"),
+        k("interaction", "at one ρ, E_tube(L) − E_tube(L*) against a pinned L, one curve per u: each L its equilibrium, jumps as breaks, enveloped stretches dashed, metastable states as markers; the free optimum L*, the hard core and the tangent of slope dE/dL at 2R", "sweep (a tube sweep over pin_spacing), free (a tube sweep with L free at the same ρ, u), rho, [l_max: the largest L drawn]", "{ sweep = \"l\", free = \"t\", rho = 0.1 }"),
+        k("bound", "the free optimum against u per ρ: L* (`<name>_L`) and the hard core's multiplier dE/dL, 0 where L is free (`<name>_dE_dL`), with the u where L leaves 2R (`<name>_leave.csv`)", "sweep (a tube sweep, L free), [rho]", "{ sweep = \"t\" }"),
         k("phases", "the wrapping phase diagram over (log ρ, u): the single particle's equilibrium by class, read off the branches transitions follows at each ρ, as polygons between the transition lines bracketed to 1e-3, and ΔE in bands; the sweeps' states listed with the class the diagram gives them", "single, tube (sweep names), derived (ΔE), [levels (κ): the band edges], [rho: the columns, a list or a range; default the tube sweep's]", "{ single = \"s\", tube = \"t\", derived = \"dE\", levels = [-1.0] }"),
         k("gain", "where the tube's gain vanishes for tight necks: per thickness t and ρ the u from which ΔE = 0 (both states enveloped), against ρ and as lines of equal u in the (ρ, t) plane", "tube (a tube sweep: points, options), thickness (list, R), rho (a list or a range), levels (u of the lines)", "{ tube = \"t\", thickness = [0.1], rho = [0.1], levels = [4.0] }"),
         k("compare", "a quantity of several sweeps against u at one ρ, a labelled curve per sweep", "sweeps (list), labels (one each), y (as for curves), rho, [lines]", "{ sweeps = [\"s\", \"s\"], labels = [\"a\", \"b\"], y = \"energy\", rho = 0.1 }"),
@@ -310,6 +310,7 @@ mod tests {
     fn every_panel_kind_parses_with_its_example() {
         let head = "[[sweep]]\nname = \"s\"\nscene = \"single\"\nrho = [0.1]\nu = [2.0, 3.0]\n\
                     [[sweep]]\nname = \"t\"\nscene = \"tube\"\nrho = [0.1]\nu = [2.0, 3.0]\n\
+                    [[sweep]]\nname = \"l\"\nscene = \"tube\"\npin_spacing = [2.0, 2.2]\nrho = [0.1]\nu = [3.0]\n\
                     [[sweep]]\nname = \"c\"\nscene = \"chain\"\nparticles = 2\nrho = [0.1]\nu = [2.0, 3.0]\n\
                     [[derived]]\nname = \"dE\"\nformula = \"t - s\"\n";
         for k in panel_kinds() {

@@ -144,9 +144,7 @@ struct SweepFile {
     #[serde(default)]
     particles: Option<Values>,
     #[serde(default)]
-    pin_spacing: Option<f64>,
-    #[serde(default = "crate::config::yes")]
-    hard_sphere: bool,
+    pin_spacing: Option<Values>,
     #[serde(default)]
     outer_radius: Option<f64>,
     #[serde(default)]
@@ -216,8 +214,7 @@ impl SweepFile {
             scene: SceneConfig {
                 kind: self.scene,
                 particles: self.particles.clone(),
-                pin_spacing: self.pin_spacing,
-                hard_sphere: self.hard_sphere,
+                pin_spacing: self.pin_spacing.clone(),
                 outer_radius: self.outer_radius,
             },
             model,

@@ -134,30 +134,30 @@ impl Config {
     }
 
     fn validate_spacing(&self, name: &str) -> Result<(), InputError> {
-        let Some(l) = self.scene.pin_spacing else {
+        let Some(pinned) = &self.scene.pin_spacing else {
             return Ok(());
         };
         let key = "scene.pin_spacing";
+        let values = pinned.values();
+        let shown = format!("{values:?}");
         if self.scene.kind == SceneKind::Single {
-            return Err(err(
-                name,
-                key,
-                l.to_string(),
-                "a single particle has no spacing",
-            ));
-        }
-        if !(l.is_finite() && l > 0.0) {
-            return Err(err(name, key, l.to_string(), "must be a finite number > 0"));
+            let why = "a single particle has no spacing";
+            return Err(err(name, key, shown, why));
         }
         let longest = self.largest(Axis::Aspect).unwrap_or(1.0);
         let particle = crate::physics::Particle::spheroid(longest);
         let contact = crate::scene::spacing::contact(particle);
-        if self.scene.hard_sphere && l < contact {
-            let why = format!(
-                "is below the particles' length {contact}R, which the hard-sphere bound (the hard core) forbids \
-                 (set hard_sphere = false to allow overlapping particles)"
-            );
-            return Err(err(name, key, l.to_string(), why));
+        for l in values {
+            if !l.is_finite() {
+                return Err(err(name, key, l.to_string(), "must be a finite number"));
+            }
+            if l < contact {
+                let why = format!(
+                    "is below the particles' length {contact}R: the particles would overlap \
+                     (the hard core L ≥ 2a)"
+                );
+                return Err(err(name, key, l.to_string(), why));
+            }
         }
         Ok(())
     }

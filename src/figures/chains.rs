@@ -16,11 +16,17 @@ struct Link<'a> {
     state: Solved<'a>,
 }
 
-/// The chains of `names` at (ρ, u), in order of n.
+/// The chains of the sweeps `names` at (ρ, u) (every n a sweep has), in order of n.
 fn links<'a>(ctx: &'a Ctx, names: &[String], rho: Option<f64>, u: f64) -> Vec<Link<'a>> {
+    let at = |c: &String| {
+        let rho = rho.or_else(|| ctx.first_rho(c));
+        let recs = ctx.report.records(c).iter();
+        recs.filter(move |r| Some(r.rho) == rho && r.u == u)
+            .filter_map(Solved::of)
+    };
     let mut out: Vec<Link> = names
         .iter()
-        .filter_map(|c| ctx.state(c, rho, u))
+        .flat_map(at)
         .filter_map(|s| {
             let n = s.observed.chain.as_ref()?.particles;
             Some(Link {
@@ -35,6 +41,66 @@ fn links<'a>(ctx: &'a Ctx, names: &[String], rho: Option<f64>, u: f64) -> Vec<Li
     out
 }
 
+/// The columns of the chain energy table.
+const HEAD: [&str; 9] = [
+    "n",
+    "u",
+    "points",
+    "E",
+    "E_error_bar",
+    "E_per_particle",
+    "E_estimate",
+    "E_increment",
+    "E_tube",
+];
+/// The columns of the end-energy fit.
+const ENDS_HEAD: [&str; 8] = [
+    "u",
+    "n_fitted",
+    "E_tube",
+    "slope_fit",
+    "E_ends_fit",
+    "E_ends_fit_error",
+    "E_1p_minus_E_tube",
+    "difference",
+];
+/// The smallest n the end-energy fit takes: the increments measured at σ̃ = 0 fall from 3e-3
+/// (n = 2) below 1e-4 from n = 3 on, so from there on E_np = n·E_tube + E_ends holds.
+const FIT_FROM: usize = 3;
+
+/// The end energy of the chains at one u: E_np = a + b·n fitted by least squares over
+/// n ≥ [`FIT_FROM`] (b ≈ E_tube), a against E_1p − E_tube (the picture E_np ≈ E_1p +
+/// (n − 1)E_tube says they are equal), with the fit's largest residual.
+fn end_row(u: f64, (e1, et): (f64, f64), chain: &[Link]) -> Vec<String> {
+    let pts: Vec<(f64, f64)> = chain
+        .iter()
+        .filter(|l| l.n >= FIT_FROM)
+        .map(|l| (l.n as f64, l.energy))
+        .collect();
+    let m = pts.len() as f64;
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let sxx: f64 = pts.iter().map(|p| (p.0 - sx / m).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - sx / m) * (p.1 - sy / m)).sum();
+    let fitted = pts.len() >= 2;
+    let b = sxy / sxx;
+    let a = sy / m - b * sx / m;
+    let residual = pts
+        .iter()
+        .map(|p| (p.1 - a - b * p.0).abs())
+        .fold(0.0, f64::max);
+    let when = |v: f64| num(fitted.then_some(v));
+    vec![
+        u.to_string(),
+        pts.len().to_string(),
+        num(Some(et)),
+        when(b),
+        when(a),
+        when(residual),
+        num(Some(e1 - et)),
+        when(a - (e1 - et)),
+    ]
+}
+
 /// E_np/n (or, with `increments`, E_np − E_(n−1)p − E_tube) against n for each u; the table
 /// of both.
 pub fn energy(
@@ -46,19 +112,9 @@ pub fn energy(
     rho: Option<f64>,
     increments: bool,
 ) -> Result<(), Error> {
-    let head = [
-        "n",
-        "u",
-        "points",
-        "E",
-        "E_error_bar",
-        "E_per_particle",
-        "E_estimate",
-        "E_increment",
-        "E_tube",
-    ];
-    let mut csv = Csv::new(&head);
-    let mut series = Vec::new();
+    let mut csv = Csv::new(&HEAD);
+    let mut ends = Csv::new(&ENDS_HEAD);
+    let (mut series, mut top) = (Vec::new(), 2.0f64);
     for (k, &u) in us.iter().enumerate() {
         let (Some(s), Some(t)) = (ctx.state(single, rho, u), ctx.state(tube, rho, u)) else {
             continue;
@@ -66,7 +122,10 @@ pub fn energy(
         let (e1, et) = (s.best_energy(), t.best_energy());
         let (mut per, mut est, mut inc) = (vec![(1.0, e1)], vec![(1.0, e1)], Vec::new());
         let mut prev = (1usize, e1);
-        for l in links(ctx, chains, rho, u) {
+        let chain = links(ctx, chains, rho, u);
+        ends.row(&end_row(u, (e1, et), &chain));
+        for l in chain {
+            top = top.max(l.n as f64);
             let nf = l.n as f64;
             let estimate = e1 + (nf - 1.0) * et;
             let step = (l.n == prev.0 + 1).then_some(l.energy - prev.1 - et);
@@ -96,11 +155,13 @@ pub fn energy(
             Series::line(format!("(E_{{1p}} + (n − 1)E_{{tube}})/n, u = {u}"), est).with_color(k),
         );
         series.push(Series::new(Style::Markers, format!("E_{{np}}/n, u = {u}"), per).with_color(k));
-        let top = chains.len() as f64 + 1.0;
         let label = if k == 0 { "E_{tube} (n → ∞)" } else { "" };
         series.push(Series::reference(label, vec![(1.0, et), (top, et)]));
     }
     ctx.csv(&p.name, &csv)?;
+    if !increments {
+        ctx.csv(&format!("{}_ends", p.name), &ends)?;
+    }
     let y = match increments {
         true => "E_{np} − E_{(n−1)p} − E_{tube} (κ)",
         false => "E/n (κ)",
@@ -135,7 +196,7 @@ pub fn spacings(
                 .enumerate()
                 .map(|(k, &x)| ((k + 1) as f64, x))
                 .collect();
-            for (k, (&x, f)) in c.spacings.iter().zip(&c.contact_forces).enumerate() {
+            for (k, (&x, f)) in c.spacings.iter().zip(&c.de_dl).enumerate() {
                 csv.row(&[
                     l.n.to_string(),
                     u.to_string(),

@@ -1,161 +1,200 @@
-//! Constraint-active against inactive optima: a table of tube optima under different
-//! spacing conditions with their active constraints and multipliers (dE/dL for spacings),
-//! and the membrane-mediated interaction E_tube(L) with L pinned, continued in L.
+//! Constraint-active against inactive optima of the tube, all read from sweeps (every
+//! point its equilibrium, the metastable states beside it): the optima of several spacing
+//! conditions side by side with their active constraints (a table and its picture); the
+//! interaction E(L) with L pinned against the free optimum; and the free optimum against u
+//! with the hard core's multiplier, where L leaves 2R marked.
 
 use super::panel::PanelConfig;
 use super::{Ctx, Solved};
-use crate::config::Values;
 use crate::error::Error;
-use crate::output::plot::{Plot, Series};
+use crate::output::plot::{Plot, Series, Style};
+use crate::output::table::{Cell, TablePicture};
 use crate::output::{Csv, num};
-use crate::scene::spacing::Spacing;
-use crate::scene::tube::{Tube, TubeSpec, TubeState};
-use crate::scene::{Scene, cold, from_neighbour};
-use crate::sqp::Settings;
-use rayon::prelude::*;
+use crate::scene::Role;
+use crate::scene::spacing::{CONTACT, Spacing};
+use crate::study::{Phase, StateRecord};
 
-/// The tube optima of every sweep at every (ρ, u) of the first, one row per sweep.
-pub fn table(ctx: &Ctx, p: &PanelConfig, sweeps: &[String]) -> Result<(), Error> {
+/// Palette indices of a table cell's tint: the hard core holds L, a pin holds it, the
+/// enveloped state (L free: white).
+const TINT_CONTACT: usize = 0;
+const TINT_PINNED: usize = 4;
+const TINT_ENVELOPED: usize = 2;
+/// The header's tint (the palette's black, lightened to grey).
+const TINT_HEADER: usize = 6;
+/// Active constraints listed in a cell before the rest are counted.
+const LISTED_ACTIVE: usize = 3;
+
+/// The spacing condition of a sweep in words (`L ≥ 2R`, `L = 2.2R`).
+fn condition(ctx: &Ctx, sweep: &str) -> String {
+    let w = ctx.study.sweep(sweep);
+    w.map(|w| Spacing::of(&w.config).condition(w.config.model.particle()))
+        .unwrap_or_default()
+}
+
+/// The record of `sweep` at (ρ, u), if it has one.
+fn at<'a>(ctx: &'a Ctx, sweep: &str, rho: f64, u: f64) -> Option<&'a StateRecord> {
+    let recs = ctx.report.records(sweep);
+    recs.iter().find(|r| r.rho == rho && r.u == u)
+}
+
+/// The active constraints of a record with their multipliers (dE/dL for spacings).
+fn active_list(r: &StateRecord) -> Vec<String> {
+    r.active
+        .iter()
+        .map(|a| format!("{} ({:.4})", a.name, a.multiplier))
+        .collect()
+}
+
+/// The tube optima of every sweep at every (ρ, u) of the first (those of `u` where listed),
+/// one row per sweep, as a table and as its picture.
+pub fn table(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    sweeps: &[String],
+    u: &Option<Vec<f64>>,
+) -> Result<(), Error> {
     let head = [
-        "rho", "u", "sweep", "spacing", "status", "E", "L", "dE_dL", "active",
+        "rho",
+        "u",
+        "sweep",
+        "spacing",
+        "status",
+        "phase",
+        "branch",
+        "E",
+        "L",
+        "dE_dL",
+        "contact_force",
+        "active",
     ];
     let mut csv = Csv::new(&head);
     let first = sweeps.first().map_or(&[][..], |s| ctx.report.records(s));
-    for r0 in first {
+    let listed = |r: &&StateRecord| u.as_ref().is_none_or(|u| u.contains(&r.u));
+    let points: Vec<(f64, f64)> = first.iter().filter(listed).map(|r| (r.rho, r.u)).collect();
+    let mut picture = TablePicture {
+        header: std::iter::once(vec!["ρ/R, u".to_string()])
+            .chain(sweeps.iter().map(|s| vec![s.clone(), condition(ctx, s)]))
+            .map(|l| Cell::text(l, Some(TINT_HEADER)))
+            .collect(),
+        rows: Vec::new(),
+    };
+    for &(rho, u) in &points {
+        let mut row = vec![Cell::text(
+            vec![format!("ρ = {rho}"), format!("u = {u}")],
+            None,
+        )];
         for s in sweeps {
-            let Some(r) = ctx
-                .report
-                .records(s)
-                .iter()
-                .find(|r| r.rho == r0.rho && r.u == r0.u)
-            else {
-                continue;
-            };
-            let v = Solved::of(r);
-            let condition = ctx
-                .study
-                .sweep(s)
-                .map(|w| Spacing::of(&w.config).condition(w.config.model.particle()));
-            let active: Vec<String> = r
-                .active
-                .iter()
-                .map(|a| format!("{} ({:.4})", a.name, a.multiplier))
-                .collect();
-            csv.row(&[
-                r.rho.to_string(),
-                r.u.to_string(),
-                s.clone(),
-                condition.unwrap_or_default(),
-                r.status.to_string(),
-                num(v.map(|v| v.energy)),
-                num(v.and_then(|v| v.observed.spacing)),
-                num(v.and_then(|v| v.observed.contact_force)),
-                active.join(" "),
-            ]);
+            let r = at(ctx, s, rho, u);
+            if let Some(r) = r {
+                csv.row(&table_row(r, s, &condition(ctx, s)));
+            }
+            row.push(r.map_or_else(Cell::default, cell));
         }
-    }
-    ctx.csv(&p.name, &csv)
-}
-
-/// E_tube(L) at one u with L pinned at each value, continued in L from the first (cold).
-fn scan(
-    rho: f64,
-    u: f64,
-    ls: &[f64],
-    points: usize,
-    s: &Settings,
-) -> Result<Vec<(f64, TubeState)>, Error> {
-    let mut out: Vec<(f64, TubeState)> = Vec::new();
-    for &l in ls {
-        let mut spec = TubeSpec::new(rho, u, points);
-        spec.options.spacing = Spacing::Pinned(l);
-        let prev = out.last().map(|(_, st)| st);
-        let st = match prev {
-            Some(p) => from_neighbour(&spec, s, p),
-            None => cold::<Tube>(&spec, s),
-        }
-        .map_err(|e| Error::Unavailable(e.to_string()))?;
-        if st.is_physical() {
-            out.push((l, st));
-        }
-    }
-    Ok(out)
-}
-
-/// E_tube(L) continued upwards and downwards in L, the lower state at each L: continued one
-/// way only, the scan stays on the branch it started on past where the other is lower
-/// (model.md, "Two tube branches"; at ρ = 0.01, u = 3 the shallow one up to L = 2.25R).
-fn scan_both_ways(
-    rho: f64,
-    u: f64,
-    ls: &[f64],
-    points: usize,
-    s: &Settings,
-) -> Result<Vec<(f64, TubeState)>, Error> {
-    let reversed: Vec<f64> = ls.iter().rev().copied().collect();
-    // (The scans share nothing: each on its own thread where one is free.)
-    let (up, down) = rayon::join(
-        || scan(rho, u, ls, points, s),
-        || scan(rho, u, &reversed, points, s),
-    );
-    let (up, mut down) = (up?, down?);
-    let mut out = Vec::new();
-    for (l, a) in up {
-        let other = down
-            .iter()
-            .position(|(m, _)| *m == l)
-            .map(|k| down.swap_remove(k).1);
-        let better = match other {
-            Some(b) if b.solution.objective < a.solution.objective => b,
-            _ => a,
-        };
-        out.push((l, better));
-    }
-    // States only the downward scan reached.
-    out.extend(down);
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(out)
-}
-
-/// The interaction E_tube(L): the pinned spacing's energy and dE/dL, one curve per ρ.
-pub fn interaction(
-    ctx: &Ctx,
-    p: &PanelConfig,
-    rhos: &[f64],
-    u: f64,
-    spacing: &Values,
-    points: usize,
-) -> Result<(), Error> {
-    let settings = Settings::default();
-    let mut csv = Csv::new(&["rho", "u", "L", "E", "dE_dL"]);
-    let mut series = Vec::new();
-    let ls = spacing.values();
-    let scans: Result<Vec<_>, Error> = rhos
-        .par_iter()
-        .map(|&rho| scan_both_ways(rho, u, &ls, points, &settings))
-        .collect();
-    for (k, (&rho, scan)) in rhos.iter().zip(scans?).enumerate() {
-        let mut pts = Vec::new();
-        for (l, st) in scan {
-            let e = st.solution.objective;
-            let f = Tube::observe(&st).contact_force;
-            csv.row(&[
-                rho.to_string(),
-                u.to_string(),
-                num(Some(l)),
-                num(Some(e)),
-                num(f),
-            ]);
-            pts.push((l, e));
-        }
-        series.push(Series::computed(super::curves::rho_label(rho), pts).with_color(k));
+        picture.rows.push(row);
     }
     ctx.csv(&p.name, &csv)?;
-    let plot = Plot {
-        x_label: p.x_label("L/R (pinned)"),
-        y_label: p.y_label("E_{tube}/κ per particle"),
-        series,
-        ..Plot::default()
+    picture
+        .write(&ctx.out.join(&p.name))
+        .map_err(super::plot_err)
+}
+
+/// One row of the constraints table.
+fn table_row(r: &StateRecord, sweep: &str, condition: &str) -> Vec<String> {
+    let v = Solved::of(r);
+    let o = v.map(|v| v.observed);
+    vec![
+        r.rho.to_string(),
+        r.u.to_string(),
+        sweep.to_string(),
+        condition.to_string(),
+        r.status.to_string(),
+        r.phase.map(|p| p.to_string()).unwrap_or_default(),
+        r.branch.map(|b| b.to_string()).unwrap_or_default(),
+        num(v.map(|v| v.energy)),
+        num(o.and_then(|o| o.spacing)),
+        num(o.and_then(|o| o.de_dl)),
+        num(o.and_then(|o| o.contact_force)),
+        active_list(r).join(" "),
+    ]
+}
+
+/// A record's cell of the picture: E, L and the active constraints, tinted by what holds
+/// L.
+fn cell(r: &StateRecord) -> Cell {
+    let Some(v) = Solved::of(r) else {
+        return Cell::text(vec![r.status.to_string()], None);
     };
-    ctx.plot(&p.name, &plot)
+    let o = v.observed;
+    let mut lines = vec![
+        format!("E = {:.4}", v.energy),
+        format!(
+            "{} ({})",
+            r.phase.map(|p| p.to_string()).unwrap_or_default(),
+            r.branch.map(|b| b.to_string()).unwrap_or_default()
+        ),
+    ];
+    lines.extend(o.spacing.map(|l| format!("L = {l:.4}")));
+    lines.extend(o.de_dl.map(|f| format!("dE/dL = {f:.4}")));
+    let active = active_list(r);
+    lines.extend(active.iter().take(LISTED_ACTIVE).cloned());
+    if active.len() > LISTED_ACTIVE {
+        lines.push(format!("+ {} more", active.len() - LISTED_ACTIVE));
+    }
+    if active.is_empty() {
+        lines.push("no constraint active".into());
+    }
+    let held = |role: Role| r.active.iter().any(|a| a.role == Some(role));
+    let tint = match (r.phase, held(Role::HardSphere), held(Role::PinnedSpacing)) {
+        (Some(Phase::Enveloped), _, _) => Some(TINT_ENVELOPED),
+        (_, true, _) => Some(TINT_CONTACT),
+        (_, _, true) => Some(TINT_PINNED),
+        _ => None,
+    };
+    Cell::text(lines, tint)
+}
+
+/// The distinct values of `f` over `recs`, ascending.
+fn distinct(recs: &[&StateRecord], f: impl Fn(&StateRecord) -> Option<f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = recs.iter().filter_map(|r| f(r)).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+mod interaction;
+pub use interaction::interaction;
+mod bound;
+pub use bound::bound;
+
+/// Half-width of the tangent drawn at the hard core, in R.
+const TANGENT_HALF_WIDTH: f64 = 0.12;
+
+/// The short line of slope `slope` through (x, y), over ±[`TANGENT_HALF_WIDTH`] clipped to
+/// x ≥ `x` where `x` is the bound (the curve exists only on its right).
+fn tangent(x: f64, y: f64, slope: f64) -> Vec<(f64, f64)> {
+    let w = TANGENT_HALF_WIDTH;
+    vec![(x, y), (x + 2.0 * w, y + slope * 2.0 * w)]
+}
+
+/// The vertical reference line of the hard core at L = 2R over `span` (y).
+fn hard_core(span: (f64, f64)) -> Series {
+    let pts = vec![(CONTACT, span.0), (CONTACT, span.1)];
+    Series::new(Style::Reference, "hard core L = 2R", pts)
+}
+
+/// A plot of `series` with the panel's labels or these.
+fn plot(
+    p: &PanelConfig,
+    x: &str,
+    y: &str,
+    series: Vec<Series>,
+    y_range: Option<(f64, f64)>,
+) -> Plot {
+    Plot {
+        x_label: p.x_label(x),
+        y_label: p.y_label(y),
+        series,
+        y_range,
+        ..Plot::default()
+    }
 }

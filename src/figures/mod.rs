@@ -196,13 +196,14 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
 /// constraints, interactions, convergence, phases, comparisons and tension.
 fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
     match kind {
-        Panel::ConstraintTable { sweeps } => constraints::table(ctx, n, sweeps),
+        Panel::ConstraintTable { sweeps, u } => constraints::table(ctx, n, sweeps, u),
         Panel::Interaction {
+            sweep,
+            free,
             rho,
-            u,
-            spacing,
-            points,
-        } => constraints::interaction(ctx, n, rho, *u, spacing, *points),
+            l_max,
+        } => constraints::interaction(ctx, n, (sweep, free), *rho, *l_max),
+        Panel::Bound { sweep, rho } => constraints::bound(ctx, n, sweep, rho),
         Panel::Convergence {
             u,
             points,

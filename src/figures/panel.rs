@@ -167,16 +167,32 @@ pub enum Panel {
         #[serde(default)]
         rho: Option<f64>,
     },
-    /// Tube optima of several sweeps (spacing free, pinned, without the bound) side by side,
-    /// with their active constraints and multipliers: a table.
-    ConstraintTable { sweeps: Vec<String> },
-    /// E_tube(L) with L pinned, continued in L, at one u.
+    /// Tube optima of several sweeps (spacing free, pinned) side by side at the u listed
+    /// (default: every u of the first), with their active constraints and multipliers: a
+    /// table, and the same as a picture.
+    ConstraintTable {
+        sweeps: Vec<String>,
+        #[serde(default)]
+        u: Option<Vec<f64>>,
+    },
+    /// The interaction at one ρ: E_tube(L) − E_tube(L*) of a sweep over `pin_spacing`, one
+    /// curve per u, every L its equilibrium (jumps as breaks, enveloped stretches dashed,
+    /// metastable states as markers), with the free optimum L* of the sweep `free`, the hard
+    /// core and the tangent of slope dE/dL at L = 2R.
     Interaction {
-        rho: Vec<f64>,
-        u: f64,
-        spacing: Values,
-        #[serde(default = "default_points")]
-        points: usize,
+        sweep: String,
+        free: String,
+        rho: f64,
+        /// The largest L drawn (default: all of the sweep's).
+        #[serde(default)]
+        l_max: Option<f64>,
+    },
+    /// The free optimum against u (sweep `sweep`, spacing free): L* and the hard core's
+    /// multiplier dE/dL (0 where L is free) per ρ, with the u where L leaves 2R.
+    Bound {
+        sweep: String,
+        #[serde(default)]
+        rho: Option<Vec<f64>>,
     },
     /// The wrapping phase diagram over (log ρ, u): the single sweep's states by class, the
     /// lines between classes with brackets, the tube's L leaving 2R, ΔE contours.
@@ -273,10 +289,6 @@ pub enum Panel {
 
 fn along_u() -> Axis {
     Axis::U
-}
-
-fn default_points() -> usize {
-    crate::config::GridConfig::default().points
 }
 
 /// A panel: its file name, its caption (for the figure's README), optional axis labels in
@@ -454,7 +466,24 @@ impl Panel {
                 .map_or(vec![None], |r| r.into_iter().map(Some).collect())
         };
         match self {
-            Panel::Potential | Panel::Interaction { .. } | Panel::Convergence { .. } => Ok(()),
+            Panel::Potential | Panel::Convergence { .. } => Ok(()),
+            Panel::Interaction {
+                sweep: s,
+                free,
+                rho,
+                ..
+            } => {
+                is_scene(study, "sweep", s, SceneKind::Tube)?;
+                is_scene(study, "free", free, SceneKind::Tube)?;
+                has_rhos(study, "sweep", s, &[Some(*rho)], &[])?;
+                has_rhos(study, "free", free, &[Some(*rho)], &[])?;
+                let told = sweep(study, "sweep", s)?.config.told_apart();
+                varies("sweep", &format!("sweep `{s}`"), &told, Axis::PinSpacing)
+            }
+            Panel::Bound { sweep: s, rho } => {
+                is_scene(study, "sweep", s, SceneKind::Tube)?;
+                has_rhos(study, "sweep", s, &opt(rho), &[])
+            }
             Panel::Curves {
                 sweep: s, rho, x, ..
             } => {
@@ -505,7 +534,7 @@ impl Panel {
                 check_chains(study, chains, *rho, u)
             }
             Panel::ChainSpacings { chains, u, rho } => check_chains(study, chains, *rho, u),
-            Panel::ConstraintTable { sweeps } => sweeps.iter().try_for_each(|s| {
+            Panel::ConstraintTable { sweeps, .. } => sweeps.iter().try_for_each(|s| {
                 is_scene(study, "sweeps", s, SceneKind::Tube)?;
                 by_rho_u(study, "sweeps", s)
             }),
@@ -751,9 +780,18 @@ fn check_chains(
     rho: Option<f64>,
     u: &[f64],
 ) -> Result<(), Refusal> {
+    // (A chain sweep may vary n besides ρ and u: the panels read n from each state.)
     for c in chains {
         is_scene(study, "chains", c, SceneKind::Chain)?;
-        has_states(study, "chains", c, &[rho], u)?;
+        let told = sweep(study, "chains", c)?.config.told_apart();
+        let other = told
+            .iter()
+            .find(|a| !matches!(a, Axis::Rho | Axis::U | Axis::Particles));
+        if let Some(a) = other {
+            let why = format!("sweep `{c}` varies {} besides ρ, u and particles", a.key());
+            return Err(refuse("chains", why));
+        }
+        has_rhos(study, "chains", c, &[rho], u)?;
     }
     Ok(())
 }
@@ -773,10 +811,11 @@ impl Quantity {
             Quantity::Spacing => o
                 .spacing
                 .or_else(|| o.chain.as_ref()?.spacings.first().copied()),
-            Quantity::Force => o.contact_force,
+            Quantity::Force => o.de_dl,
             Quantity::EnergyPerParticle => Some(o.chain.as_ref()?.energy_per_particle),
-            Quantity::Multiplier => Some(o.contact_force.unwrap_or(0.0))
-                .filter(|_| o.spacing.is_some() || o.chain.is_some()),
+            Quantity::Multiplier => {
+                Some(o.de_dl.unwrap_or(0.0)).filter(|_| o.spacing.is_some() || o.chain.is_some())
+            }
         }
     }
 

@@ -120,7 +120,7 @@ impl Legend {
                 .map(|p| chart.backend_coord(p))
                 .collect();
             n += px.iter().filter(|&&p| inside(p)).count();
-            if s.style != Style::Markers {
+            if !matches!(s.style, Style::Markers | Style::Ring) {
                 for w in px.windows(2) {
                     let (a, b) = (w[0], w[1]);
                     n += (1..SUBDIVIDE)
@@ -264,8 +264,13 @@ impl Legend {
                     .map_err(err)?;
                 }
             }
-            Style::Markers => {}
+            Style::Markers | Style::Ring => {}
             _ => area.draw(&PathElement::new(sample, stroke)).map_err(err)?,
+        }
+        if s.style == Style::Ring {
+            let r = (self.size / 2.5) as i32;
+            area.draw(&Circle::new(((sx0 + sx1) / 2, mid), r, stroke))
+                .map_err(err)?;
         }
         if matches!(s.style, Style::LineMarkers | Style::Markers) {
             let r = (self.size / 5.0) as i32;

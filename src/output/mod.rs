@@ -4,6 +4,7 @@
 mod legend;
 pub mod plot;
 mod rich;
+pub mod table;
 pub mod text;
 pub mod view3d;
 

@@ -50,6 +50,9 @@ pub enum Style {
     Reference,
     /// A dashed line in the series' colour (a second branch of the same curve).
     Dashed,
+    /// Open rings, larger than the markers: distinguished points (an optimum) drawn over
+    /// a curve's markers without hiding them.
+    Ring,
 }
 
 /// One series of points.
@@ -150,6 +153,9 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
     RGBColor(240, 228, 66),
 ];
+
+/// Radius of a ring (an open marker around a point), in points: twice a marker's.
+pub(crate) const RING_PT: f64 = 3.2;
 
 /// Fraction of the data range added on each side.
 const PAD: f64 = 0.04;
@@ -502,11 +508,18 @@ where
                 .draw_series(LineSeries::new(pts.clone(), line))
                 .map_err(draw_err)?;
         }
-        Style::Markers => {}
+        Style::Markers | Style::Ring => {}
     }
     if matches!(s.style, Style::LineMarkers | Style::Markers) {
         let r = px(1.6) as i32;
         let marks = pts.iter().map(|&p| Circle::new(p, r, color.filled()));
+        chart.draw_series(marks).map_err(draw_err)?;
+    }
+    if s.style == Style::Ring {
+        let ring = color.stroke_width(px(1.0) as u32);
+        let marks = pts
+            .iter()
+            .map(|&p| Circle::new(p, px(RING_PT) as i32, ring));
         chart.draw_series(marks).map_err(draw_err)?;
     }
     draw_errors(chart, s, color)

@@ -93,12 +93,8 @@ fn solution(w: &mut String, r: &StateRecord, v: &Values) {
         let _ = writeln!(w, "neck       r = {n:.4}");
     }
     if let Some(l) = o.spacing {
-        let b = o
-            .branch
-            .map(|b| format!(" ({} branch)", b.name()))
-            .unwrap_or_default();
-        let _ = writeln!(w, "spacing    L = {l:.6}{b}");
-        if let Some(f) = o.contact_force {
+        let _ = writeln!(w, "spacing    L = {l:.6}");
+        if let Some(f) = o.de_dl {
             let why = held_because(&r.active, l);
             let _ = writeln!(w, "held L     dE/dL = {f:.6} ({why})");
         }
@@ -106,7 +102,7 @@ fn solution(w: &mut String, r: &StateRecord, v: &Values) {
     if let Some(c) = &o.chain {
         let _ = writeln!(w, "E/n        {:.6}", c.energy_per_particle);
         for (k, l) in c.spacings.iter().enumerate() {
-            let held = c.contact_forces[k]
+            let held = c.de_dl[k]
                 .map(|f| format!(", held: dE/dL = {f:.6} ({})", held_because(&r.active, *l)))
                 .unwrap_or_default();
             let _ = writeln!(w, "spacing    L_{} = {l:.6}{held}", k + 1);
@@ -140,9 +136,10 @@ fn held_because(active: &[Active], l: f64) -> String {
         .and_then(|a| a.role)
     {
         Some(Role::HardSphere) => format!("on the hard-core bound L = {l}: the contact force"),
-        Some(Role::SpacingFloor) => format!("on the spacing floor L = {l}"),
         Some(Role::PinnedSpacing) => format!("pinned at L = {l}"),
-        _ => "held".into(),
+        // (Held with no active bound: the enveloped state at a pinned L, solved by no
+        // problem.)
+        _ => format!("pinned at L = {l}, enveloped"),
     }
 }
 
@@ -171,7 +168,7 @@ fn physical(w: &mut String, r: &StateRecord, v: &Values, u: &Units) {
     if let Some(l) = v.observed.spacing {
         let _ = writeln!(w, "L          {:.4} nm", u.length_nm(l));
     }
-    if let Some(f) = v.observed.contact_force {
+    if let Some(f) = v.observed.de_dl {
         let _ = writeln!(w, "dE/dL      {:.6} k_BT/nm", u.force_kt_nm(f));
     }
 }

@@ -19,14 +19,19 @@ use super::roles::Problem;
 use super::shape::Shape;
 use super::spacing::{Spacing, contact};
 use super::tube::start_profile;
-use super::{Fallback, Fit, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep};
+use super::{
+    Fallback, Fit, Held, Model, PinnedEnvelope, Scene, SceneError, SpacingVar, Spec, Start, State,
+    Sweep,
+};
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, DEFAULT_OUTER_RADIUS, MIN_POINTS_SINGLE};
 use crate::mesh::Mapping;
 use crate::nlp::{LocalTerm, Scalar};
+use crate::observe::ChainRecord;
 use crate::observe::{Observed, observe};
 use crate::physics::{Particle, Repulsion};
 use crate::sqp::Solution;
-use serde::{Deserialize, Serialize};
+use num_dual::Dual64;
+use serde::Serialize;
 use std::f64::consts::PI;
 
 /// Most particles a chain may hold: every spacing is a local variable of every node, and a
@@ -79,7 +84,7 @@ impl ChainOptions {
             particles,
             outer_radius: DEFAULT_OUTER_RADIUS,
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
-            spacing: Spacing::Free { hard_sphere: true },
+            spacing: Spacing::Free,
             sigma: 0.0,
             particle: Particle::SPHERE,
             repulsion: None,
@@ -92,23 +97,6 @@ impl Spec<ChainOptions> {
     pub fn new(rho: f64, u: f64, particles: usize, points: usize) -> Self {
         Spec::with_options(rho, u, points, ChainOptions::new(particles))
     }
-}
-
-/// What a chain state adds to a record.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct ChainRecord {
-    pub particles: usize,
-    /// E_np / n.
-    pub energy_per_particle: f64,
-    /// L_1 … L_(n−1).
-    pub spacings: Vec<f64>,
-    /// dE/dL_k where L_k is held (on a bound, or pinned), else None.
-    pub contact_forces: Vec<Option<f64>>,
-    /// Each particle's wrapped fraction.
-    pub wrapped_fractions: Vec<f64>,
-    /// Narrowest radius between neighbours, then of the exit neck.
-    pub necks: Vec<f64>,
-    pub centres: Vec<f64>,
 }
 
 fn last_centre(spacings: &[f64], particle: Particle) -> f64 {
@@ -282,6 +270,31 @@ impl Scene for Chain {
         o.spacing.fits_shells(shell)
     }
 
+    /// The chain's repulsion at the pinned L (every pair in range), and its derivative in
+    /// the first spacing L_1 (the pairs across it).
+    fn pinned_envelope(o: &ChainOptions) -> Option<PinnedEnvelope> {
+        let Spacing::Pinned(l) = o.spacing else {
+            return None;
+        };
+        let touch = contact(o.particle);
+        let (repulsion, de_dl) =
+            repulsive_pairs(o, o.particles - 1).map_or((0.0, 0.0), |(rep, pairs)| {
+                let pair = |&(i, j): &(usize, usize)| {
+                    let v = rep.energy(Dual64::from((j - i) as f64 * l - touch).derivative());
+                    (v.re, if i == 0 { v.eps } else { 0.0 })
+                };
+                pairs
+                    .iter()
+                    .map(pair)
+                    .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+            });
+        Some(PinnedEnvelope {
+            spacing: l,
+            repulsion,
+            de_dl,
+        })
+    }
+
     /// (A config's validation guarantees the number of particles.)
     fn options(cfg: &Config) -> ChainOptions {
         let mut o = ChainOptions::new(cfg.scene.particles().unwrap_or(2));
@@ -442,11 +455,16 @@ impl Scene for Chain {
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
+        let held = state.spacing_holds();
         let record = ChainRecord {
             particles: m.spec.options.particles,
             energy_per_particle: obs.energy / m.spec.options.particles as f64,
             spacings: state.spacings(),
-            contact_forces: state.spacing_forces(),
+            de_dl: held.iter().map(|h| h.map(|h| h.de_dl)).collect(),
+            contact_forces: held
+                .iter()
+                .map(|h| h.and_then(Held::contact_force))
+                .collect(),
             wrapped_fractions: obs.wrapped_fraction.clone(),
             necks: necks.clone(),
             centres,

@@ -119,7 +119,7 @@ impl TracePoint {
             energy: st.solution.objective,
             wrapped_fraction: o.wrapped_fraction,
             neck_radius: o.neck_radius,
-            spacing_held: st.spacing_forces().iter().any(Option::is_some),
+            spacing_held: st.spacing_holds().iter().any(Option::is_some),
             tight_neck: st.tight_neck(),
         }
     }

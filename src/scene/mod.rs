@@ -180,6 +180,11 @@ pub trait Scene: Sized + Send + Sync + 'static {
     fn fits_shells(_options: &Self::Options, _shell: f64) -> bool {
         true
     }
+    /// The enveloped state's spacing where the scene pins it (None where L is free: the
+    /// enveloped particles then part, and nothing depends on L).
+    fn pinned_envelope(_options: &Self::Options) -> Option<PinnedEnvelope> {
+        None
+    }
     /// The problem of `spec` on `grid`.
     fn build(spec: &Spec<Self::Options>, grid: &Self::Grid) -> Model<Self>;
     /// The problem on a grid fitted to `solution`, the solution interpolated onto it, and a
@@ -297,6 +302,32 @@ pub struct State<S: Scene> {
     pub branch_end: Option<BranchEnd>,
 }
 
+/// A held spacing: dE/dL, and whether the hard core holds it (the particles touch, and
+/// dE/dL is their contact force) rather than a pin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held {
+    pub de_dl: f64,
+    pub at_contact: bool,
+}
+
+impl Held {
+    /// dE/dL where the hard core holds the spacing (the force between touching particles).
+    pub fn contact_force(self) -> Option<f64> {
+        self.at_contact.then_some(self.de_dl)
+    }
+}
+
+/// The enveloped state at a pinned spacing: the shells sit at L, joined by necks of
+/// vanishing radius that cost nothing, so only the particles' repulsion depends on L.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PinnedEnvelope {
+    pub spacing: f64,
+    /// The repulsion between the particles at L (0 without one), in the scene's energy.
+    pub repulsion: f64,
+    /// dE/dL: the repulsion's derivative (0 without one).
+    pub de_dl: f64,
+}
+
 /// Whether a state answers the question.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Verdict {
@@ -374,15 +405,19 @@ impl<S: Scene> State<S> {
         self.model.spacing_values(&self.solution.x)
     }
 
-    /// dE/dL_k where L_k is held (pinned, or on an active bound), else None.
-    pub fn spacing_forces(&self) -> Vec<Option<f64>> {
+    /// How each spacing L_k is held: dE/dL_k where it is (pinned, or on an active bound),
+    /// and whether by the hard core; None where L_k is free.
+    pub fn spacing_holds(&self) -> Vec<Option<Held>> {
         self.model
             .spacings
             .iter()
             .map(|s| {
                 let at = ConstraintRef::Bound { var: s.var };
-                let held = self.solution.active.iter().any(|a| a.at == at);
-                held.then(|| self.solution.bound_multipliers[s.var] / s.factor)
+                let held = self.solution.active.iter().find(|a| a.at == at)?;
+                Some(Held {
+                    de_dl: self.solution.bound_multipliers[s.var] / s.factor,
+                    at_contact: self.model.roles.of(held) == Some(Role::HardSphere),
+                })
             })
             .collect()
     }

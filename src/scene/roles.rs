@@ -28,8 +28,6 @@ pub enum Role {
     ChartLength,
     /// Hard-core particles: L ≥ 2a (2R for spheres).
     HardSphere,
-    /// Without the hard-sphere bound, L ≥ R (centres stay apart).
-    SpacingFloor,
     /// A spacing held at a given value.
     PinnedSpacing,
 }
@@ -47,7 +45,6 @@ impl Role {
             Role::FoldBack => "fold_back",
             Role::ChartLength => "chart_length",
             Role::HardSphere => "hard_sphere",
-            Role::SpacingFloor => "spacing_floor",
             Role::PinnedSpacing => "pinned_spacing",
         }
     }
@@ -61,10 +58,7 @@ impl Role {
 
     /// Bounds on a particle spacing: their multipliers are forces dE/dL.
     pub fn is_spacing(self) -> bool {
-        matches!(
-            self,
-            Role::HardSphere | Role::SpacingFloor | Role::PinnedSpacing
-        )
+        matches!(self, Role::HardSphere | Role::PinnedSpacing)
     }
 }
 

@@ -1,5 +1,5 @@
 //! How the spacings L of the particles in a tube or chain are held: free with the
-//! hard-core bound L ≥ 2a (2R for spheres), free down to L = a without it, or pinned.
+//! hard-core bound L ≥ 2a (2R for spheres), or pinned.
 
 use super::roles::Role;
 use crate::config::Config;
@@ -10,8 +10,8 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Spacing {
-    /// L free, with the hard core L ≥ 2a if `hard_sphere` (else L ≥ a; a = R for spheres).
-    Free { hard_sphere: bool },
+    /// L free, with the hard core L ≥ 2a (a = R for spheres).
+    Free,
     /// L fixed.
     Pinned(f64),
 }
@@ -21,12 +21,12 @@ impl Spacing {
     /// the shells' diameter would make them overlap.
     pub fn fits_shells(self, shell: f64) -> bool {
         match self {
-            Spacing::Free { .. } => true,
+            Spacing::Free => true,
             Spacing::Pinned(l) => l >= 2.0 * shell,
         }
     }
 
-    /// The condition in words, for tables: `L ≥ 2R`, `L ≥ R`, `L = 2.2R`.
+    /// The condition in words, for tables: `L ≥ 2R`, `L = 2.2R`.
     pub fn condition(self, particle: Particle) -> String {
         let times_r = |v: f64| {
             if v == 1.0 {
@@ -36,8 +36,7 @@ impl Spacing {
             }
         };
         match self {
-            Spacing::Free { hard_sphere: true } => format!("L ≥ {}", times_r(contact(particle))),
-            Spacing::Free { hard_sphere: false } => format!("L ≥ {}", times_r(floor(particle))),
+            Spacing::Free => format!("L ≥ {}", times_r(contact(particle))),
             Spacing::Pinned(l) => format!("L = {}", times_r(l)),
         }
     }
@@ -54,38 +53,23 @@ pub fn contact(particle: Particle) -> f64 {
     CONTACT * particle.half_length()
 }
 
-/// The smallest spacing without the hard-core bound, L = a (R for spheres): centres stay
-/// apart.
-pub fn floor(particle: Particle) -> f64 {
-    particle.half_length()
-}
-
 impl Spacing {
-    /// How a config holds the spacings: pinned, or free with or without the hard-sphere
-    /// bound.
+    /// How a config holds the spacings (pinned at its first value, or free).
     pub fn of(cfg: &Config) -> Self {
-        match cfg.scene.pin_spacing {
-            Some(l) => Spacing::Pinned(l),
-            None => Spacing::Free {
-                hard_sphere: cfg.scene.hard_sphere,
-            },
+        match &cfg.scene.pin_spacing {
+            Some(l) => Spacing::Pinned(l.first()),
+            None => Spacing::Free,
         }
     }
 
     /// Bounds on L for `particle`, the role of a bound and the name it is reported under.
     pub fn bounds(&self, particle: Particle) -> (f64, f64, Role, &'static str) {
         match *self {
-            Spacing::Free { hard_sphere: true } => (
+            Spacing::Free => (
                 contact(particle),
                 f64::INFINITY,
                 Role::HardSphere,
                 "hard_sphere",
-            ),
-            Spacing::Free { hard_sphere: false } => (
-                floor(particle),
-                f64::INFINITY,
-                Role::SpacingFloor,
-                "spacing_floor",
             ),
             Spacing::Pinned(l) => (l, l, Role::PinnedSpacing, "pinned_spacing"),
         }
@@ -102,7 +86,7 @@ impl Spacing {
         let (touch, deep) = (contact(particle), contact(particle) + DEEP_START_GAP);
         match *self {
             Spacing::Pinned(l) => vec![(l, "start at the pinned spacing".into())],
-            Spacing::Free { .. } => vec![
+            Spacing::Free => vec![
                 (touch, format!("shallow start, L = {touch}R")),
                 (deep, format!("deep start, L = {deep}R")),
             ],

@@ -758,7 +758,7 @@ pub fn scene<S: Scene>(
     let span = Span::default();
     let (_, f) = branch::<S>(spec, settings, span)?;
     t.u_fold_scene = fold(&f);
-    let free = |st: &State<S>| st.spacing_forces().iter().all(Option::is_none);
+    let free = |st: &State<S>| st.spacing_holds().iter().all(Option::is_none);
     let on = Branch::of(&f);
     let any = |_: &State<S>| true;
     t.u_leaves_contact = match crossing(&f.trace, |p| !p.spacing_held) {

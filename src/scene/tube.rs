@@ -14,14 +14,16 @@ use super::curve::{
 use super::roles::{Problem, Role};
 use super::spacing::{Spacing, contact};
 use super::{
-    BranchKind, Fallback, Model, Scene, SceneError, SpacingVar, Spec, Start, State, Sweep,
+    BranchKind, Fallback, Held, Model, PinnedEnvelope, Scene, SceneError, SpacingVar, Spec, Start,
+    State, Sweep,
 };
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
 use crate::observe::{DensitySample, Observed, wrapped_fraction};
 use crate::physics::{Particle, Repulsion};
-use serde::{Deserialize, Serialize};
+use num_dual::Dual64;
+use serde::Serialize;
 use std::sync::Arc;
 
 /// The tube.
@@ -51,7 +53,7 @@ impl Default for TubeOptions {
     fn default() -> Self {
         Self {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
-            spacing: Spacing::Free { hard_sphere: true },
+            spacing: Spacing::Free,
             sigma: 0.0,
             particle: Particle::SPHERE,
             repulsion: None,
@@ -134,23 +136,53 @@ fn at_height(s: f64) -> f64 {
     (-s).acos()
 }
 
-/// A start closing the period at L/2 = `half`: the tangent surface-and-neck profile when
-/// one reaches that far (L/2 up to ≈ 1.2 for a sphere), else the surface up to z_c = 0.8a
-/// joined in value to the catenoid with its neck at L/2 (a wider spacing than any tangent
-/// neck reaches).
-pub fn start_profile(half: f64, particle: Particle) -> Box<dyn Fn(f64) -> f64> {
-    let family = |s: f64| surface_and_neck(at_height(s), particle);
-    let (mut lo, mut hi) = (0.0, TANGENT_FAMILY_PEAK);
-    if family(hi).0 >= half {
-        for _ in 0..BISECTIONS {
-            let mid = 0.5 * (lo + hi);
-            if family(mid).0 < half {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+/// A start's half-period profile r(z).
+type Profile = Box<dyn Fn(f64) -> f64>;
+
+/// Where the tangent family's deep side ends, as a fraction of a: its neck is then
+/// 1 − 0.999² ≈ 0.002R for a sphere, below every membrane thickness modelled (the start is
+/// clamped onto the thickness), its L/2 within 0.7% of a.
+const DEEPEST_CONTACT: f64 = 0.999;
+
+/// The contact height s (a fraction of a) in [lo, hi] at which the tangent family closes
+/// the period at L/2 = `half`, by bisection (L/2 rising in s on the family's shallow side,
+/// falling on its deep side); None where `half` lies outside the family's L/2 over [lo, hi].
+fn tangent_contact(half: f64, lo: f64, hi: f64, particle: Particle) -> Option<f64> {
+    let reach = |s: f64| surface_and_neck(at_height(s), particle).0;
+    let (a, b) = (reach(lo), reach(hi));
+    if half < a.min(b) || half > a.max(b) {
+        return None;
+    }
+    let rising = b > a;
+    let (mut lo, mut hi) = (lo, hi);
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        match (reach(mid) < half) == rising {
+            true => lo = mid,
+            false => hi = mid,
         }
-        let (_, r) = family(0.5 * (lo + hi));
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// A start closing the period at L/2 = `half` on the tangent family's deep side: the
+/// surface up to the higher contact whose tangent catenoid neck closes there (a sphere at
+/// L = 2.05R: contact at 0.995R, neck 0.01R). The pinned spacings near contact have a deep
+/// branch besides the shallow one (model.md, "Two tube branches"), which only this start
+/// reaches; None beyond the family's peak (L/2 ≈ 1.2 for a sphere) or below its deep end.
+pub fn deep_start_profile(half: f64, particle: Particle) -> Option<Profile> {
+    let s = tangent_contact(half, TANGENT_FAMILY_PEAK, DEEPEST_CONTACT, particle)?;
+    let (_, r) = surface_and_neck(at_height(s), particle);
+    Some(Box::new(r))
+}
+
+/// A start closing the period at L/2 = `half`: the tangent surface-and-neck profile on the
+/// family's shallow side when one reaches that far (L/2 up to ≈ 1.2 for a sphere), else the
+/// surface up to z_c = 0.8a joined in value to the catenoid with its neck at L/2 (a wider
+/// spacing than any tangent neck reaches).
+pub fn start_profile(half: f64, particle: Particle) -> Profile {
+    if let Some(s) = tangent_contact(half, 0.0, TANGENT_FAMILY_PEAK, particle) {
+        let (_, r) = surface_and_neck(at_height(s), particle);
         return Box::new(r);
     }
     // The surface up to z_c, then a cubic Hermite arc leaving it tangentially and arriving
@@ -192,37 +224,12 @@ pub fn repeat_periods(profile: &[(f64, f64)], l: f64, periods: usize) -> Vec<(f6
         .collect()
 }
 
-/// Which family of states a tube state belongs to (model.md, "Two tube branches").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Branch {
-    /// Near contact (L = 2R for spheres): particles touching or nearly.
-    Shallow,
-    /// Deeply wrapped, L ≈ 2.3–2.4R for spheres (necks between the particles).
-    Deep,
-}
-
-/// Spacings less than this beyond contact (L = 2.15R for spheres) are the shallow branch.
-pub const BRANCH_GAP: f64 = 0.15;
-
-impl Branch {
-    /// Its name in tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Branch::Shallow => "shallow",
-            Branch::Deep => "deep",
-        }
-    }
-
-    /// The branch of a spacing for particles touching at `contact`.
-    pub fn of(spacing: f64, contact: f64) -> Self {
-        if spacing < contact + BRANCH_GAP {
-            Branch::Shallow
-        } else {
-            Branch::Deep
-        }
-    }
-}
+/// From this wrapped fraction on a tube state is deeply wrapped, below it shallow (model.md,
+/// "Two tube branches", told apart by shape: at a pinned L both have the same spacing).
+/// Measured at u = 3: where the two coexist at one pinned L the shallow state has
+/// x ≤ 0.802 (ρ = 0.01, L = 2.2R) and the deep one x ≥ 0.893 (ρ = 0.01, L = 2.5R); the one
+/// state at ρ = 0.1 stays at x ≤ 0.824 for every L.
+pub const TUBE_DEEP_FRACTION: f64 = 0.85;
 
 /// The pair repulsion per particle of the periodic row, in the half period hl = L/2.
 #[derive(Clone)]
@@ -331,6 +338,27 @@ impl Scene for Tube {
         o.spacing.fits_shells(shell)
     }
 
+    /// Per particle: the row's repulsion at the pinned L and its derivative.
+    fn pinned_envelope(o: &TubeOptions) -> Option<PinnedEnvelope> {
+        let Spacing::Pinned(l) = o.spacing else {
+            return None;
+        };
+        let touch = contact(o.particle);
+        let (repulsion, de_dl) = o.repulsion.map_or((0.0, 0.0), |rep| {
+            let e = rep.per_particle(
+                Dual64::from(l).derivative(),
+                rep.neighbours(l, touch),
+                touch,
+            );
+            (e.re, e.eps)
+        });
+        Some(PinnedEnvelope {
+            spacing: l,
+            repulsion,
+            de_dl,
+        })
+    }
+
     fn options(cfg: &Config) -> TubeOptions {
         TubeOptions {
             membrane_thickness: cfg.model.membrane_thickness(),
@@ -399,24 +427,31 @@ impl Scene for Tube {
         Model::new(spec, &(), prob, vec![piece], energy, spacings)
     }
 
-    /// A touching state (L = 2a) and a deeply wrapped one (L ≈ 2a + 0.35R), or the pinned L.
+    /// A touching state (L = 2a) and a deeply wrapped one (L ≈ 2a + 0.35R); at a pinned L
+    /// a shallow and, where the tangent family reaches L/2 on its deep side, a deep one.
     fn cold_starts(spec: &TubeSpec) -> Vec<Result<Start<Tube>, SceneError>> {
         let p = spec.options.particle;
-        let starts = spec.options.spacing.starts(p);
-        starts
+        let mut profiles: Vec<(f64, String, Profile)> = (spec.options.spacing)
+            .starts(p)
             .into_iter()
-            .map(|(l, label)| {
-                let model = Tube::build(spec, &());
-                let half = 0.5 * l;
-                let x0 = initial(&model, half, start_profile(half, p));
-                Ok(Start {
-                    label,
-                    model,
-                    x0,
-                    multipliers: None,
-                })
+            .map(|(l, label)| (l, label, start_profile(0.5 * l, p)))
+            .collect();
+        if let Spacing::Pinned(l) = spec.options.spacing {
+            let deep = deep_start_profile(0.5 * l, p);
+            let label = "deeply wrapped start at the pinned spacing";
+            profiles.extend(deep.map(|r| (l, label.to_string(), r)));
+        }
+        let start = |(l, label, r): (f64, String, Profile)| {
+            let model = Tube::build(spec, &());
+            let x0 = initial(&model, 0.5 * l, r);
+            Ok(Start {
+                label,
+                model,
+                x0,
+                multipliers: None,
             })
-            .collect()
+        };
+        profiles.into_iter().map(start).collect()
     }
 
     fn same_grid(prev: &TubeSpec, next: &TubeSpec) -> bool {
@@ -437,11 +472,12 @@ impl Scene for Tube {
         })
     }
 
-    /// The spacing's branch (shallow or deep); a tight neck is its own.
+    /// Shallow or deep by the wrapped fraction ([`TUBE_DEEP_FRACTION`]), not by L (a
+    /// pinned L holds both); a tight neck is its own.
     fn branch(state: &TubeState, observed: &Observed) -> BranchKind {
-        match (state.tight_neck(), observed.branch) {
+        match (state.tight_neck(), observed.wrapped_fraction) {
             (true, _) => BranchKind::TightNeck,
-            (false, Some(Branch::Shallow)) => BranchKind::Shallow,
+            (false, x) if x < TUBE_DEEP_FRACTION => BranchKind::Shallow,
             _ => BranchKind::Deep,
         }
     }
@@ -449,7 +485,7 @@ impl Scene for Tube {
     fn observe(state: &TubeState) -> Observed {
         let (x, m) = (&state.solution.x, &state.model);
         let pc = &m.pieces[0];
-        let l = state.spacings()[0];
+        let (l, held) = (state.spacings()[0], state.spacing_holds()[0]);
         let (mut be, mut ad, mut te) = (0.0, 0.0, 0.0);
         let (mut half, mut dens) = (Vec::new(), Vec::new());
         for i in 0..=pc.n() {
@@ -486,8 +522,8 @@ impl Scene for Tube {
             neck_radius: half.last().map(|p| p.0),
             charts: "r(z)".into(),
             spacing: Some(l),
-            contact_force: state.spacing_forces()[0],
-            branch: Some(Branch::of(l, contact(m.spec.options.particle))),
+            de_dl: held.map(|h| h.de_dl),
+            contact_force: held.and_then(Held::contact_force),
             chain: None,
             densities,
         }

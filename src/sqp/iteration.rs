@@ -64,6 +64,17 @@ fn passed_message(stationarity: f64, tol: f64, floor: f64) -> String {
     }
 }
 
+/// The message of a solve stopped on its Newton step: the step (relative to x) and the
+/// predicted decrease below tol, the gradient's residual above it (the gradient of a fine
+/// grid is ill-conditioned: 1e-6 of x in its shortest modes is a residual of order 1).
+fn newton_message(step: f64, stationarity: f64, tol: f64) -> String {
+    format!(
+        "{KKT_PASSED} by the Newton step: its length {step:.1e} (relative to x) and the \
+         predicted decrease are below the tolerance {tol:.0e} (the gradient's residual \
+         {stationarity:.1e})"
+    )
+}
+
 /// Why the iteration stopped.
 pub(crate) struct Stop {
     pub status: Status,
@@ -71,6 +82,8 @@ pub(crate) struct Stop {
     /// Whether the iterate's values are those of its point (not of a point that failed to
     /// evaluate).
     pub evaluated: bool,
+    /// The undamped Newton step taken at the iterate's convergence test (None without one).
+    pub newton_step: Option<f64>,
 }
 
 impl Stop {
@@ -79,6 +92,7 @@ impl Stop {
             status,
             message,
             evaluated: true,
+            newton_step: None,
         }
     }
 
@@ -147,6 +161,7 @@ impl Run<'_> {
                           starting point: start inside the domain where the problem is defined"
                     .into(),
                 evaluated: false,
+                newton_step: None,
             };
         }
         while it.k < self.settings.max_iterations {
@@ -162,6 +177,7 @@ impl Run<'_> {
                 self.settings.max_iterations
             ),
             evaluated: true,
+            newton_step: None,
         }
     }
 
@@ -321,6 +337,13 @@ impl Run<'_> {
         let mut hp = vec![0.0; self.layout.n];
         self.asm.h_mul(m.h, &step.qp.p, &mut hp);
         let decrease = dot(&it.values.ev.g, &step.qp.p).abs() + dot(&step.qp.p, &hp).abs();
+        // (Only an undamped Newton step measures the distance to the solution.)
+        let newton = (!step.elastic && m.cx.delta == 0.0)
+            .then(|| inf_norm(&step.qp.p) / (1.0 + inf_norm(&it.x)));
+        let r = Kkt {
+            newton_step: newton,
+            ..r
+        };
         self.record(it, m, step, r, floor);
         if (r.stationarity.is_nan() || r.stationarity >= DIVERGED) && m.violation <= s.tol.sqrt() {
             // (Far from feasibility diverging multipliers are the infeasibility's sign; the
@@ -336,8 +359,11 @@ impl Run<'_> {
             ));
         }
         let threshold = s.decrease_tol * (1.0 + it.values.ev.f.abs());
+        let short = newton.is_some_and(|p| p <= s.tol);
         let message = if passed {
             passed_message(r.stationarity, s.tol, floor)
+        } else if feasible && short && decrease <= s.tol * (1.0 + it.values.ev.f.abs()) {
+            newton_message(newton.unwrap_or(0.0), r.stationarity, s.tol)
         } else if feasible && !step.elastic && m.cx.delta == 0.0 && decrease <= threshold {
             let floor = self.conditioned_floor(it);
             let at_floor = r.stationarity <= floor;
@@ -358,7 +384,10 @@ impl Run<'_> {
         } else {
             return Test::Continue;
         };
-        Test::Converged(Stop::new(Status::Converged, message))
+        Test::Converged(Stop {
+            newton_step: newton,
+            ..Stop::new(Status::Converged, message)
+        })
     }
 
     /// The KKT part of the convergence test at x with the iterate's QP duals and
@@ -552,5 +581,6 @@ fn evaluable(values: &Values, k: usize) -> ControlFlow<Stop> {
              problem; start closer to a solution"
         ),
         evaluated: false,
+        newton_step: None,
     })
 }

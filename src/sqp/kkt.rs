@@ -79,6 +79,7 @@ pub(crate) fn kkt(
         complementarity: comp,
         stationarity_floor: 0.0,
         tolerance: 0.0,
+        newton_step: None,
     }
 }
 

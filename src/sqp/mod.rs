@@ -263,12 +263,16 @@ impl<'a> Run<'a> {
         // above tolerance: the solve has stopped there.)
         let kkt = evaluated.map(|_| {
             let t = self.kkt_test(&it, &it.lambda);
-            match t.r.stationarity_floor > 0.0 {
+            let r = Kkt {
+                newton_step: stop.newton_step,
+                ..t.r
+            };
+            match r.stationarity_floor > 0.0 {
                 true => Kkt {
                     stationarity_floor: self.conditioned_floor(&it),
-                    ..t.r
+                    ..r
                 },
-                false => t.r,
+                false => r,
             }
         });
         let active = self.active_set(&it.x, &constraints, &it.lambda, &bound_multipliers);

@@ -42,6 +42,11 @@ pub struct Kkt {
     pub stationarity_floor: f64,
     /// The tolerance the residuals were tested against (0 where not tested).
     pub tolerance: f64,
+    /// The last undamped Newton step's length ‖p‖∞ / (1 + ‖x‖∞), where the solve stopped
+    /// on one (None where it did not: a shifted or elastic model, no QP at the last point):
+    /// the stationarity measured in x, resolvable where the gradient is not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub newton_step: Option<f64>,
 }
 
 impl Kkt {
@@ -54,7 +59,8 @@ impl Kkt {
 
     /// The largest residual with the stationarity in units of what the arithmetic
     /// resolves, so that it means the same in every problem: ≤ the tolerance exactly where
-    /// the KKT test passes (stationarity ≤ max(tol, its round-off floor)).
+    /// the KKT test passes (stationarity ≤ max(tol, its round-off floor), or the last
+    /// Newton step ≤ tol).
     pub fn scaled(&self) -> f64 {
         let tol = self.tolerance;
         let resolvable = tol.max(self.stationarity_floor);
@@ -62,6 +68,10 @@ impl Kkt {
             true => self.stationarity * tol / resolvable,
             false => self.stationarity,
         };
+        // (Either certificate of stationarity: the gradient's or the Newton step's.)
+        let stationarity = self
+            .newton_step
+            .map_or(stationarity, |p| stationarity.min(p));
         stationarity.max(self.feasibility).max(self.complementarity)
     }
 }

@@ -4,12 +4,12 @@
 
 use super::record::{Active, StateRecord};
 use crate::config::{Axis, Config, SceneKind, Units};
+use crate::observe::ChainRecord;
 use crate::observe::Observed;
 use crate::output::num;
 use crate::scene::Role;
 use crate::scene::branches::{DEEP_FRACTION, WEAK_FRACTION};
-use crate::scene::chain::ChainRecord;
-use crate::scene::tube::BRANCH_GAP;
+use crate::scene::tube::TUBE_DEEP_FRACTION;
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -255,7 +255,7 @@ fn branch_columns() -> Vec<Column> {
         Column::text(
             "branch",
             &format!(
-                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck), tight_neck, shallow (tube: L < 2a + {BRANCH_GAP}), enveloped"
+                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck; tube: x ≥ {TUBE_DEEP_FRACTION}), tight_neck, shallow (tube: x < {TUBE_DEEP_FRACTION}), enveloped"
             ),
             Box::new(|r| r.branch.map(|b| b.to_string()).unwrap_or_default()),
         ),
@@ -378,7 +378,7 @@ fn tube_columns() -> Vec<Column> {
             "dE_dL",
             "dE/dL where L is held (on its bound, or pinned), else empty",
             Unit::Force,
-            |o| o.contact_force,
+            |o| o.de_dl,
         ),
         obs(
             "neck_radius",
@@ -407,7 +407,7 @@ fn chain_columns(n: usize) -> Vec<Column> {
             format!("dE/dL_{i} where L_{i} is held, else empty"),
             Unit::Force,
             k,
-            |c, k| c.contact_forces.get(k).copied().flatten(),
+            |c, k| c.de_dl.get(k).copied().flatten(),
         ));
     }
     for k in 0..n {

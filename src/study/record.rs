@@ -7,7 +7,9 @@ use crate::config::{Axis, DEFAULT_MEMBRANE_THICKNESS};
 use crate::observe::Observed;
 use crate::physics::{Enveloped, Repulsion, enveloped};
 use crate::scene::branches::Mark;
-use crate::scene::{BranchEnd, BranchKind, Checkpoint, Role, Scene, Spec, State, Verdict};
+use crate::scene::{
+    BranchEnd, BranchKind, Checkpoint, PinnedEnvelope, Role, Scene, Spec, State, Verdict,
+};
 use crate::sqp::{ActiveKind, ConstraintRef, Status};
 use serde::{Deserialize, Serialize};
 
@@ -215,6 +217,9 @@ pub struct StateRecord {
     /// The particles whose energy the state's is (absent: one).
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub particles: usize,
+    /// The pinned spacing L (absent: free).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pin_spacing: Option<f64>,
     pub points: usize,
     pub status: RecordStatus,
     pub message: String,
@@ -294,13 +299,14 @@ impl StateRecord {
             };
         }
         let mut rec = Self::of_state(spec, st, fingerprint);
-        let e_env = n as f64 * env.energy;
+        let string = S::pinned_envelope(&spec.options);
+        let e_env = n as f64 * env.energy + string.map_or(0.0, |s| s.repulsion);
         (rec.branch_end, rec.energy_enveloped) = (st.branch_end, Some(e_env));
         match (ended, rec.energy()) {
-            (Some(end), _) => rec.envelop(&env, n, &end.describe()),
+            (Some(end), _) => rec.envelop(&env, n, string, &end.describe()),
             (None, Some(e)) if e_env < e => {
                 let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
-                rec.envelop(&env, n, &why)
+                rec.envelop(&env, n, string, &why)
             }
             _ => {}
         }
@@ -435,15 +441,18 @@ impl StateRecord {
             return Self::no_envelope::<S>(spec, end, fingerprint);
         }
         let mut rec = Self::failed_at::<S>(spec, String::new(), fingerprint);
-        rec.energy_enveloped = Some(particles as f64 * env.energy);
+        let string = S::pinned_envelope(&spec.options);
+        rec.energy_enveloped =
+            Some(particles as f64 * env.energy + string.map_or(0.0, |s| s.repulsion));
         rec.branch_end = Some(end);
         rec.path = vec![format!("{} (found by the sweep below)", end.describe())];
-        rec.envelop(&env, particles, &end.describe());
+        rec.envelop(&env, particles, string, &end.describe());
         rec
     }
 
-    /// Make this the record of the enveloped state of `n` particles, saying why.
-    fn envelop(&mut self, env: &Enveloped, n: usize, why: &str) {
+    /// Make this the record of the enveloped state of `n` particles, saying why; at a
+    /// pinned spacing (`string`) with its L, its repulsion and dE/dL.
+    fn envelop(&mut self, env: &Enveloped, n: usize, string: Option<PinnedEnvelope>, why: &str) {
         self.status = RecordStatus::Converged;
         self.phase = Some(Phase::Enveloped);
         self.branch = Some(BranchKind::Enveloped);
@@ -451,9 +460,14 @@ impl StateRecord {
             "{why}: enveloped (a closed shell at d* = {:.3e} R, E_env = {} per particle)",
             env.distance, env.energy
         );
+        let mut observed = Observed::enveloped(env, n);
+        if let Some(s) = string {
+            (observed.spacing, observed.de_dl) = (Some(s.spacing), Some(s.de_dl));
+            observed.repulsion = s.repulsion;
+        }
         self.values = Some(Values {
-            energy: n as f64 * env.energy,
-            observed: Observed::enveloped(env, n),
+            energy: n as f64 * env.energy + observed.repulsion,
+            observed,
         });
         (self.kkt, self.kkt_raw, self.kkt_floor) = (None, None, None);
         self.last_iterate = None;
@@ -496,6 +510,7 @@ impl StateRecord {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             repulsion: None,
             particles: 1,
+            pin_spacing: None,
             points: spec.points,
             status,
             message: sol.message.clone(),
@@ -533,6 +548,7 @@ impl StateRecord {
         self.membrane_thickness = S::membrane_thickness(o);
         self.repulsion = S::repulsion(o);
         self.particles = S::particles(o);
+        self.pin_spacing = S::pinned_envelope(o).map(|p| p.spacing);
     }
 
     /// The record of `spec` where no start could be solved.
@@ -557,6 +573,7 @@ impl StateRecord {
             Axis::RepulsionStrength => self.repulsion.map(|r| r.strength),
             Axis::RepulsionRange => self.repulsion.map(|r| r.range),
             Axis::Particles => Some(self.particles as f64),
+            Axis::PinSpacing => self.pin_spacing,
         }
     }
 
@@ -570,6 +587,7 @@ impl StateRecord {
             membrane_thickness: DEFAULT_MEMBRANE_THICKNESS,
             repulsion: None,
             particles: 1,
+            pin_spacing: None,
             points,
             status: RecordStatus::Failed,
             message,

@@ -8,10 +8,10 @@ use super::record::{Active, LastIterate, Phase, RecordStatus, StateRecord};
 use super::shard::Shard;
 use crate::config::{Axis, Config, GridKind, OutputConfig, Study};
 use crate::error::Error;
+use crate::observe::ChainRecord;
 use crate::output::{Csv, num, write_atomic};
 use crate::scene::BranchEnd;
 use crate::scene::BranchKind;
-use crate::scene::chain::ChainRecord;
 use crate::scene::tube::repeat_periods;
 use crate::study::record::BranchState;
 use serde::Serialize;
@@ -61,6 +61,8 @@ struct StateSummary<'a> {
     charts: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     spacing: Option<f64>,
+    #[serde(rename = "dE_dL", skip_serializing_if = "Option::is_none")]
+    de_dl: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     contact_force: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -101,6 +103,7 @@ impl<'a> StateSummary<'a> {
             error: r.error.as_ref(),
             charts: o.map(|o| o.charts.as_str()),
             spacing: o.and_then(|o| o.spacing),
+            de_dl: o.and_then(|o| o.de_dl),
             contact_force: o.and_then(|o| o.contact_force),
             branch: r.branch,
             branches: &r.branches,
