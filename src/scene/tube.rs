@@ -224,12 +224,17 @@ pub fn repeat_periods(profile: &[(f64, f64)], l: f64, periods: usize) -> Vec<(f6
         .collect()
 }
 
-/// From this wrapped fraction on a tube state is deeply wrapped, below it shallow (model.md,
-/// "Two tube branches", told apart by shape: at a pinned L both have the same spacing).
-/// Measured at u = 3: where the two coexist at one pinned L the shallow state has
-/// x ≤ 0.802 (ρ = 0.01, L = 2.2R) and the deep one x ≥ 0.893 (ρ = 0.01, L = 2.5R); the one
-/// state at ρ = 0.1 stays at x ≤ 0.824 for every L.
+/// A tube state wrapped to this fraction or more…
+/// (model.md, "Two tube branches", told apart by shape: at a pinned L both have the same
+/// spacing). Measured at u = 3: where the two coexist at one pinned L the shallow state
+/// has x ≤ 0.802 (ρ = 0.01, L = 2.2R) and the deep one x ≥ 0.893 (ρ = 0.01, L = 2.5R); the
+/// one state at ρ = 0.1 stays at x ≤ 0.824 for every L.
 pub const TUBE_DEEP_FRACTION: f64 = 0.85;
+/// …with its neck narrower than this (R) is deeply wrapped, any other shallow: the deep
+/// states measured have necks ≤ 0.46R (spheres, ρ = 0.1, u = 4) and ≤ 0.45R (spheroids past
+/// contact), while spheroids held at contact, 85–90% wrapped along their sides, keep necks
+/// of 0.59–0.65R between the tips.
+pub const TUBE_DEEP_NECK: f64 = 0.5;
 
 /// The pair repulsion per particle of the periodic row, in the half period hl = L/2.
 #[derive(Clone)]
@@ -472,13 +477,16 @@ impl Scene for Tube {
         })
     }
 
-    /// Shallow or deep by the wrapped fraction ([`TUBE_DEEP_FRACTION`]), not by L (a
-    /// pinned L holds both); a tight neck is its own.
+    /// Shallow or deep by the shape: the wrapped fraction and the neck
+    /// ([`TUBE_DEEP_FRACTION`], [`TUBE_DEEP_NECK`]), not by L (a pinned L holds both); a
+    /// tight neck is its own.
     fn branch(state: &TubeState, observed: &Observed) -> BranchKind {
-        match (state.tight_neck(), observed.wrapped_fraction) {
+        let neck = observed.neck_radius.unwrap_or(0.0);
+        let deep = observed.wrapped_fraction >= TUBE_DEEP_FRACTION && neck < TUBE_DEEP_NECK;
+        match (state.tight_neck(), deep) {
             (true, _) => BranchKind::TightNeck,
-            (false, x) if x < TUBE_DEEP_FRACTION => BranchKind::Shallow,
-            _ => BranchKind::Deep,
+            (false, false) => BranchKind::Shallow,
+            (false, true) => BranchKind::Deep,
         }
     }
 

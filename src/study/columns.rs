@@ -9,7 +9,7 @@ use crate::observe::Observed;
 use crate::output::num;
 use crate::scene::Role;
 use crate::scene::branches::{DEEP_FRACTION, WEAK_FRACTION};
-use crate::scene::tube::TUBE_DEEP_FRACTION;
+use crate::scene::tube::{TUBE_DEEP_FRACTION, TUBE_DEEP_NECK};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -255,7 +255,7 @@ fn branch_columns() -> Vec<Column> {
         Column::text(
             "branch",
             &format!(
-                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck; tube: x ≥ {TUBE_DEEP_FRACTION}), tight_neck, shallow (tube: x < {TUBE_DEEP_FRACTION}), enveloped"
+                "the equilibrium's branch: weak (x < {WEAK_FRACTION}), partial, deep (x ≥ {DEEP_FRACTION}, open neck; tube: x ≥ {TUBE_DEEP_FRACTION} and the neck below {TUBE_DEEP_NECK}R), tight_neck, shallow (tube: any other open state), enveloped"
             ),
             Box::new(|r| r.branch.map(|b| b.to_string()).unwrap_or_default()),
         ),
