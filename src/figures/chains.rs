@@ -19,10 +19,8 @@ struct Link<'a> {
 /// The chains of the sweeps `names` at (ρ, u) (every n a sweep has), in order of n.
 fn links<'a>(ctx: &'a Ctx, names: &[String], rho: Option<f64>, u: f64) -> Vec<Link<'a>> {
     let at = |c: &String| {
-        let rho = rho.or_else(|| ctx.first_rho(c));
-        let recs = ctx.report.records(c).iter();
-        recs.filter(move |r| Some(r.rho) == rho && r.u == u)
-            .filter_map(Solved::of)
+        let states = ctx.states(c, rho.or_else(|| ctx.first_rho(c)));
+        states.into_iter().filter(move |s| s.u == u)
     };
     let mut out: Vec<Link> = names
         .iter()

@@ -166,14 +166,14 @@ pub use interaction::interaction;
 mod bound;
 pub use bound::bound;
 
-/// Half-width of the tangent drawn at the hard core, in R.
-const TANGENT_HALF_WIDTH: f64 = 0.12;
+/// Length along L of the tangent drawn at the hard core, in R (a fifth of the 2R … 3R a
+/// panel draws: visibly straight beside the curve).
+const TANGENT_LENGTH: f64 = 0.24;
 
-/// The short line of slope `slope` through (x, y), over ±[`TANGENT_HALF_WIDTH`] clipped to
-/// x ≥ `x` where `x` is the bound (the curve exists only on its right).
+/// The short line of slope `slope` from (x, y) at the bound rightwards (the curve exists
+/// only right of it).
 fn tangent(x: f64, y: f64, slope: f64) -> Vec<(f64, f64)> {
-    let w = TANGENT_HALF_WIDTH;
-    vec![(x, y), (x + 2.0 * w, y + slope * 2.0 * w)]
+    vec![(x, y), (x + TANGENT_LENGTH, y + slope * TANGENT_LENGTH)]
 }
 
 /// The vertical reference line of the hard core at L = 2R over `span` (y).

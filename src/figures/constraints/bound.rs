@@ -1,13 +1,13 @@
 //! The free optimum against u: the spacing L* of the tube and the hard core's multiplier
 //! dE/dL (0 where L is free), per ρ, with the u where L leaves 2R.
 
-use super::{distinct, plot};
+use super::plot;
 use crate::error::Error;
 use crate::figures::panel::PanelConfig;
 use crate::figures::{Ctx, Solved, curves::rho_label};
 use crate::output::plot::{Series, Style};
 use crate::output::{Csv, num};
-use crate::study::{Phase, StateRecord};
+use crate::study::Phase;
 
 /// Where L leaves the hard core between two neighbouring states of a sweep: the u, and how
 /// it was found.
@@ -21,31 +21,25 @@ struct Leave {
 /// Where L leaves 2R in `row` (open states sorted by u): at a jump halfway between the
 /// states; where it lifts off smoothly, where the multiplier's line through the last two
 /// states at contact reaches zero (within the bracket).
-fn leave(row: &[(&StateRecord, Solved)]) -> Option<Leave> {
+fn leave(row: &[Solved]) -> Option<Leave> {
     let held = |s: &Solved| s.observed.contact_force;
-    let i = (1..row.len()).find(|&i| held(&row[i - 1].1).is_some() && held(&row[i].1).is_none())?;
-    let (below, above) = (row[i - 1].0.u, row[i].0.u);
-    if row[i - 1].0.jumps_to(row[i].0) || i < 2 || held(&row[i - 2].1).is_none() {
-        let how = if row[i - 1].0.jumps_to(row[i].0) {
-            "jump"
-        } else {
-            "bracket"
-        };
-        return Some(Leave {
-            below,
-            above,
-            u: 0.5 * (below + above),
-            how,
-        });
-    }
-    let (u1, m1) = (row[i - 2].0.u, held(&row[i - 2].1)?);
-    let m2 = held(&row[i - 1].1)?;
-    let u = (below - m2 * (below - u1) / (m2 - m1)).clamp(below, above);
+    let i = (1..row.len()).find(|&i| held(&row[i - 1]).is_some() && held(&row[i]).is_none())?;
+    let (below, above) = (row[i - 1].u, row[i].u);
+    let before = (i >= 2)
+        .then(|| &row[i - 2])
+        .and_then(|s| Some((s.u, held(s)?)));
+    let (u, how) = match (row[i - 1].jumps_to(&row[i]), before, held(&row[i - 1])) {
+        (false, Some((u1, m1)), Some(m2)) => (
+            (below - m2 * (below - u1) / (m2 - m1)).clamp(below, above),
+            "multiplier extrapolated to zero",
+        ),
+        (jump, ..) => (0.5 * (below + above), if jump { "jump" } else { "bracket" }),
+    };
     Some(Leave {
         below,
         above,
         u,
-        how: "multiplier extrapolated to zero",
+        how,
     })
 }
 
@@ -56,26 +50,20 @@ pub fn bound(ctx: &Ctx, p: &PanelConfig, sweep: &str, rho: &Option<Vec<f64>>) ->
     let mut leaves = Csv::new(&["rho", "u_at_contact", "u_free", "u_leave", "how"]);
     let (mut ls, mut fs) = (Vec::new(), Vec::new());
     for (k, rho) in ctx.rhos(sweep, rho).into_iter().enumerate() {
-        let recs: Vec<&StateRecord> = ctx
-            .report
-            .records(sweep)
-            .iter()
-            .filter(|r| r.rho == rho)
-            .collect();
-        let mut row: Vec<(&StateRecord, Solved)> = distinct(&recs, |r| Some(r.u))
+        let open = |s: &Solved| s.phase != Some(Phase::Enveloped);
+        let mut row: Vec<Solved> = ctx
+            .states(sweep, Some(rho))
             .into_iter()
-            .filter_map(|u| recs.iter().find(|r| r.u == u))
-            .filter(|r| r.phase != Some(Phase::Enveloped))
-            .filter_map(|&r| Some((r, Solved::of(r)?)))
+            .filter(open)
             .collect();
-        row.sort_by(|a, b| a.0.u.total_cmp(&b.0.u));
-        for (r, s) in &row {
+        row.sort_by(|a, b| a.u.total_cmp(&b.u));
+        for s in &row {
             let f = s.observed.contact_force;
             csv.row(&[
                 rho.to_string(),
-                r.u.to_string(),
-                r.phase.map(|p| p.to_string()).unwrap_or_default(),
-                r.branch.map(|b| b.to_string()).unwrap_or_default(),
+                s.u.to_string(),
+                s.phase.map(|p| p.to_string()).unwrap_or_default(),
+                s.branch.map(|b| b.to_string()).unwrap_or_default(),
                 num(s.observed.spacing),
                 num(Some(f.unwrap_or(0.0))),
                 f.is_some().to_string(),
@@ -83,7 +71,7 @@ pub fn bound(ctx: &Ctx, p: &PanelConfig, sweep: &str, rho: &Option<Vec<f64>>) ->
         }
         let pts = |f: &dyn Fn(&Solved) -> Option<f64>| {
             row.iter()
-                .filter_map(|(r, s)| Some((r.u, f(s)?)))
+                .filter_map(|s| Some((s.u, f(s)?)))
                 .collect::<Vec<_>>()
         };
         ls.push(Series::computed(rho_label(rho), pts(&|s| s.observed.spacing)).with_color(k));

@@ -1,7 +1,7 @@
 //! The membrane-mediated interaction: E_tube(L) with L pinned, every L its equilibrium
 //! (a sweep over `pin_spacing`), measured from the free optimum at the same (ρ, u).
 
-use super::{at, distinct, hard_core, plot, tangent};
+use super::{distinct, hard_core, plot, tangent};
 use crate::error::Error;
 use crate::figures::panel::PanelConfig;
 use crate::figures::{Ctx, Solved};
@@ -125,7 +125,7 @@ pub fn interaction(
     ]);
     let (mut series, mut marks, mut ys) = (Vec::new(), Vec::new(), vec![0.0]);
     for (k, u) in distinct(&recs, |r| Some(r.u)).into_iter().enumerate() {
-        let Some(opt) = at(ctx, free, rho, u).and_then(Solved::of) else {
+        let Some(opt) = ctx.state(free, Some(rho), u) else {
             eprintln!(
                 "figure {}: no free optimum at ρ = {rho}, u = {u}: not drawn",
                 p.name
