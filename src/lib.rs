@@ -39,6 +39,16 @@
 // Index loops read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+/// Write one line to standard error, ignoring a failure: a full or closed stderr must not
+/// abort a computation whose results go to files (`eprintln!` panics there).
+#[macro_export]
+macro_rules! diag {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 pub mod config;
 pub mod error;
 pub mod figures;

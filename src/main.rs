@@ -298,6 +298,7 @@ fn flag_of(key: &str) -> &str {
         "units.radius_nm" => "--radius-nm",
         "units.kappa_kT" => "--kappa-kt",
         "grid.points" => "--points",
+        "grid.kind" => "--grid",
         "solver.tol" => "--tol",
         "scene.particles" => "--particles",
         "scene.pin_spacing" => "--pin-spacing",
@@ -590,8 +591,9 @@ fn run(cli: Cli) -> Result<(), Error> {
 const INDEX_INTRO: &str = "# results/\n\nFigures and tables written by `make figures`, one folder per \
 figure config (`configs/<name>.toml`): each panel's plot (SVG and PNG, 300 dpi at a single \
 column's width) beside the data it plots (`<panel>.csv`); each sweep's tables in a subfolder \
-(`results.csv` and `summary.json` with the config, the identity and fingerprint of the settings, per-state status and timing, \
-and the data dictionary; the profiles and densities a panel plots are in that panel's CSV); \
+(`results.csv` and `summary.json` with the config, the identity and fingerprint of the settings, per-state status, \
+and the data dictionary; wall times in `timings.json`, not committed, so a rerun that \
+reproduces every number leaves the tables unchanged; the profiles and densities a panel plots are in that panel's CSV); \
 derived quantities as `<name>.csv`. Regenerated whenever the \
 numbers change; `checkpoint.jsonl` files (what an interrupted run resumes from) are not \
 committed. Below, each folder's captions and the meaning and unit of every column.\n";
@@ -599,17 +601,39 @@ committed. Below, each folder's captions and the meaning and unit of every colum
 fn main() -> ExitCode {
     // A bug must still end in one readable line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
-        eprintln!("tubewrap: internal error ({info}); please report it with the command used");
+        tubewrap::diag!(
+            "tubewrap: internal error ({info}); please report it with the command used"
+        );
     }));
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("tubewrap: error: {e}");
+            tubewrap::diag!("tubewrap: error: {e}");
             match e {
                 Error::Input(_) => ExitCode::from(2),
                 _ => ExitCode::from(1),
             }
         }
+    }
+}
+
+/// What clap says for `--help`, `--version` or a bad command line, and its exit code; 1 if
+/// help or version cannot be written (help that went nowhere is not a success), a bad
+/// command line's code whether or not its message could be.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    use std::io::Write as _;
+    let written = e.print().and_then(|()| match e.use_stderr() {
+        true => std::io::stderr().flush(),
+        false => std::io::stdout().flush(),
+    });
+    match written {
+        Ok(()) => ExitCode::from(e.exit_code() as u8),
+        Err(err) if err.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(_) if e.use_stderr() => ExitCode::from(e.exit_code() as u8),
+        Err(_) => ExitCode::from(1),
     }
 }

@@ -10,22 +10,29 @@ use serde::{Deserialize, Serialize};
 /// table that depend on the scene.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Observed {
+    #[serde(rename = "E_be")]
     pub bending: f64,
+    #[serde(rename = "E_ad")]
     pub adhesion: f64,
     /// σ̃ ΔA, the far field beyond the truncation included (0 without tension).
-    #[serde(default)]
+    #[serde(default, rename = "E_te")]
     pub tension: f64,
     /// The pair repulsion between the particles (0 without it).
-    #[serde(default, skip_serializing_if = "crate::scene::is_zero")]
+    #[serde(
+        default,
+        rename = "E_rep",
+        skip_serializing_if = "crate::scene::is_zero"
+    )]
     pub repulsion: f64,
     /// The (first) particle's wrapped fraction.
     pub wrapped_fraction: f64,
+    #[serde(rename = "contact_angle_deg")]
     pub contact_angle: Option<f64>,
     pub neck_radius: Option<f64>,
     /// The charts of the profile, e.g. `z(r) | r(z) | z(r)`.
     pub charts: String,
     /// Tube: the spacing L…
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, rename = "L", skip_serializing_if = "Option::is_none")]
     pub spacing: Option<f64>,
     /// …dE/dL where L is held (pinned, or on the hard-core bound)…
     #[serde(default, rename = "dE_dL", skip_serializing_if = "Option::is_none")]
@@ -185,10 +192,14 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
         }
     }
     te += far_field(pieces, energy, x);
-    let (rho, particle) = (energy.adhesion.rho, energy.adhesion.particle);
+    let (rho, particle, u) = (
+        energy.adhesion.rho,
+        energy.adhesion.particle,
+        energy.adhesion.u,
+    );
     let wrapped_fraction = centres
         .iter()
-        .map(|&c| wrapped_fraction(&profile, c, rho, particle))
+        .map(|&c| bound_fraction(&profile, c, rho, u, particle))
         .collect();
     Observables {
         energy: be + ad + te,
@@ -196,7 +207,7 @@ pub fn observe(pieces: &[Piece], energy: &NodeEnergy, x: &[f64]) -> Observables 
         adhesion: ad,
         tension: te,
         wrapped_fraction,
-        contact_angle: contact_angle(&profile, first_centre, rho, particle),
+        contact_angle: contact_angle(&profile, first_centre, rho, particle).filter(|_| u > 0.0),
         neck_radius: neck,
         profile,
         densities,
@@ -255,6 +266,16 @@ pub fn wrapped_fraction(profile: &[(f64, f64)], c: f64, rho: f64, particle: Part
         covered += particle.zone_fraction(ca, cb);
     }
     covered
+}
+
+/// The wrapped fraction of a membrane with adhesion strength `u`: none without adhesion
+/// (u = 0: nothing binds, whatever the projection rule would count within ρ), else
+/// [`wrapped_fraction`].
+pub fn bound_fraction(profile: &[(f64, f64)], c: f64, rho: f64, u: f64, particle: Particle) -> f64 {
+    match u > 0.0 {
+        true => wrapped_fraction(profile, c, rho, particle),
+        false => 0.0,
+    }
 }
 
 /// Polar angle (degrees; a spheroid's parameter θ) where the first bound stretch from the
@@ -322,8 +343,10 @@ mod tests {
 pub struct ChainRecord {
     pub particles: usize,
     /// E_np / n.
+    #[serde(rename = "E_per_particle")]
     pub energy_per_particle: f64,
     /// L_1 … L_(n−1).
+    #[serde(rename = "L")]
     pub spacings: Vec<f64>,
     /// dE/dL_k where L_k is held (on the hard-core bound, or pinned), else None.
     #[serde(rename = "dE_dL")]
@@ -331,8 +354,10 @@ pub struct ChainRecord {
     /// dE/dL_k only where the hard-core bound holds L_k (the particles touch), else None.
     pub contact_forces: Vec<Option<f64>>,
     /// Each particle's wrapped fraction.
+    #[serde(rename = "wrapped_fraction")]
     pub wrapped_fractions: Vec<f64>,
     /// Narrowest radius between neighbours, then of the exit neck.
+    #[serde(rename = "neck")]
     pub necks: Vec<f64>,
     pub centres: Vec<f64>,
 }

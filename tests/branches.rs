@@ -19,7 +19,7 @@ fn solve(args: &[&str]) -> Value {
 fn metastable(v: &Value) -> Vec<(String, f64)> {
     let list = v["branches"].as_array().cloned().unwrap_or_default();
     let meta = list.iter().filter(|b| b["metastable"] == Value::Bool(true));
-    meta.map(|b| (b["branch"].as_str().unwrap().to_string(), num(b, "energy")))
+    meta.map(|b| (b["branch"].as_str().unwrap().to_string(), num(b, "E")))
         .collect()
 }
 
@@ -49,8 +49,8 @@ fn under_tension_the_lower_of_partial_and_deep_is_answered() {
         let v = solve(&args);
         assert_eq!(v["branch"], branch, "u = {u}: {v}");
         let (e, bar) = (
-            num(&v["error"], "extrapolated"),
-            num(&v["error"], "error_bar"),
+            num(&v["error"], "E_extrapolated"),
+            num(&v["error"], "E_error_bar"),
         );
         assert!(
             (e - e_ref).abs() <= bar + REFERENCE_ROUNDING,
@@ -63,7 +63,7 @@ fn under_tension_the_lower_of_partial_and_deep_is_answered() {
         assert_eq!(meta.len(), 1, "u = {u}: {meta:?}");
         assert_eq!(meta[0].0, other);
         assert!((meta[0].1 - e_other).abs() < 1e-3, "u = {u}: {meta:?}");
-        assert!(meta[0].1 > num(&v, "energy"));
+        assert!(meta[0].1 > num(&v, "E"));
     }
 }
 
@@ -80,7 +80,7 @@ fn a_prolate_particle_answers_its_deep_state_not_its_tip_bound_one() {
         let v = solve(&["--rho", rho, "--u", u, "--aspect", "2"]);
         assert_eq!(v["branch"], "deep", "ρ = {rho}, u = {u}: {v}");
         assert_eq!(v["phase"], "open");
-        assert!((num(&v, "energy") - e_deep).abs() <= 5e-4, "{v}");
+        assert!((num(&v, "E") - e_deep).abs() <= 5e-4, "{v}");
         let meta = metastable(&v);
         assert!(
             meta.iter()
@@ -97,9 +97,9 @@ fn past_the_deep_branch_the_enveloped_state_is_answered() {
     let v = solve(&["--rho", "0.05", "--u", "8", "--sigma", "0.5"]);
     assert_eq!(v["phase"], "enveloped", "{v}");
     assert_eq!(v["branch"], "enveloped");
-    assert_eq!(num(&v, "energy"), num(&v, "energy_enveloped"));
+    assert_eq!(num(&v, "E"), num(&v, "E_enveloped"));
     assert!(
-        (num(&v, "energy") - (-69.3466)).abs() <= REFERENCE_ROUNDING,
+        (num(&v, "E") - (-69.3466)).abs() <= REFERENCE_ROUNDING,
         "{v}"
     );
 }
@@ -145,9 +145,9 @@ fn a_tube_state_at_the_gradients_precision_reports_its_floor() {
         "{kkt} {raw} {floor}"
     );
     let message = v["message"].as_str().unwrap();
-    assert!(message.contains("by the Newton step"), "{message}");
+    assert!(message.contains("the full Newton step"), "{message}");
     // E agrees with the state the decrease test had stopped at (f7cf648: −27.036083).
-    assert!((num(&v, "energy") - (-27.036083)).abs() < 5e-7);
+    assert!((num(&v, "E") - (-27.036083)).abs() < 5e-7);
 }
 
 #[test]
@@ -250,10 +250,7 @@ fn transitions_under_tension_bracket_the_deep_branch_end_that_solve_sees() {
     };
     let below = at(lo - ASIDE);
     assert_eq!(below["branch"], "deep", "{below}");
-    assert!(
-        num(&below, "energy") < num(&below, "energy_enveloped"),
-        "{below}"
-    );
+    assert!(num(&below, "E") < num(&below, "E_enveloped"), "{below}");
     let above = at(hi + ASIDE);
     assert_eq!(above["phase"], "enveloped", "{above}");
 }

@@ -134,7 +134,7 @@ fn output_counts_have_bounds() {
 fn values_out_of_range() {
     rejects(
         "[scene]\nkind = \"single\"\n[model]\nrho = -0.1\nu = 3\n",
-        &["model.rho", "-0.1", "> 0"],
+        &["model.rho", "-0.1", "between 0.001 and 1"],
     );
     rejects(
         "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = [1, -2]\n",
@@ -192,8 +192,8 @@ fn unreadable_file() {
 #[test]
 fn solve_flags_out_of_range() {
     for (flag, value, frag) in [
-        ("--rho", "-1", "> 0"),
-        ("--rho", "0", "> 0"),
+        ("--rho", "-1", "between 0.001 and 1"),
+        ("--rho", "0", "between 0.001 and 1"),
         ("--u", "-0.5", "≥ 0"),
         ("--points", "3", "between"),
         ("--tol", "0", "> 0"),
@@ -244,7 +244,7 @@ fn solve_single_reports_a_converged_state() {
     assert_eq!(v["status"], "converged");
     // The reference −15.764 ± 0.001 plus the 1000-point discretisation error (≤ 3e-4: the
     // energy differs from the 500-point one by 5e-4, a quarter of that remains at order 2).
-    let e = v["energy"].as_f64().unwrap();
+    let e = v["E"].as_f64().unwrap();
     assert!((e - (-15.764)).abs() < 1.3e-3, "{e}");
     assert_eq!(v["charts"], "z(r) | r(z) | z(r)");
     assert!(v["wrapped_fraction"].as_f64().unwrap() > 0.5);
@@ -285,8 +285,8 @@ fn solve_tube_reports_the_spacing_and_its_multiplier() {
     assert_eq!(v["status"], "converged");
     // −18.530 (paper and converged agree, to its rounding ±5e-4); this grid is converged to
     // 4e-6.
-    assert!((v["energy"].as_f64().unwrap() - (-18.530)).abs() < 5.1e-4);
-    assert!((v["spacing"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!((v["E"].as_f64().unwrap() - (-18.530)).abs() < 5.1e-4);
+    assert!((v["L"].as_f64().unwrap() - 2.0).abs() < 1e-9);
     assert!(v["contact_force"].as_f64().unwrap() > 0.0);
     assert_eq!(v["branch"], "shallow");
 }
@@ -302,9 +302,9 @@ fn solve_chain_reports_every_spacing_and_its_bound() {
     assert_eq!(v["status"], "converged");
     let c = &v["chain"];
     assert_eq!(c["particles"], 2);
-    assert!((c["spacings"][0].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!((c["L"][0].as_f64().unwrap() - 2.0).abs() < 1e-9);
     assert!(c["contact_forces"][0].as_f64().unwrap() > 0.0);
-    assert_eq!(c["wrapped_fractions"].as_array().unwrap().len(), 2);
+    assert_eq!(c["wrapped_fraction"].as_array().unwrap().len(), 2);
     assert!(
         v["active"]
             .as_array()
@@ -525,8 +525,11 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
     assert_eq!(failed[col("status")], "max_iterations");
     for name in [
         "E",
+        "E_enveloped",
         "E_be",
         "E_ad",
+        "E_te",
+        "E_rep",
         "wrapped_fraction",
         "L",
         "dE_dL",
@@ -539,9 +542,12 @@ fn a_state_that_is_not_physical_fails_the_run_and_leaves_its_numbers_out() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
     let state = &summary["per_state"][0];
-    assert!(state["energy"].is_null());
+    assert!(
+        state["E"].is_null() && state["E_enveloped"].is_null(),
+        "{state}"
+    );
     assert_eq!(state["last_iterate"]["is_solution"], false);
-    assert!(state["last_iterate"]["energy"].is_number());
+    assert!(state["last_iterate"]["E"].is_number());
     assert_eq!(summary["fingerprint"].as_str().unwrap().len(), 16);
 }
 
@@ -661,7 +667,7 @@ fn at_tolerance(scene: &str, tol: &str) -> (f64, f64) {
     let out = tubewrap().args(args).arg("--json").assert().success();
     let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
     assert_eq!(v["status"], "converged", "{v}");
-    (v["energy"].as_f64().unwrap(), v["kkt"].as_f64().unwrap())
+    (v["E"].as_f64().unwrap(), v["kkt"].as_f64().unwrap())
 }
 
 #[test]

@@ -19,14 +19,14 @@ fn past_the_fold_a_solve_is_the_enveloped_state_and_before_it_the_open_one() {
     let (code, v) = solve_json(&["--scene", "single", "--rho", "0.1", "--u", "10"]);
     assert_eq!(code, 0, "{v}");
     assert_eq!(v["phase"], "enveloped");
-    let e = v["energy"].as_f64().unwrap();
+    let e = v["E"].as_f64().unwrap();
     // The closed form, minimised over d to round-off, and model.md's five decimals.
     assert!(
         (e - enveloped(Particle::SPHERE, 0.1, 10.0, 0.0).energy).abs() < 1e-12,
         "{e}"
     );
     assert!((e - (-101.92068)).abs() < 1e-6, "{e}");
-    assert_eq!(v["energy_enveloped"].as_f64(), Some(e));
+    assert_eq!(v["E_enveloped"].as_f64(), Some(e));
     assert!(v["message"].as_str().unwrap().contains("u_fold ∈ ["), "{v}");
     assert_eq!(v["wrapped_fraction"], 1.0);
     // At u = 7.5 the open branch still exists and lies below E_env = −70.157: model.md's
@@ -34,10 +34,7 @@ fn past_the_fold_a_solve_is_the_enveloped_state_and_before_it_the_open_one() {
     let (code, v) = solve_json(&["--scene", "single", "--rho", "0.1", "--u", "7.5"]);
     assert_eq!(code, 0, "{v}");
     assert_eq!(v["phase"], "open");
-    let (e, env) = (
-        v["energy"].as_f64().unwrap(),
-        v["energy_enveloped"].as_f64().unwrap(),
-    );
+    let (e, env) = (v["E"].as_f64().unwrap(), v["E_enveloped"].as_f64().unwrap());
     assert!((e - (-71.485)).abs() < 1e-3, "{e}");
     assert!((env - (-70.15732)).abs() < 1e-5 && e < env, "{e} vs {env}");
 }
@@ -63,7 +60,7 @@ fn a_tube_and_a_chain_past_their_folds_are_enveloped_strings() {
         let (code, v) = solve_json(&[args.as_slice(), &["--points", "400"]].concat());
         assert_eq!(code, 0, "{v}");
         assert_eq!(v["phase"], "enveloped", "{args:?}");
-        let e = v["energy"].as_f64().unwrap();
+        let e = v["E"].as_f64().unwrap();
         assert!(
             (e - n * enveloped(Particle::SPHERE, 0.1, 10.0, 0.0).energy).abs() < 1e-10,
             "{e}"
@@ -285,7 +282,7 @@ fn on_a_thick_membrane_the_neck_rests_on_it_and_then_the_particle_is_enveloped()
         (0, Some("tight_neck")),
         "{below}"
     );
-    let (e, e_env) = (below["energy"].as_f64(), below["energy_enveloped"].as_f64());
+    let (e, e_env) = (below["E"].as_f64(), below["E_enveloped"].as_f64());
     assert!(e.unwrap() < e_env.unwrap(), "{below}");
     let (code, above) = at(env.1 + 0.02);
     assert_eq!(

@@ -78,7 +78,7 @@ proptest! {
         let args = ["--scene", "single", "--rho", &rs, "--u", &us, "--sigma", &ss, "--aspect", &aa, "--points", &pts];
         let (code, v) = solve_json(&args);
         prop_assert_eq!(code, 0, "{}", v);
-        let e = num(&v, "energy");
+        let e = num(&v, "E");
         for list in sweeps(u) {
             let reached = swept((rho, u, sigma, aspect), &list);
             prop_assert!(

@@ -72,18 +72,18 @@ fn spheroids_touch_at_their_length_and_repulsion_acts_on_their_gap() {
         v
     };
     let bare = tube(&[]);
-    assert_eq!(num(&bare, "spacing"), 4.0, "{bare}");
+    assert_eq!(num(&bare, "L"), 4.0, "{bare}");
     assert_eq!(bare["aspect"].as_f64(), Some(2.0));
     let f = num(&bare, "contact_force");
     assert!(f > 1.5, "{bare}");
     let weak = tube(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
-    assert_eq!(num(&weak, "spacing"), 4.0, "{weak}");
+    assert_eq!(num(&weak, "L"), 4.0, "{weak}");
     assert!(
         (f - num(&weak, "contact_force") - 1.0).abs() < 1e-7,
         "{weak}"
     );
     let strong = tube(&["--repulsion-strength", "0.4", "--repulsion-range", "0.1"]);
-    assert!(num(&strong, "spacing") > 4.0 + 1e-3, "{strong}");
+    assert!(num(&strong, "L") > 4.0 + 1e-3, "{strong}");
 }
 
 /// Aspects below 1 (oblate), beyond the largest accepted and not numbers are refused,

@@ -24,14 +24,14 @@ fn tube(extra: &[&str]) -> serde_json::Value {
 fn a_weak_repulsion_lowers_the_contact_force_and_a_strong_one_opens_the_gap() {
     let bare = tube(&[]);
     let f = num(&bare, "contact_force");
-    assert_eq!(num(&bare, "spacing"), 2.0);
+    assert_eq!(num(&bare, "L"), 2.0);
     let weak = tube(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
-    assert_eq!(num(&weak, "spacing"), 2.0, "{weak}");
+    assert_eq!(num(&weak, "L"), 2.0, "{weak}");
     let lowered = num(&weak, "contact_force");
     assert!((f - lowered - 1.0).abs() < 1e-7, "{f} → {lowered}");
-    assert!((num(&weak, "repulsion") - 0.1).abs() < 1e-9, "{weak}");
+    assert!((num(&weak, "E_rep") - 0.1).abs() < 1e-9, "{weak}");
     let strong = tube(&["--repulsion-strength", "0.5", "--repulsion-range", "0.1"]);
-    assert!(num(&strong, "spacing") > 2.0 + 1e-3, "{strong}");
+    assert!(num(&strong, "L") > 2.0 + 1e-3, "{strong}");
     assert!(strong.get("contact_force").is_none(), "{strong}");
 }
 
@@ -40,7 +40,7 @@ fn a_weak_repulsion_lowers_the_contact_force_and_a_strong_one_opens_the_gap() {
 fn a_zero_repulsion_changes_nothing() {
     let bare = tube(&[]);
     let zero = tube(&["--repulsion-strength", "0", "--repulsion-range", "0.1"]);
-    assert_eq!(num(&bare, "energy"), num(&zero, "energy"));
+    assert_eq!(num(&bare, "E"), num(&zero, "E"));
 }
 
 /// A single particle has no neighbours; a negative strength and a zero range are refused.
@@ -116,11 +116,11 @@ fn in_a_chain_the_pair_repulsion_acts_on_the_spacing_alike() {
     let bare = chain(&[]);
     let f = first(&bare, "contact_forces").expect("held at 2R");
     let weak = chain(&["--repulsion-strength", "0.1", "--repulsion-range", "0.1"]);
-    assert_eq!(first(&weak, "spacings"), Some(2.0), "{weak}");
+    assert_eq!(first(&weak, "L"), Some(2.0), "{weak}");
     let lowered = first(&weak, "contact_forces").expect("still held");
     assert!((f - lowered - 1.0).abs() < 1e-7, "{f} → {lowered}");
     let strong = chain(&["--repulsion-strength", "0.3", "--repulsion-range", "0.1"]);
-    assert!(first(&strong, "spacings").unwrap() > 2.0 + 1e-3, "{strong}");
+    assert!(first(&strong, "L").unwrap() > 2.0 + 1e-3, "{strong}");
     assert_eq!(first(&strong, "contact_forces"), None, "{strong}");
 }
 

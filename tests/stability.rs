@@ -54,7 +54,7 @@ fn finite(v: &serde_json::Value, what: &str) -> f64 {
 /// Every number the record carries is finite (serde writes NaN and ±inf as null, so the
 /// quantities every state has must be numbers).
 fn all_finite(v: &serde_json::Value, label: &str) {
-    for key in ["energy", "bending", "adhesion", "wrapped_fraction"] {
+    for key in ["E", "E_be", "E_ad", "wrapped_fraction"] {
         finite(&v[key], &format!("{label}: {key}"));
     }
     for p in v["profile"].as_array().unwrap() {
@@ -80,14 +80,14 @@ fn physical(label: &str, o: Outcome, args: &[&str], particles: f64) -> f64 {
     );
     all_finite(&v, label);
     let (rho, u): (f64, f64) = (arg(args, "--rho"), arg(args, "--u"));
-    let e = finite(&v["energy"], label);
+    let e = finite(&v["E"], label);
     // No run-away: above the adhesion of membrane covering every particle's shell within 2ρ
     // (model.md, spurious modes).
     let floor = -4.0 * PI * u * (1.0 + 2.0 * rho).powi(2) * particles;
     assert!(e > floor, "{label}: E = {e} below {floor}");
     let x = finite(&v["wrapped_fraction"], label);
     assert!((0.0..=1.0).contains(&x), "{label}: wrapped fraction {x}");
-    if let Some(l) = v["spacing"].as_f64() {
+    if let Some(l) = v["L"].as_f64() {
         assert!(l >= 2.0 - 1e-9, "{label}: L = {l}");
     }
     e
@@ -104,7 +104,7 @@ fn enveloped_state(label: &str, o: Outcome, args: &[&str], particles: f64) -> f6
         "{label}"
     );
     let (rho, u): (f64, f64) = (arg(args, "--rho"), arg(args, "--u"));
-    let e = finite(&v["energy"], label);
+    let e = finite(&v["E"], label);
     let exact = particles
         * tubewrap::physics::enveloped(tubewrap::physics::Particle::SPHERE, rho, u, 0.0).energy;
     assert!(
@@ -253,7 +253,7 @@ fn tube_at_the_extremes() {
         "2",
     ]);
     let v = pinned.json.unwrap();
-    assert!(finite(&v["energy"], "pinned") > free);
+    assert!(finite(&v["E"], "pinned") > free);
     assert!(finite(&v["dE_dL"], "pinned dE/dL") < 0.0);
 }
 

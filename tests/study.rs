@@ -146,8 +146,8 @@ fn solve_takes_physical_inputs() {
     assert!((physical["rho"].as_f64().unwrap() - 0.1).abs() < 1e-15);
     assert!((physical["u"].as_f64().unwrap() - 3.0).abs() < 1e-12);
     let (a, b) = (
-        physical["energy"].as_f64().unwrap(),
-        plain["energy"].as_f64().unwrap(),
+        physical["E"].as_f64().unwrap(),
+        plain["E"].as_f64().unwrap(),
     );
     // u converted from nm and k_BT differs from 3 by rounding (< 1e-12 above), which moves E
     // by |∂E/∂u| · 1e-12 ≈ 1e-11 at most; the solver's path is the same otherwise.

@@ -11,7 +11,7 @@ use common::{config, csv_rows, out_to, results_without_times, tubewrap};
 fn solved_alone(args: &[&str]) -> f64 {
     let (code, v) = common::solve_json(args);
     assert_eq!(code, 0, "{args:?}: {v}");
-    v["energy"].as_f64().expect("an energy")
+    v["E"].as_f64().expect("an energy")
 }
 
 /// The rows of a CSV file under `dir`, keyed by the header.
@@ -248,7 +248,7 @@ fn swept_keys_are_checked_value_by_value_and_panels_ask_for_what_is_swept() {
         &study("aspect = [1.0, 2.0]", "sigma = [0.0, 0.5]", ""),
         &["derived[0].formula", "varies every key"],
     );
-    let curves = "[[panel]]\nname = \"p\"\nkind = \"curves\"\nsweep = \"single\"\ny = \"energy\"\nx = \"sigma\"\n";
+    let curves = "[[panel]]\nname = \"p\"\nkind = \"curves\"\nsweep = \"single\"\ny = \"E\"\nx = \"sigma\"\n";
     refused(
         &study("", "", curves),
         &["panel[0].x", "does not vary sigma"],

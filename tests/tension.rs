@@ -24,9 +24,9 @@ fn a_bare_tube_is_the_cylinder_of_least_energy() {
         let v = solve(&[
             "--scene", "tube", "--rho", "0.05", "--u", "0", "--sigma", &s,
         ]);
-        let (l, a) = (num(&v, "spacing"), (0.5 / sigma).sqrt());
-        let (e, r) = (num(&v, "energy"), num(&v, "neck_radius"));
-        let (be, te) = (num(&v, "bending"), num(&v, "tension"));
+        let (l, a) = (num(&v, "L"), (0.5 / sigma).sqrt());
+        let (e, r) = (num(&v, "E"), num(&v, "neck_radius"));
+        let (be, te) = (num(&v, "E_be"), num(&v, "E_te"));
         let said = format!("σ̃ = {sigma}: L = {l}, r = {r}, E = {e}, E_be = {be}, E_te = {te}");
         assert_eq!(l, 2.0, "{said}");
         let per_length = 2.0 * PI * (2.0 * sigma).sqrt();
@@ -47,8 +47,8 @@ fn zero_tension_changes_nothing() {
     ];
     let a = solve(&base);
     let b = solve(&[&base[..], &["--sigma", "0"]].concat());
-    assert_eq!(num(&a, "energy").to_bits(), num(&b, "energy").to_bits());
-    assert_eq!(num(&b, "tension"), 0.0);
+    assert_eq!(num(&a, "E").to_bits(), num(&b, "E").to_bits());
+    assert_eq!(num(&b, "E_te"), 0.0);
 }
 
 /// E extrapolated from 1000 and 2000 points (Richardson, order 2) at truncation radius
@@ -61,7 +61,7 @@ fn extrapolated(sigma: f64, r_out: f64) -> f64 {
         ];
         num(
             &solve(&[&args[..], &["--sigma", &s, "--outer-radius", &r]].concat()),
-            "energy",
+            "E",
         )
     };
     let (coarse, fine) = (at(1000), at(2000));
@@ -97,7 +97,7 @@ fn the_enveloped_energy_carries_the_tension() {
         "--scene", "single", "--rho", "0.1", "--u", "3", "--sigma", "0.5", "--points", "400",
     ]);
     let e = tubewrap::physics::enveloped(tubewrap::physics::Particle::SPHERE, 0.1, 3.0, 0.5);
-    assert_eq!(num(&v, "energy_enveloped"), e.energy);
+    assert_eq!(num(&v, "E_enveloped"), e.energy);
     let d = e.distance;
     let v_hat = (-2.0 * d / 0.1).exp() - 2.0 * (-d / 0.1).exp();
     let closed = 8.0 * PI + 4.0 * PI * (1.0 + d).powi(2) * (3.0 * v_hat + 0.5);
@@ -159,7 +159,7 @@ fn partial(rho: f64, u: f64) -> f64 {
     let args = [
         "--scene", "single", "--rho", &r, "--u", &u, "--sigma", "1", "--points", "1000",
     ];
-    num(&solve(&args), "energy")
+    num(&solve(&args), "E")
 }
 
 /// Deserno's contact theory (J. Phys.: Condens. Matter 16, S2061, Fig. 3; w̃ = 2u): at
@@ -282,7 +282,7 @@ name = "e_0.1"
 kind = "compare"
 sweeps = ["s0", "s1"]
 labels = ["0", "1"]
-y = "energy"
+y = "E"
 rho = 0.1
 caption = "test"
 "#,

@@ -45,6 +45,17 @@ impl Axis {
         Axis::U,
     ];
 
+    /// Whether a state of scene `kind` has this key (the particles' count only a chain,
+    /// spacings and their repulsion only the scenes with several particles).
+    pub fn applies_to(self, kind: super::SceneKind) -> bool {
+        use super::SceneKind::{Chain, Single};
+        match self {
+            Axis::Particles => kind == Chain,
+            Axis::RepulsionStrength | Axis::RepulsionRange | Axis::PinSpacing => kind != Single,
+            _ => true,
+        }
+    }
+
     /// The key as a sweep writes it (`sigma`, `repulsion.strength`).
     pub fn key(self) -> &'static str {
         match self {

@@ -73,6 +73,7 @@ impl Config {
     pub fn parse(text: &str, name: &str) -> Result<Self, InputError> {
         let cfg: Config = parse::one_sweep(text, name)?;
         cfg.validate(name)?;
+        cfg.validate_tube_periods(name)?;
         Ok(cfg)
     }
 }

@@ -44,8 +44,8 @@ fn one_sweep() -> Vec<Key> {
         key("scene.kind", "\"chain\"", "required", "single, tube, chain", "all", "the arrangement minimised"),
         key("scene.particles", "[2, 3, 4]", "required for chain", "2 … 8; a value, a list, { from, to, step } or { from, to, per_decade }", "chain", "number of particles"),
         key("scene.pin_spacing", "[2.0, 2.2]", "free (L ≥ 2a, the hard core)", "≥ 2a (2 for spheres); a value, a list, { from, to, step } or { from, to, per_decade }", "tube, chain", "hold every spacing L at this value (R); free spacings rest on the hard core L ≥ 2a (2R for spheres)"),
-        key("scene.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100", "single, chain", "truncation radius of the free membrane (R)"),
-        key("model.rho", "[0.01, 0.1]", "required (or range_nm)", "(0, 1]; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "range of the adhesion potential ρ/R"),
+        key("scene.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100 (beyond 6: 80 points per R)", "single, chain", "truncation radius of the free membrane (R)"),
+        key("model.rho", "[0.01, 0.1]", "required (or range_nm)", "[0.001, 1]; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "range of the adhesion potential ρ/R"),
         key("model.u", "{ from = 1.0, to = 2.0, step = 0.5 }", "required (or U_kT_per_nm2)", "≥ 0; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "rescaled adhesion energy u = UR²/κ"),
         key("model.membrane_thickness", "0.1", "0.005", "(0, 0.5); a value, a list, { from, to, step } or { from, to, per_decade }", "all", "bilayer thickness t (R): the floor of every neck; a neck on it is a tight neck"),
         key("model.sigma", "{ from = 0.0, to = 1.0, step = 0.1 }", "0", "[0, 100]; a value, a list, { from, to, step } or { from, to, per_decade }", "all", "membrane tension σ̃ = σR²/κ: E gains σ̃ΔA (single, chain: area beyond the projection, with the far field beyond the truncation; tube: σ̃A per period)"),
@@ -110,7 +110,7 @@ fn study() -> Vec<Key> {
         key("sweep.grid", "\"graded\"", "\"uniform\"", "uniform, graded", "single", "the grid"),
         key("sweep.particles", "2", "required for chain", "as scene.particles", "chain", "number of particles"),
         key("sweep.pin_spacing", "[2.0, 2.2]", "free", "as scene.pin_spacing", "tube, chain", "hold every spacing at this value"),
-        key("sweep.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100", "single, chain", "truncation radius"),
+        key("sweep.outer_radius", "4.0", "3 (6 under tension)", "1.5 … 100 (beyond 6: 80 points per R)", "single, chain", "truncation radius"),
         key("sweep.membrane_thickness", "0.1", "0.005", "as model.membrane_thickness", "all", "bilayer thickness t (R)"),
         key("sweep.repulsion", "{ strength = 0.5, range = 0.1 }", "none", "as model.repulsion", "tube, chain", "pair repulsion between neighbouring particles"),
         key("sweep.aspect", "2.0", "1", "as model.aspect", "all", "the particles' aspect α = a/b (prolate spheroids)"),
@@ -173,7 +173,7 @@ pub fn panel_kinds() -> Vec<PanelKind> {
     };
     vec![
         k("potential", "the Morse potential V(d)/U against d/ρ", "—", "{}"),
-        k("curves", "a quantity against a key the sweep varies (x, default u), one curve per value of the other keys it varies, error bars on energies", "sweep, y (energy, bending, adhesion, wrapped_fraction, contact_angle, neck_radius, spacing, dE_dL, energy_per_particle, multiplier), [x: rho, u, sigma, aspect, membrane_thickness, repulsion.strength, repulsion.range, particles, pin_spacing], [rho], [lines: zero, contact_limit, bending_bound]", "{ sweep = \"s\", y = \"energy\", lines = [\"contact_limit\"] }"),
+        k("curves", "a quantity against a key the sweep varies (x, default u), one curve per value of the other keys it varies, error bars on energies", "sweep, y (E, E_be, E_ad, wrapped_fraction, contact_angle_deg, neck_radius, L, dE_dL, E_per_particle, multiplier: the columns of results.csv), [x: rho, u, sigma, aspect, membrane_thickness, repulsion.strength, repulsion.range, particles, pin_spacing], [rho], [lines: zero, contact_limit, bending_bound]", "{ sweep = \"s\", y = \"E\", lines = [\"contact_limit\"] }"),
         k("derived", "a derived quantity against a key its sweeps vary (x, default u) with its error bars, one curve per value of the other keys", "derived, [x (as for curves)], [rho], [lines]", "{ derived = \"dE\", x = \"u\", lines = [\"zero\"] }"),
         k("profiles", "profiles of states at one ρ (tubes: three periods)", "sweep, u (list), [rho: the sweep's first], [r_max]", "{ sweep = \"t\", u = [2.0, 3.0] }"),
         k("densities", "an energy density against z", "sweep, density (e_be, e_ad, e), [rho], [u], [z_max], [lines]", "{ sweep = \"t\", density = \"e_be\", u = [3.0], lines = [\"bending_bound\"] }"),
@@ -186,8 +186,8 @@ pub fn panel_kinds() -> Vec<PanelKind> {
         k("bound", "the free optimum against u per ρ: L* (`<name>_L`) and the hard core's multiplier dE/dL, 0 where L is free (`<name>_dE_dL`), with the u where L leaves 2R (`<name>_leave.csv`)", "sweep (a tube sweep, L free), [rho]", "{ sweep = \"t\" }"),
         k("phases", "the wrapping phase diagram over (log ρ, u): the single particle's equilibrium by class, read off the branches transitions follows at each ρ, as polygons between the transition lines bracketed to 1e-3, and ΔE in bands; the sweeps' states listed with the class the diagram gives them", "single, tube (sweep names), derived (ΔE), [levels (κ): the band edges], [rho: the columns, a list or a range; default the tube sweep's]", "{ single = \"s\", tube = \"t\", derived = \"dE\", levels = [-1.0] }"),
         k("gain", "where the tube's gain vanishes for tight necks: per thickness t and ρ the u from which ΔE = 0 (both states enveloped), against ρ and as lines of equal u in the (ρ, t) plane", "tube (a tube sweep: points, options), thickness (list, R), rho (a list or a range), levels (u of the lines)", "{ tube = \"t\", thickness = [0.1], rho = [0.1], levels = [4.0] }"),
-        k("compare", "a quantity of several sweeps against u at one ρ, a labelled curve per sweep", "sweeps (list), labels (one each), y (as for curves), rho, [lines]", "{ sweeps = [\"s\", \"s\"], labels = [\"a\", \"b\"], y = \"energy\", rho = 0.1 }"),
-        k("scan", "a quantity of several sweeps at one u against a parameter that tells them apart (sweep k at x[k], e.g. the aspect), a curve per ρ", "sweeps (list), x (one each), y (as for curves; multiplier: dE/dL where L is held, 0 where it is free), u, rho (list), [lines]", "{ sweeps = [\"s\", \"t\"], x = [1.0, 2.0], y = \"energy\", u = 2.0, rho = [0.1] }"),
+        k("compare", "a quantity of several sweeps against u at one ρ, a labelled curve per sweep", "sweeps (list), labels (one each), y (as for curves), rho, [lines]", "{ sweeps = [\"s\", \"s\"], labels = [\"a\", \"b\"], y = \"E\", rho = 0.1 }"),
+        k("scan", "a quantity of several sweeps at one u against a parameter that tells them apart (sweep k at x[k], e.g. the aspect), a curve per ρ", "sweeps (list), x (one each), y (as for curves; multiplier: dE/dL where L is held, 0 where it is free), u, rho (list), [lines]", "{ sweeps = [\"s\", \"t\"], x = [1.0, 2.0], y = \"E\", u = 2.0, rho = [0.1] }"),
         k("scan_derived", "several derived quantities at one u against a parameter (derived k at x[k]), a curve per ρ", "derived (list), x (one each), u, rho (list), [lines]", "{ derived = [\"dE\", \"dE\"], x = [1.0, 2.0], u = 3.0, rho = [0.1], lines = [\"zero\"] }"),
         k("compare_derived", "several derived quantities against u at one ρ, a labelled curve each", "derived (list), labels (one each), rho, [lines]", "{ derived = [\"dE\"], labels = [\"a\"], rho = 0.1, lines = [\"zero\"] }"),
         k("transitions", "the single particle's wrapping diagram over (key, u): per (ρ, value of the key) the branch from weak wrapping and the deep branch past its jump, followed over u with their ends and crossings bracketed to 1e-3; E and x against u, and the (key, u) diagram of each ρ", "sweep (a single sweep: points, other keys, solver), rho (list), along (sigma, aspect, membrane_thickness), values (a list or a range), u ([start, end]), branches_rho, branches (list of values), [contact_limit: { rho = three ρ of one ratio, [points], [values] }: the lines ρ → 0, dashed]", "{ sweep = \"s\", rho = [0.1], along = \"sigma\", values = [0.0, 1.0], u = [1.5, 5.0], branches_rho = 0.1, branches = [1.0] }"),
@@ -230,9 +230,11 @@ mod tests {
     fn with(k: &Key) -> String {
         let (t, field) = k.key.split_once('.').unwrap();
         let s = |v: &str| v.to_string();
-        // (A chain has every scene key; a key of tubes alone is tried in a tube.)
+        // (A chain has most scene keys; a key of tubes or of single particles alone is
+        // tried in its scene.)
         let scene = match k.scenes {
             "tube" => vec![("kind", s("\"tube\""))],
+            "single" => vec![("kind", s("\"single\""))],
             _ => vec![("kind", s("\"chain\"")), ("particles", s("2"))],
         };
         let model = vec![("rho", s("0.1")), ("u", s("3"))];

@@ -325,6 +325,19 @@ impl Study {
 
     fn assemble(file: StudyFile, sweeps: Vec<NamedSweep>, name: &str) -> Result<Self, InputError> {
         file.output.validate(name)?;
+        if let Some(n) = file.output.tube_periods
+            && sweeps
+                .iter()
+                .all(|s| s.config.scene.kind != SceneKind::Tube)
+        {
+            let why = "does not apply: the study has no tube sweep (only a tube has periods)";
+            return Err(InputError::new(
+                name,
+                "output.tube_periods",
+                Some(n.to_string()),
+                why,
+            ));
+        }
         for (k, s) in sweeps.iter().enumerate() {
             if sweeps[..k].iter().any(|t| t.name == s.name) {
                 let why = "names two sweeps: each sweep needs its own name";

@@ -6,8 +6,20 @@ use crate::error::InputError;
 use crate::physics::MAX_ASPECT;
 use crate::scene::chain::MAX_PARTICLES;
 
+/// The smallest ρ accepted (R): the contact region has the width ρ, and at ρ = 5e-4 the
+/// single particle no longer converges at 1000 points (uniform or graded), while the
+/// committed studies reach ρ = 0.0025 and the contact-limit extrapolations 0.003.
+pub const RHO_MIN: f64 = 1e-3;
 /// The truncation radius must lie beyond the particle and within reason (R).
 const OUTER_RADIUS_RANGE: (f64, f64) = (1.5, 100.0);
+/// Up to this truncation radius (R, the largest default) every grid the scenes accept
+/// resolves the wrapped part; beyond it the flare takes a growing share of the points.
+const FREE_OUTER_RADIUS: f64 = super::TENSION_OUTER_RADIUS;
+/// Points per R of truncation radius beyond [`FREE_OUTER_RADIUS`]: measured at ρ = 0.1,
+/// u = 3, 1000 points fail on a wrapping limit at 20R (50 per R) and cannot place the belt
+/// at 50R, while 67 per R (15R) and more converge, 75 to 100 per R from 10R to 100R (E
+/// within 1e-3 of the 4R value); 80 keeps a margin.
+pub const POINTS_PER_OUTER_RADIUS: f64 = 80.0;
 /// The membrane thickness (the neck floor) must be positive and well inside the particle (R).
 const THICKNESS_BELOW: f64 = 0.5;
 /// The largest tension σ̃ accepted: at 100 the crossover length R/√σ̃ is R/10, below the
@@ -56,6 +68,8 @@ impl Config {
         })?;
         self.validate_spacing(name)?;
         self.validate_lengths(name)?;
+        self.validate_points_for_radius(name)?;
+        self.validate_applicable(name)?;
         self.output.validate(name)?;
         match &self.units {
             Some(u) => u.validate(name),
@@ -65,9 +79,10 @@ impl Config {
 
     fn validate_model(&self, name: &str) -> Result<(), InputError> {
         check_values(name, "model.rho", &self.model.rho, |v| {
-            (v > 0.0 && v <= 1.0)
-                .then_some(())
-                .ok_or("must be > 0 and ≤ 1 (in units of R)")
+            (RHO_MIN..=1.0).contains(&v).then_some(()).ok_or(format!(
+                "must be between {RHO_MIN} and 1 (in units of R; below {RHO_MIN} the contact \
+                 region, of width ρ, is not resolved by the grids the scenes use)"
+            ))
         })?;
         check_values(name, "model.u", &self.model.u, |v| {
             (v >= 0.0).then_some(()).ok_or("must be ≥ 0")
@@ -102,6 +117,57 @@ impl Config {
             let why = format!(
                 "must be at least {MIN_POINTS_SINGLE} per particle for scene chain (the belt \
                  must resolve every contact line)"
+            );
+            return Err(err(name, "grid.points", p.to_string(), why));
+        }
+        Ok(())
+    }
+
+    /// Refuse an option the scene has no use for (it would be silently ignored): the
+    /// truncation radius of a free membrane (single, chain) and the graded grid (single).
+    fn validate_applicable(&self, name: &str) -> Result<(), InputError> {
+        let kind = self.scene.kind;
+        if let Some(r) = self.scene.outer_radius
+            && kind == SceneKind::Tube
+        {
+            let why = "does not apply to scene tube (a periodic tube has no free membrane to \
+                       truncate; it applies to single and chain)";
+            return Err(err(name, "scene.outer_radius", r.to_string(), why));
+        }
+        if self.grid.kind == super::GridKind::Graded && kind != SceneKind::Single {
+            let why = format!(
+                "graded does not apply to scene {kind} (only a single particle's grid is \
+                 graded towards its contact line; use uniform)"
+            );
+            return Err(err(name, "grid.kind", "graded".into(), why));
+        }
+        Ok(())
+    }
+
+    /// A one-sweep file's `output.tube_periods` needs a tube to draw.
+    pub(super) fn validate_tube_periods(&self, name: &str) -> Result<(), InputError> {
+        match (self.output.tube_periods, self.scene.kind) {
+            (Some(n), kind) if kind != SceneKind::Tube => {
+                let why = format!("does not apply to scene {kind} (only a tube has periods)");
+                Err(err(name, "output.tube_periods", n.to_string(), why))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A truncation radius beyond [`FREE_OUTER_RADIUS`] needs [`POINTS_PER_OUTER_RADIUS`]
+    /// points per R (the tube has none).
+    fn validate_points_for_radius(&self, name: &str) -> Result<(), InputError> {
+        let (p, kind) = (self.grid.points, self.scene.kind);
+        let Some(r) = self.scene.outer_radius.filter(|_| kind != SceneKind::Tube) else {
+            return Ok(());
+        };
+        let needed = (POINTS_PER_OUTER_RADIUS * r).ceil() as usize;
+        if r > FREE_OUTER_RADIUS && p < needed {
+            let why = format!(
+                "must be at least {needed} for outer_radius = {r} ({POINTS_PER_OUTER_RADIUS} \
+                 per R beyond {FREE_OUTER_RADIUS}R: the free membrane's share of the points \
+                 grows with the radius, and the wrapped part must stay resolved)"
             );
             return Err(err(name, "grid.points", p.to_string(), why));
         }

@@ -106,7 +106,7 @@ fn points_study(
         .map(|&n| {
             let r = case.solve(u, n, &settings);
             if progress {
-                eprintln!(
+                crate::diag!(
                     "{}: N = {n}: {} E = {:?} in {:.3} s",
                     case.name(),
                     r.status,

@@ -93,7 +93,10 @@ fn compute_all(
         .map(|&(r, v)| compute(cfg, (along, v), r, span))
         .collect::<Vec<_>>()
         .into_iter()
-        .filter_map(|c| c.map_err(|e| eprintln!("transitions: {e}: left out")).ok())
+        .filter_map(|c| {
+            c.map_err(|e| crate::diag!("transitions: {e}: left out"))
+                .ok()
+        })
         .collect()
 }
 

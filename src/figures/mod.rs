@@ -25,7 +25,7 @@ use crate::error::Error;
 use crate::observe::Observed;
 use crate::output::PlotError;
 use crate::output::plot::Plot;
-use crate::study::{StateRecord, StudyReport, run_study};
+use crate::study::{StateRecord, StudyReport, run_study_locked};
 use panel::{Panel, PanelConfig};
 use std::path::Path;
 
@@ -99,7 +99,7 @@ impl Ctx<'_> {
             .find(|r| r.rho == rho && r.u == u)?;
         let s = Solved::of(rec);
         if s.is_none() {
-            eprintln!(
+            crate::diag!(
                 "figure: sweep `{sweep}` at ρ = {rho}, u = {u} is {}: not drawn",
                 rec.status
             );
@@ -276,7 +276,8 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
 
 /// Run a study and draw its panels into `out`, with its README and summary.
 pub fn figure(study: &Study, out: &Path, progress: bool) -> Result<StudyReport, Error> {
-    let report = run_study(study, out, progress)?;
+    let _lock = crate::study::lock::OutLock::acquire(out)?;
+    let report = run_study_locked(study, out, progress)?;
     let ctx = Ctx {
         study,
         report: &report,

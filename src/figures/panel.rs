@@ -6,19 +6,25 @@ use crate::config::{Axis, SceneKind, Study, Values};
 use crate::study::StateRecord;
 use serde::{Deserialize, Serialize};
 
-/// A quantity of a state that panels plot.
+/// A quantity of a state that panels plot, named as its column in results.csv.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
+    #[serde(rename = "E")]
     Energy,
+    #[serde(rename = "E_be")]
     Bending,
+    #[serde(rename = "E_ad")]
     Adhesion,
     WrappedFraction,
+    #[serde(rename = "contact_angle_deg")]
     ContactAngle,
     NeckRadius,
+    #[serde(rename = "L")]
     Spacing,
     #[serde(rename = "dE_dL")]
     Force,
+    #[serde(rename = "E_per_particle")]
     EnergyPerParticle,
     /// The multiplier of the spacing's bound: dE/dL where L is held, 0 where it is free.
     Multiplier,

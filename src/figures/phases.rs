@@ -203,7 +203,7 @@ pub(super) fn traced(ctx: &Ctx, tube: &str, rho: Option<&Values>, t: Option<f64>
     let mut out: Vec<Traced> = crate::study::transitions::run_traced(&cfg)
         .into_iter()
         .filter_map(|t| {
-            t.map_err(|e| eprintln!("phases: {e}: its column is left out"))
+            t.map_err(|e| crate::diag!("phases: {e}: its column is left out"))
                 .ok()
         })
         .collect();

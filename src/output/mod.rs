@@ -97,6 +97,31 @@ impl Csv {
     }
 }
 
+/// Significant digits of every number converted or printed for reading: beyond 12 a unit
+/// conversion's rounding (≈ 1e-15) shows (0.02 mN/m entered would read back as
+/// 0.019999999999992624), and no discretisation here is that accurate.
+pub const SIGNIFICANT_DIGITS: usize = 12;
+
+/// `v` rounded to [`SIGNIFICANT_DIGITS`] significant digits (non-finite values unchanged).
+pub fn significant(v: f64) -> f64 {
+    match v.is_finite() {
+        true => format!("{v:.*e}", SIGNIFICANT_DIGITS - 1)
+            .parse()
+            .unwrap_or(v),
+        false => v,
+    }
+}
+
+/// `v` for reading: rounded to [`SIGNIFICANT_DIGITS`] and in its shortest form (`0.1`,
+/// `4`, `1e-300`; never hundreds of digits).
+pub fn short(v: f64) -> String {
+    let r = significant(v);
+    match r.abs() >= 1e-4 && r.abs() < 1e15 || r == 0.0 {
+        true => format!("{r}"),
+        false => format!("{r:e}"),
+    }
+}
+
 /// A number for a CSV field: the shortest form that reads back as the same number (with an
 /// exponent for very small and very large magnitudes), empty when absent or not finite.
 pub fn num(v: Option<f64>) -> String {

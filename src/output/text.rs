@@ -2,6 +2,7 @@
 //! physical solution, or the status and last iterate of one that is not; the active set
 //! condensed to one line per constraint group (the JSON keeps every row).
 
+use super::short;
 use crate::config::{SceneKind, Units};
 use crate::scene::Role;
 use crate::study::{Active, StateRecord, Values};
@@ -18,16 +19,18 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
     };
     let tension = match r.sigma {
         0.0 => String::new(),
-        s => format!(", sigma = {s}"),
+        s => format!(", sigma = {}", short(s)),
     };
     let shape = match r.aspect {
         1.0 => String::new(),
-        a => format!(", prolate spheroids a/b = {a}"),
+        a => format!(", prolate spheroids a/b = {}", short(a)),
     };
     let _ = writeln!(
         w,
         "scene {scene}{per}, rho = {}, u = {}{tension}{shape}, {} points",
-        r.rho, r.u, r.points
+        short(r.rho),
+        short(r.u),
+        r.points
     );
     let (status, msg, it, t) = (r.status, &r.message, r.iterations, r.time_s);
     let _ = writeln!(w, "status     {status} ({msg}), {it} iterations, {t:.3} s");
@@ -56,7 +59,7 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
         let _ = writeln!(w, "E_env      {e:.6} (the enveloped state)");
     }
     match &r.values {
-        Some(v) => solution(w, r, v),
+        Some(v) => solution(w, r, v, scene),
         None => last_iterate(w, r),
     }
     if let (Some(u), Some(v)) = (units, &r.values) {
@@ -66,7 +69,7 @@ pub fn state(r: &StateRecord, scene: SceneKind, units: Option<&Units>) -> String
     out
 }
 
-fn solution(w: &mut String, r: &StateRecord, v: &Values) {
+fn solution(w: &mut String, r: &StateRecord, v: &Values, scene: SceneKind) {
     let o = &v.observed;
     let _ = match &r.error {
         Some(e) => writeln!(
@@ -79,7 +82,11 @@ fn solution(w: &mut String, r: &StateRecord, v: &Values) {
     let _ = writeln!(w, "E_be       {:.6}", o.bending);
     let _ = writeln!(w, "E_ad       {:.6}", o.adhesion);
     if o.tension != 0.0 {
-        let _ = writeln!(w, "E_te       {:.6}  (σ̃ ΔA)", o.tension);
+        let what = match scene {
+            SceneKind::Tube => "σ̃ A: the period's whole area, drawn from the flat membrane",
+            _ => "σ̃ ΔA: the excess over the projected area",
+        };
+        let _ = writeln!(w, "E_te       {:.6}  ({what})", o.tension);
     }
     if o.repulsion != 0.0 {
         let _ = writeln!(w, "E_rep      {:.6}  (pair repulsion)", o.repulsion);
@@ -135,40 +142,68 @@ fn held_because(active: &[Active], l: f64) -> String {
         .find(|a| a.role.is_some_and(Role::is_spacing))
         .and_then(|a| a.role)
     {
-        Some(Role::HardSphere) => format!("on the hard-core bound L = {l}: the contact force"),
-        Some(Role::PinnedSpacing) => format!("pinned at L = {l}"),
+        Some(Role::HardSphere) => {
+            format!("on the hard-core bound L = {}: the contact force", short(l))
+        }
+        Some(Role::PinnedSpacing) => format!("pinned at L = {}", short(l)),
         // (Held with no active bound: the enveloped state at a pinned L, solved by no
         // problem.)
-        _ => format!("pinned at L = {l}, enveloped"),
+        _ => format!("pinned at L = {}, enveloped", short(l)),
     }
 }
 
-/// The state in physical units.
+/// The state in physical units: the model's inputs, then every energy (k_BT) and length
+/// (nm) of the state.
 fn physical(w: &mut String, r: &StateRecord, v: &Values, u: &Units) {
     let (kt, nm) = (u.kappa_kt(), u.radius_nm);
-    let _ = writeln!(
-        w,
-        "units      R = {nm} nm, κ = {kt} k_BT: U = {:.6} k_BT/nm², range {:.6} nm",
-        u.adhesion_kt_nm2(r.u),
-        u.length_nm(r.rho)
+    let mut model = format!(
+        "R = {} nm, κ = {} k_BT: U = {} k_BT/nm², range {} nm",
+        short(nm),
+        short(kt),
+        short(u.adhesion_kt_nm2(r.u)),
+        short(u.length_nm(r.rho))
     );
-    let e = u.energy_kt(v.energy);
+    if let (Some(t), Some(s)) = (u.temperature_K, u.sigma_mn_per_m(r.sigma)) {
+        model += &format!(", T = {} K, σ = {} mN/m", short(t), short(s));
+    }
+    let _ = writeln!(w, "units      {model}");
+    let o = &v.observed;
+    let e = |x: f64| format!("{:.4} k_BT", u.energy_kt(x));
     let bar = r
         .error
         .as_ref()
-        .map(|e| {
-            format!(
-                " (extrapolated {:.4} ± {:.1e} k_BT)",
-                u.energy_kt(e.extrapolated),
-                u.energy_kt(e.error_bar)
-            )
+        .map(|x| {
+            let b = u.energy_kt(x.error_bar);
+            format!(" (extrapolated {} ± {b:.1e} k_BT)", e(x.extrapolated))
         })
         .unwrap_or_default();
-    let _ = writeln!(w, "E          {e:.4} k_BT{bar}");
-    if let Some(l) = v.observed.spacing {
-        let _ = writeln!(w, "L          {:.4} nm", u.length_nm(l));
+    let _ = writeln!(w, "E          {}{bar}", e(v.energy));
+    let parts = [
+        ("E_be", o.bending),
+        ("E_ad", o.adhesion),
+        ("E_te", o.tension),
+    ];
+    for (name, x) in parts.into_iter().chain([("E_rep", o.repulsion)]) {
+        if x != 0.0 || name == "E_be" || name == "E_ad" {
+            let _ = writeln!(w, "{name:<10} {}", e(x));
+        }
     }
-    if let Some(f) = v.observed.de_dl {
+    if let Some(x) = r.energy_enveloped {
+        let _ = writeln!(w, "E_env      {}", e(x));
+    }
+    let nm_of = |x: f64| format!("{:.4} nm", u.length_nm(x));
+    if let Some(n) = o.neck_radius {
+        let _ = writeln!(w, "neck       r = {}", nm_of(n));
+    }
+    if let Some(l) = o.spacing {
+        let _ = writeln!(w, "L          {}", nm_of(l));
+    }
+    if let Some(c) = &o.chain {
+        for (k, l) in c.spacings.iter().enumerate() {
+            let _ = writeln!(w, "L_{:<8} {}", k + 1, nm_of(*l));
+        }
+    }
+    if let Some(f) = o.de_dl {
         let _ = writeln!(w, "dE/dL      {:.6} k_BT/nm", u.force_kt_nm(f));
     }
 }

@@ -20,7 +20,7 @@ use super::{
 use crate::config::{Config, DEFAULT_MEMBRANE_THICKNESS, MIN_POINTS};
 use crate::mesh::Mapping;
 use crate::nlp::{ConstraintKind, LocalTerm, Scalar};
-use crate::observe::{DensitySample, Observed, wrapped_fraction};
+use crate::observe::{DensitySample, Observed, bound_fraction};
 use crate::physics::{Particle, Repulsion};
 use num_dual::Dual64;
 use serde::Serialize;
@@ -524,7 +524,13 @@ impl Scene for Tube {
             adhesion: ad,
             tension: te,
             repulsion,
-            wrapped_fraction: wrapped_fraction(&period, 0.0, m.spec.rho, m.spec.options.particle),
+            wrapped_fraction: bound_fraction(
+                &period,
+                0.0,
+                m.spec.rho,
+                m.spec.u,
+                m.spec.options.particle,
+            ),
             profile: period,
             contact_angle: None,
             neck_radius: half.last().map(|p| p.0),

@@ -64,14 +64,16 @@ fn passed_message(stationarity: f64, tol: f64, floor: f64) -> String {
     }
 }
 
-/// The message of a solve stopped on its Newton step: the step (relative to x) and the
-/// predicted decrease below tol, the gradient's residual above it (the gradient of a fine
-/// grid is ill-conditioned: 1e-6 of x in its shortest modes is a residual of order 1).
+/// The message of a solve stopped on its Newton step: a minimum to the tolerance, said
+/// plainly (the step relative to x and its predicted decrease below tol); the gradient's
+/// residual, above tol on a fine grid (ill-conditioned: 1e-6 of x in its shortest modes is a
+/// residual of order 1), is named as what it is rather than as a failure.
 fn newton_message(step: f64, stationarity: f64, tol: f64) -> String {
     format!(
-        "{KKT_PASSED} by the Newton step: its length {step:.1e} (relative to x) and the \
-         predicted decrease are below the tolerance {tol:.0e} (the gradient's residual \
-         {stationarity:.1e})"
+        "a minimum to the tolerance {tol:.0e}: the full Newton step moves x by {step:.1e} of \
+         its size and would lower E by less than the tolerance (the gradient's residual, \
+         {stationarity:.1e}, is not the test on fine grids: their shortest modes amplify \
+         rounding)"
     )
 }
 
@@ -451,7 +453,7 @@ impl Run<'_> {
     fn log(&mut self, record: IterationRecord, floor: f64, note: &str) {
         if self.settings.verbose {
             let r = &record.kkt;
-            eprintln!(
+            crate::diag!(
                 "sqp {:4} f {:+.12e} stat {:.2e} (floor {floor:.1e}) feas {:.2e} comp {:.2e} \
                  |p| {:.2e} delta {:.1e} qp {}{}{note}",
                 record.iteration,

@@ -48,7 +48,7 @@ impl Run<'_> {
         let xt = self.trial(x, p, 1.0);
         let phi1 = self.merit(&xt, mu);
         if s.verbose {
-            eprintln!(
+            crate::diag!(
                 "    line search: φ(x) {phi0:.10e} slope {slope:.3e} φ(x+p) {phi1:.10e} μ {mu:.3e}"
             );
         }

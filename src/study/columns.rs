@@ -6,7 +6,7 @@ use super::record::{Active, StateRecord};
 use crate::config::{Axis, Config, SceneKind, Units};
 use crate::observe::ChainRecord;
 use crate::observe::Observed;
-use crate::output::num;
+use crate::output::{num, significant};
 use crate::scene::Role;
 use crate::scene::branches::{DEEP_FRACTION, WEAK_FRACTION};
 use crate::scene::tube::{TUBE_DEEP_FRACTION, TUBE_DEEP_NECK};
@@ -134,7 +134,7 @@ impl Column {
             name,
             meaning,
             unit,
-            Arc::new(move |r| g(r).map(|v| f(&u, v))),
+            Arc::new(move |r| g(r).map(|v| significant(f(&u, v)))),
         ))
     }
 }
@@ -171,32 +171,25 @@ fn limits_by_group(r: &StateRecord) -> String {
         }
     }
     let parts: Vec<String> = groups.iter().map(|(g, n)| format!("{g}: {n}")).collect();
-    parts.join("; ")
+    match parts.is_empty() {
+        true => "none".into(),
+        false => parts.join("; "),
+    }
 }
 
-/// The columns every scene has before its own: the state, its branches, its energies (E_te
-/// where the membrane has tension, E_rep where the particles repel) and, if the sweep
-/// estimates it, the error.
-fn leading(cfg: &Config, (tension, repulsion): (bool, bool)) -> Vec<Column> {
+/// The columns every scene has before its own: the state's coordinates (every key of the
+/// scene, whether the sweep varies it or not: one schema per scene), its branches, its
+/// energies and the error estimate (empty where the sweep does not estimate it).
+fn leading(cfg: &Config) -> Vec<Column> {
     let solved = |f: fn(&StateRecord) -> Option<f64>| -> Number {
         Arc::new(move |r| r.values.as_ref().and(f(r)))
     };
-    let error_estimate = cfg.output.error_estimate;
     let mut c = vec![coordinate(Axis::Rho), coordinate(Axis::U)];
-    // (Every key the sweep varies, and the tension and aspect wherever they are not the
-    // default: the columns say where each state lies.)
-    let swept = cfg.swept();
-    let shown = |a: &Axis| match a {
-        Axis::Rho | Axis::U => false,
-        Axis::Sigma => tension || swept.contains(a),
-        // (Aspects are ≥ 1: spheroids wherever the largest is above.)
-        Axis::Aspect => cfg.largest(Axis::Aspect) > Some(1.0) || swept.contains(a),
-        _ => swept.contains(a),
-    };
+    let kind = cfg.scene.kind;
     c.extend(
         Axis::ALL
             .iter()
-            .filter(|a| shown(a))
+            .filter(|a| !matches!(a, Axis::Rho | Axis::U) && a.applies_to(kind))
             .map(|&a| coordinate(a)),
     );
     c.extend([
@@ -225,27 +218,31 @@ fn leading(cfg: &Config, (tension, repulsion): (bool, bool)) -> Vec<Column> {
             solved(|r| r.energy()),
         ),
     ]);
-    if error_estimate {
-        c.push(Column::number(
-            "E_extrapolated",
-            "E extrapolated in the number of points (Richardson, order 2)",
-            Unit::Energy,
-            solved(|r| r.error.as_ref().map(|e| e.extrapolated)),
-        ));
-        c.push(Column::number(
-            "E_error_bar",
-            "bound on |E − E∞| (Roache's GCI from the half grid)",
-            Unit::Energy,
-            solved(|r| r.error.as_ref().map(|e| e.error_bar)),
-        ));
-    }
-    c.extend(energy_parts((tension, repulsion)));
+    c.push(Column::number(
+        "E_extrapolated",
+        "E extrapolated in the number of points (Richardson, order 2; empty unless the sweep has error_estimate)",
+        Unit::Energy,
+        solved(|r| r.error.as_ref().map(|e| e.extrapolated)),
+    ));
+    c.push(Column::number(
+        "E_error_bar",
+        "bound on |E − E∞| (Roache's GCI from the half grid; empty unless the sweep has error_estimate)",
+        Unit::Energy,
+        solved(|r| r.error.as_ref().map(|e| e.error_bar)),
+    ));
+    c.extend(energy_parts(kind));
     c
 }
 
 /// The column of a state's coordinate along `axis`.
+/// Floats are written as floats (`4.0`, so a reader never takes a column for integers), the
+/// particle count as the whole number it is; empty where the key does not hold (a free
+/// spacing, no repulsion).
 fn coordinate(axis: Axis) -> Column {
-    let cell = move |r: &StateRecord| r.at(axis).map_or(String::new(), |v| v.to_string());
+    let cell = move |r: &StateRecord| match (axis, r.at(axis)) {
+        (Axis::Particles, Some(n)) => format!("{n}"),
+        (_, v) => num(v),
+    };
     Column::text(axis.column(), axis.meaning(), Box::new(cell))
 }
 
@@ -277,26 +274,26 @@ fn branch_columns() -> Vec<Column> {
     ]
 }
 
-/// The enveloped state's energy and the parts of E (E_te where the membrane has tension,
-/// E_rep where the particles repel).
-fn energy_parts((tension, repulsion): (bool, bool)) -> Vec<Column> {
+/// The enveloped state's energy and the parts of E (E_te, 0 without tension; E_rep where
+/// particles can repel: a tube or a chain).
+fn energy_parts(kind: SceneKind) -> Vec<Column> {
     let mut c = vec![
         Column::number(
             "E_enveloped",
             "energy of the enveloped state at this (ρ, u), exact (same per-scene basis as E)",
             Unit::Energy,
-            Arc::new(|r| r.energy_enveloped),
+            Arc::new(|r| r.energy_enveloped.filter(|_| r.is_result())),
         ),
         obs("E_be", "bending energy", Unit::Energy, |o| Some(o.bending)),
         obs("E_ad", "adhesion energy", Unit::Energy, |o| {
             Some(o.adhesion)
         }),
     ];
-    if tension {
+    {
         let what = "tension energy σ̃ ΔA (single, chain: excess over the projected area, the far field beyond the truncation included; tube: σ̃ A of the period)";
         c.push(obs("E_te", what, Unit::Energy, |o| Some(o.tension)));
     }
-    if repulsion {
+    if kind != SceneKind::Single {
         let what = "pair repulsion ε e^(−s/λ_D) on the gaps s (tube: per particle, Σ_k over the neighbours kL within range; chain: every pair within range)";
         c.push(obs("E_rep", what, Unit::Energy, |o| Some(o.repulsion)));
     }
@@ -311,13 +308,8 @@ fn trailing() -> Vec<Column> {
             Box::new(|r| r.iterations.to_string()),
         ),
         Column::text(
-            "time_s",
-            "wall time of the state (s)",
-            Box::new(|r| format!("{:.4}", r.time_s)),
-        ),
-        Column::text(
             "wrapping_limits",
-            "active wrapping limits per group (a state on one is not physical)",
+            "active wrapping limits per group (a state on one is not physical); none if none",
             Box::new(limits_by_group),
         ),
         Column::text(
@@ -442,16 +434,16 @@ fn chain_columns(n: usize) -> Vec<Column> {
 }
 
 /// Physical twins of the dimensionless columns, and the model in physical units (the
-/// tension in mN/m where κ is known in J).
-fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
+/// tension in mN/m where κ is known in J and the temperature given).
+fn physical_columns(cols: &[Column], u: &Units) -> Vec<Column> {
     let mut out: Vec<Column> = cols.iter().filter_map(|c| c.physical(u)).collect();
-    if tension && u.sigma_mn_per_m(1.0).is_some() {
+    if u.sigma_mn_per_m(1.0).is_some() {
         let s = u.clone();
         out.push(Column::number(
             "sigma_mN_per_m",
             "membrane tension σ",
             Unit::TensionMnPerM,
-            Arc::new(move |r| s.sigma_mn_per_m(r.sigma)),
+            Arc::new(move |r| s.sigma_mn_per_m(r.sigma).map(significant)),
         ));
     }
     let (a, b) = (u.clone(), u.clone());
@@ -459,22 +451,20 @@ fn physical_columns(cols: &[Column], u: &Units, tension: bool) -> Vec<Column> {
         "U_kT_per_nm2",
         "adhesion energy per area U",
         Unit::AdhesionKtPerNm2,
-        Arc::new(move |r| Some(a.adhesion_kt_nm2(r.u))),
+        Arc::new(move |r| Some(significant(a.adhesion_kt_nm2(r.u)))),
     ));
     out.push(Column::number(
         "range_nm",
         "range of the adhesion potential",
         Unit::LengthNm,
-        Arc::new(move |r| Some(b.length_nm(r.rho))),
+        Arc::new(move |r| Some(significant(b.length_nm(r.rho)))),
     ));
     out
 }
 
 /// The columns of a sweep's results.csv.
 pub fn columns(cfg: &Config) -> Vec<Column> {
-    let tension = cfg.largest(Axis::Sigma) > Some(0.0);
-    let parts = (tension, cfg.model.repulsion.is_some());
-    let mut c = leading(cfg, parts);
+    let mut c = leading(cfg);
     let most = cfg.largest(Axis::Particles).unwrap_or(2.0) as usize;
     c.extend(match cfg.scene.kind {
         SceneKind::Single => single_columns(),
@@ -482,7 +472,7 @@ pub fn columns(cfg: &Config) -> Vec<Column> {
         SceneKind::Chain => chain_columns(most),
     });
     if let Some(u) = &cfg.units {
-        let phys = physical_columns(&c, u, tension);
+        let phys = physical_columns(&c, u);
         c.extend(phys);
     }
     c.extend(trailing());

@@ -23,10 +23,13 @@ pub fn richardson(n_fine: usize, fine: f64, n_coarse: usize, coarse: f64) -> (f6
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ErrorEstimate {
     pub half_points: usize,
+    #[serde(rename = "E_half")]
     pub half_energy: f64,
     /// Richardson: E + (E − E_half)/3.
+    #[serde(rename = "E_extrapolated")]
     pub extrapolated: f64,
     /// Grid convergence index (Roache): 1.25 |E − E_half| / 3, a bound on |E − E∞|.
+    #[serde(rename = "E_error_bar")]
     pub error_bar: f64,
 }
 

@@ -15,6 +15,7 @@ pub mod columns;
 pub mod derived;
 pub mod estimate;
 pub mod identity;
+pub mod lock;
 mod record;
 mod results;
 mod shard;
@@ -164,6 +165,10 @@ pub fn run_shard(
     opts: &RunOptions,
     shard: Option<Shard>,
 ) -> Result<RunReport, Error> {
+    if let Some(s) = shard {
+        s.check(cfg.branches().len())?;
+    }
+    let _lock = lock::OutLock::acquire(&opts.out)?;
     let bar = progress_bar(cfg.count() as u64, opts.progress);
     let rep = run_sweep(cfg, &opts.out, shard, &bar, &Detail::of(&cfg.output, false));
     bar.finish_and_clear();
@@ -256,6 +261,16 @@ impl StudyReport {
 /// a one-sweep study into `out` itself, several sweeps into `out/<name>/`, derived tables as
 /// `out/<name>.csv`. Profiles and densities are written as the study's output says.
 pub fn run_study(study: &Study, out: &Path, progress: bool) -> Result<StudyReport, Error> {
+    let _lock = lock::OutLock::acquire(out)?;
+    run_study_locked(study, out, progress)
+}
+
+/// [`run_study`] by a caller that holds `out`'s lock (a figure, which then draws there).
+pub(crate) fn run_study_locked(
+    study: &Study,
+    out: &Path,
+    progress: bool,
+) -> Result<StudyReport, Error> {
     let total: usize = study.sweeps.iter().map(|s| s.config.count()).sum();
     let bar = progress_bar(total as u64, progress);
     let reports: Result<Vec<(String, RunReport)>, Error> = study

@@ -129,6 +129,7 @@ impl Active {
 /// The numbers of a physical solution: its energy and what the scene observes.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Values {
+    #[serde(rename = "E")]
     pub energy: f64,
     #[serde(flatten)]
     pub observed: Observed,
@@ -139,8 +140,11 @@ pub struct Values {
 pub struct LastIterate {
     /// Always false: these numbers are not a solution.
     pub is_solution: bool,
+    #[serde(rename = "E")]
     pub energy: Option<f64>,
+    #[serde(rename = "E_be")]
     pub bending: Option<f64>,
+    #[serde(rename = "E_ad")]
     pub adhesion: Option<f64>,
 }
 
@@ -149,10 +153,11 @@ pub struct LastIterate {
 pub struct BranchState {
     pub branch: BranchKind,
     pub phase: Phase,
+    #[serde(rename = "E")]
     pub energy: f64,
     pub wrapped_fraction: f64,
     /// The (first) particle spacing L, where the scene has one.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, rename = "L", skip_serializing_if = "Option::is_none")]
     pub spacing: Option<f64>,
     /// The lowest state found: the one whose numbers the record gives.
     pub equilibrium: bool,
@@ -235,7 +240,7 @@ pub struct StateRecord {
     pub branches: Vec<BranchState>,
     /// The enveloped state's energy at this (ρ, u) (per period for a tube, the whole chain
     /// for a chain), whatever the phase.
-    #[serde(default)]
+    #[serde(default, rename = "E_enveloped")]
     pub energy_enveloped: Option<f64>,
     /// Where the open-neck branch ended below this u, where a continuation found it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -309,6 +314,10 @@ impl StateRecord {
                 rec.envelop(&env, n, string, &why)
             }
             _ => {}
+        }
+        // A state that is not a result carries no energy, the enveloped one's included.
+        if !rec.is_result() {
+            rec.energy_enveloped = None;
         }
         rec
     }

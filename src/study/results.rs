@@ -36,7 +36,6 @@ struct Summary<'a> {
     converged: usize,
     /// Physical states the KKT test did not certify (numbers kept; see `status`).
     stalled: usize,
-    wall_time_s: f64,
     per_state: Vec<StateSummary<'a>>,
     /// The data dictionary: every column of every table, with its meaning and unit.
     columns: Vec<(&'static str, Vec<Entry>)>,
@@ -52,14 +51,16 @@ struct StateSummary<'a> {
     status: RecordStatus,
     message: &'a str,
     phase: Option<Phase>,
+    #[serde(rename = "E")]
     energy: Option<f64>,
+    #[serde(rename = "E_enveloped")]
     energy_enveloped: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     branch_end: Option<BranchEnd>,
     error: Option<&'a ErrorEstimate>,
     #[serde(skip_serializing_if = "Option::is_none")]
     charts: Option<&'a str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "L", skip_serializing_if = "Option::is_none")]
     spacing: Option<f64>,
     #[serde(rename = "dE_dL", skip_serializing_if = "Option::is_none")]
     de_dl: Option<f64>,
@@ -72,7 +73,6 @@ struct StateSummary<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     chain: Option<&'a ChainRecord>,
     iterations: usize,
-    time_s: f64,
     kkt: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     kkt_raw: Option<f64>,
@@ -109,7 +109,6 @@ impl<'a> StateSummary<'a> {
             branches: &r.branches,
             chain: o.and_then(|o| o.chain.as_ref()),
             iterations: r.iterations,
-            time_s: r.time_s,
             kkt: r.kkt,
             kkt_raw: r.kkt_raw,
             kkt_floor: r.kkt_floor,
@@ -258,14 +257,58 @@ pub fn write_results(
             .iter()
             .filter(|r| r.is_result() && !r.converged())
             .count(),
-        wall_time_s: wall,
         per_state: records.iter().map(|r| StateSummary::of(r, &axes)).collect(),
         columns: dictionary(cfg, detail),
     };
-    let json = serde_json::to_string_pretty(&summary)
-        .map_err(|e| Error::io("cannot serialise the summary", std::io::Error::other(e)))?;
-    let p = out.join("summary.json");
-    write_atomic(&p, json.as_bytes())
+    write_json(&out.join("summary.json"), &summary)?;
+    let timings = Timings {
+        wall_time_s: wall,
+        per_state: records.iter().map(|r| StateTiming::of(r, &axes)).collect(),
+    };
+    write_json(&out.join(TIMINGS), &timings)
+}
+
+/// The file of a sweep's wall times, beside its tables and kept out of them (a rerun that
+/// reproduces every number then leaves the tables as they were; not committed).
+pub const TIMINGS: &str = "timings.json";
+
+/// How long a sweep and each of its states took.
+#[derive(Serialize, serde::Deserialize)]
+pub struct Timings {
+    pub wall_time_s: f64,
+    #[serde(default)]
+    per_state: Vec<StateTiming>,
+}
+
+#[derive(Serialize, serde::Deserialize)]
+struct StateTiming {
+    rho: f64,
+    u: f64,
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    at: std::collections::BTreeMap<String, f64>,
+    iterations: usize,
+    time_s: f64,
+}
+
+impl StateTiming {
+    fn of(r: &StateRecord, axes: &[Axis]) -> Self {
+        let others = axes.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
+        Self {
+            rho: r.rho,
+            u: r.u,
+            at: others
+                .filter_map(|&a| Some((a.key().to_string(), r.at(a)?)))
+                .collect(),
+            iterations: r.iterations,
+            time_s: r.time_s,
+        }
+    }
+}
+
+fn write_json(p: &Path, value: &impl Serialize) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::io("cannot serialise", std::io::Error::other(e)))?;
+    write_atomic(p, json.as_bytes())
         .map_err(|e| Error::io(format!("cannot write {}", p.display()), e))
 }
 

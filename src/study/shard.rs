@@ -24,6 +24,26 @@ impl Shard {
     pub(crate) fn takes(&self, branch: usize) -> bool {
         branch % self.count == self.index - 1
     }
+
+    /// Refuse more shards than the sweep has independent branches (`branches`): some would
+    /// run nothing and a job array would wait on empty jobs.
+    pub fn check(&self, branches: usize) -> Result<(), crate::error::InputError> {
+        if self.count <= branches {
+            return Ok(());
+        }
+        let why = format!(
+            "the sweep has {branches} independent branch(es) (one per value of every key but \
+             the one it continues along): at most {branches} shards, or shards past it run \
+             nothing"
+        );
+        let value = format!("{}/{}", self.index, self.count);
+        Err(crate::error::InputError::new(
+            "command line",
+            "--shard",
+            Some(value),
+            why,
+        ))
+    }
 }
 
 /// A `--shard` value that is not I/N with 1 ≤ I ≤ N.
@@ -57,7 +77,25 @@ struct ShardSummary {
     config: Config,
     identity: Identity,
     shard: Option<Shard>,
-    wall_time_s: f64,
+}
+
+/// The merged directory must not be one of the shards (it would overwrite what it reads).
+fn refuse_own_input(out: &Path, shards: &[PathBuf]) -> Result<(), Error> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    match shards.iter().find(|s| same(out, s)) {
+        Some(s) => Err(crate::error::InputError::new(
+            "command line",
+            "--out",
+            Some(s.display().to_string()),
+            "is one of the shards merged: the merge would overwrite its own input (give a new \
+             directory)",
+        )
+        .into()),
+        None => Ok(()),
+    }
 }
 
 fn bad(msg: String) -> Error {
@@ -109,7 +147,10 @@ impl Shards {
             return Err(bad(format!("shard {sh} given twice")));
         }
         self.seen.push(sh);
-        self.wall += sum.wall_time_s;
+        // (The wall time from the shard's timings, where they were kept.)
+        let timings = std::fs::read_to_string(dir.join(super::results::TIMINGS)).ok();
+        let t = timings.and_then(|t| serde_json::from_str::<super::results::Timings>(&t).ok());
+        self.wall += t.map_or(0.0, |t| t.wall_time_s);
         self.done
             .extend(checkpoint::read(&dir.join("checkpoint.jsonl")));
         Ok(())
@@ -118,8 +159,10 @@ impl Shards {
 
 /// Join the results of a sweep's shards (their output directories) into `out`: the tables,
 /// summary and checkpoint one machine running the whole sweep would have written (the
-/// summary's wall time is the shards' sum).
+/// timings' wall time is the shards' sum).
 pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Vec<StateRecord>, Error> {
+    refuse_own_input(out, shards)?;
+    let _lock = super::lock::OutLock::acquire(out)?;
     let mut s = Shards {
         cfg: None,
         seen: Vec::new(),

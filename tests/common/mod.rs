@@ -97,18 +97,12 @@ pub fn num(v: &serde_json::Value, k: &str) -> f64 {
 /// results.csv without the columns that time the run.
 pub fn results_without_times(dir: &std::path::Path) -> String {
     let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let t = header.iter().position(|h| *h == "time_s").unwrap();
-    text.lines()
-        .map(|l| {
-            // The charts column holds no commas in the scenes used here.
-            let mut f: Vec<&str> = l.split(',').collect();
-            f.remove(t);
-            f.join(",")
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    let header = text.lines().next().unwrap();
+    assert!(
+        !header.split(',').any(|h| h == "time_s"),
+        "wall times are kept out of results.csv (timings.json): {header}"
+    );
+    text
 }
 
 /// Run `config` as `count` shards into `dir/shard<i>`: the shards' folders.

@@ -126,7 +126,7 @@ pub fn interaction(
     let (mut series, mut marks, mut ys) = (Vec::new(), Vec::new(), vec![0.0]);
     for (k, u) in distinct(&recs, |r| Some(r.u)).into_iter().enumerate() {
         let Some(opt) = ctx.state(free, Some(rho), u) else {
-            eprintln!(
+            crate::diag!(
                 "figure {}: no free optimum at ρ = {rho}, u = {u}: not drawn",
                 p.name
             );
