@@ -49,38 +49,32 @@ fn a_full_stream_ends_in_an_exit_code_not_an_abort() {
     }
 }
 
+/// `solve --scene <scene> --rho <rho> --u <u>` followed by `more`, as arguments.
+fn solve_args<'a>(scene: &'a str, rho: &'a str, u: &'a str, more: &[&'a str]) -> Vec<&'a str> {
+    let base = ["solve", "--scene", scene, "--rho", rho, "--u", u];
+    [&base[..], more].concat()
+}
+
 /// `solve --json` with `args` after the scene, ρ and u: exit code and record.
 fn solve(scene: &str, rho: &str, u: &str, more: &[&str]) -> (i32, serde_json::Value) {
-    let base = ["--scene", scene, "--rho", rho, "--u", u];
-    common::solve_json(&[&base[..], more].concat())
+    common::solve_json(&solve_args(scene, rho, u, more)[1..])
 }
 
 #[test]
 fn options_a_scene_has_no_use_for_are_refused_naming_the_scene() {
-    let tube = ["solve", "--scene", "tube", "--rho", "0.1", "--u", "3"];
+    let tube = |more| solve_args("tube", "0.1", "3", more);
     refused(
-        &[&tube[..], &["--outer-radius", "5"]].concat(),
+        &tube(&["--outer-radius", "5"]),
         &["--outer-radius", "scene tube"],
     );
-    refused(
-        &[&tube[..], &["--grid", "graded"]].concat(),
-        &["--grid", "scene tube"],
-    );
-    let chain = [
-        "solve",
-        "--scene",
+    refused(&tube(&["--grid", "graded"]), &["--grid", "scene tube"]);
+    let chain = solve_args(
         "chain",
-        "--particles",
-        "2",
-        "--rho",
         "0.1",
-        "--u",
         "3",
-    ];
-    refused(
-        &[&chain[..], &["--grid", "graded"]].concat(),
-        &["--grid", "scene chain"],
+        &["--particles", "2", "--grid", "graded"],
     );
+    refused(&chain, &["--grid", "scene chain"]);
     let single = "[scene]\nkind = \"single\"\n[model]\nrho = 0.1\nu = 3.0\n";
     let f = config(&format!("{single}[output]\ntube_periods = 3\n"));
     let path = f.path().to_str().unwrap();
@@ -96,20 +90,10 @@ fn options_a_scene_has_no_use_for_are_refused_naming_the_scene() {
 fn every_documented_truncation_radius_is_answered_or_refused_with_the_points_it_needs() {
     let (_, near) = solve("single", "0.1", "3", &[]);
     // 50R at 1000 points: refused with the points it needs (it used to fail on the start).
-    let args = [
-        "solve",
-        "--scene",
-        "single",
-        "--rho",
-        "0.1",
-        "--u",
-        "3",
-        "--outer-radius",
-        "50",
-    ];
-    refused(&args, &["--points", "at least 4000"]);
+    let far = |r| solve_args("single", "0.1", "3", &["--outer-radius", r]);
+    refused(&far("50"), &["--points", "at least 4000"]);
     // 20R at 1000 points failed on a wrapping limit: now it needs 1600.
-    refused(&[&args[..8], &["20"]].concat(), &["at least 1600"]);
+    refused(&far("20"), &["at least 1600"]);
     // At the points asked for, converged, E within the discretisation error of the near
     // truncation (the far field is a free catenoid; measured 1.1e-3 at 50R, 4000 points,
     // whose spacing is four times the default's).
@@ -127,7 +111,7 @@ fn every_documented_truncation_radius_is_answered_or_refused_with_the_points_it_
 
 #[test]
 fn rho_has_a_documented_floor_and_numbers_print_short() {
-    let args = |rho: &'static str| ["solve", "--scene", "single", "--rho", rho, "--u", "3"];
+    let args = |rho| solve_args("single", rho, "3", &[]);
     for rho in ["1e-20", "1e-300", "0.0005"] {
         refused(&args(rho), &["--rho", "between 0.001 and 1"]);
     }
@@ -156,23 +140,20 @@ fn without_adhesion_nothing_is_bound() {
 
 #[test]
 fn physical_units_convert_every_energy_and_length_and_echo_the_tension() {
-    let args = [
-        "solve",
-        "--scene",
-        "single",
-        "--rho",
-        "0.1",
-        "--u",
-        "3",
+    let units = [
         "--radius-nm",
         "20",
         "--kappa-kt",
         "20",
         "--temperature-k",
         "300",
-        "--sigma-mn-per-m",
-        "0.02",
     ];
+    let args = solve_args(
+        "single",
+        "0.1",
+        "3",
+        &[&units[..], &["--sigma-mn-per-m", "0.02"]].concat(),
+    );
     let out = tubewrap().args(args).output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     let units = text
@@ -191,9 +172,7 @@ fn physical_units_convert_every_energy_and_length_and_echo_the_tension() {
             .any(|l| l.starts_with("neck") && l.ends_with("nm"))
     );
     // The tube's E_te says what it is.
-    let tube = [
-        "solve", "--scene", "tube", "--rho", "0.1", "--u", "3", "--sigma", "0.5",
-    ];
+    let tube = solve_args("tube", "0.1", "3", &["--sigma", "0.5"]);
     let text = String::from_utf8(tubewrap().args(tube).output().unwrap().stdout).unwrap();
     assert!(text.contains("σ̃ A: the period's whole area"), "{text}");
 }
@@ -212,10 +191,8 @@ fn a_converged_state_says_so_plainly() {
 
 #[test]
 fn json_keys_are_the_column_names() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = config("[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = 3.0\n[grid]\npoints = 300\n");
-    common::out_to("run", f.path(), dir.path()).success();
-    let (header, _) = common::read_csv(&dir.path().join("results.csv"));
+    let tube = "[scene]\nkind = \"tube\"\n[model]\nrho = 0.1\nu = 3.0\n[grid]\npoints = 300\n";
+    let (header, _, _dir) = first_row(tube);
     let (_, v) = solve("tube", "0.1", "3", &["--points", "300"]);
     for name in [
         "E",

@@ -68,8 +68,8 @@ impl Config {
         })?;
         self.validate_spacing(name)?;
         self.validate_lengths(name)?;
-        self.validate_points_for_radius(name)?;
         self.validate_applicable(name)?;
+        self.validate_points_for_radius(name)?;
         self.output.validate(name)?;
         match &self.units {
             Some(u) => u.validate(name),
@@ -156,10 +156,10 @@ impl Config {
     }
 
     /// A truncation radius beyond [`FREE_OUTER_RADIUS`] needs [`POINTS_PER_OUTER_RADIUS`]
-    /// points per R (the tube has none).
+    /// points per R (after [`Config::validate_applicable`]: no tube has one).
     fn validate_points_for_radius(&self, name: &str) -> Result<(), InputError> {
-        let (p, kind) = (self.grid.points, self.scene.kind);
-        let Some(r) = self.scene.outer_radius.filter(|_| kind != SceneKind::Tube) else {
+        let p = self.grid.points;
+        let Some(r) = self.scene.outer_radius else {
             return Ok(());
         };
         let needed = (POINTS_PER_OUTER_RADIUS * r).ceil() as usize;

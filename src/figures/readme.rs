@@ -101,7 +101,9 @@ fn summary(ctx: &Ctx) -> serde_json::Value {
         .map(|(name, r)| {
             let physical = r.records.iter().filter(|x| x.is_result()).count();
             let stalled = physical - r.records.iter().filter(|x| x.converged()).count();
-            serde_json::json!({"name": name, "states": r.records.len(), "physical": physical, "stalled": stalled, "reused": r.reused})
+            // (Not how many states were reused: that is the run's, printed by it; the summary
+            // says what the figure holds, the same however often it is rerun.)
+            serde_json::json!({"name": name, "states": r.records.len(), "physical": physical, "stalled": stalled})
         })
         .collect();
     let columns: Vec<serde_json::Value> = ctx

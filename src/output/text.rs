@@ -178,15 +178,14 @@ fn physical(w: &mut String, r: &StateRecord, v: &Values, u: &Units) {
         })
         .unwrap_or_default();
     let _ = writeln!(w, "E          {}{bar}", e(v.energy));
-    let parts = [
-        ("E_be", o.bending),
-        ("E_ad", o.adhesion),
-        ("E_te", o.tension),
-    ];
-    for (name, x) in parts.into_iter().chain([("E_rep", o.repulsion)]) {
-        if x != 0.0 || name == "E_be" || name == "E_ad" {
-            let _ = writeln!(w, "{name:<10} {}", e(x));
-        }
+    // (The parts every state has, then those only a tension or a repulsion gives.)
+    let parts = [("E_be", o.bending), ("E_ad", o.adhesion)];
+    let optional = [("E_te", o.tension), ("E_rep", o.repulsion)];
+    for (name, x) in parts
+        .into_iter()
+        .chain(optional.into_iter().filter(|p| p.1 != 0.0))
+    {
+        let _ = writeln!(w, "{name:<10} {}", e(x));
     }
     if let Some(x) = r.energy_enveloped {
         let _ = writeln!(w, "E_env      {}", e(x));

@@ -282,17 +282,15 @@ fn energy_parts(kind: SceneKind) -> Vec<Column> {
             "E_enveloped",
             "energy of the enveloped state at this (ρ, u), exact (same per-scene basis as E)",
             Unit::Energy,
-            Arc::new(|r| r.energy_enveloped.filter(|_| r.is_result())),
+            Arc::new(|r| r.energy_enveloped),
         ),
         obs("E_be", "bending energy", Unit::Energy, |o| Some(o.bending)),
         obs("E_ad", "adhesion energy", Unit::Energy, |o| {
             Some(o.adhesion)
         }),
     ];
-    {
-        let what = "tension energy σ̃ ΔA (single, chain: excess over the projected area, the far field beyond the truncation included; tube: σ̃ A of the period)";
-        c.push(obs("E_te", what, Unit::Energy, |o| Some(o.tension)));
-    }
+    let what = "tension energy σ̃ ΔA (single, chain: excess over the projected area, the far field beyond the truncation included; tube: σ̃ A of the period)";
+    c.push(obs("E_te", what, Unit::Energy, |o| Some(o.tension)));
     if kind != SceneKind::Single {
         let what = "pair repulsion ε e^(−s/λ_D) on the gaps s (tube: per particle, Σ_k over the neighbours kL within range; chain: every pair within range)";
         c.push(obs("E_rep", what, Unit::Energy, |o| Some(o.repulsion)));

@@ -86,14 +86,22 @@ struct StateSummary<'a> {
     last_iterate: Option<&'a LastIterate>,
 }
 
+/// A record's values of the keys among `axes` other than ρ and u (those it has).
+fn others_at<'a>(
+    r: &'a StateRecord,
+    axes: &'a [Axis],
+) -> impl Iterator<Item = (&'static str, f64)> + 'a {
+    let others = axes.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
+    others.filter_map(|&a| Some((a.key(), r.at(a)?)))
+}
+
 impl<'a> StateSummary<'a> {
     fn of(r: &'a StateRecord, axes: &[Axis]) -> Self {
         let o = r.values.as_ref().map(|v| &v.observed);
-        let others = axes.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
         Self {
             rho: r.rho,
             u: r.u,
-            at: others.filter_map(|&a| Some((a.key(), r.at(a)?))).collect(),
+            at: others_at(r, axes).collect(),
             status: r.status,
             message: &r.message,
             phase: r.phase,
@@ -292,12 +300,11 @@ struct StateTiming {
 
 impl StateTiming {
     fn of(r: &StateRecord, axes: &[Axis]) -> Self {
-        let others = axes.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
         Self {
             rho: r.rho,
             u: r.u,
-            at: others
-                .filter_map(|&a| Some((a.key().to_string(), r.at(a)?)))
+            at: others_at(r, axes)
+                .map(|(k, v)| (k.to_string(), v))
                 .collect(),
             iterations: r.iterations,
             time_s: r.time_s,
