@@ -364,3 +364,47 @@ caption = "test"
     );
     assert!(hi - lo <= 1e-3 + 1e-12 && lo > 1.5 && hi < 2.5, "{half:?}");
 }
+
+/// A phase diagram along the spontaneous curvature at one ρ: its columns are values of m̃
+/// (a column `spontaneous_curvature` in both tables), every state of the sweeps gets the
+/// class the diagram gives it and its ΔE within the interpolation between the followed
+/// branches' steps (as over ρ above), and m̃ > 0 moves x = 1/2 to lower u.
+#[test]
+fn a_phase_diagram_along_the_spontaneous_curvature_classes_every_state() {
+    let sweep = |name: &str| {
+        format!(
+            "[[sweep]]\nname = \"{name}\"\nscene = \"{name}\"\nrho = [0.1]\nu = [1.0, 2.0]\n\
+             spontaneous_curvature = [-0.25, 0.25]\npoints = 300\n"
+        )
+    };
+    let panel = "[[derived]]\nname = \"dE\"\nformula = \"tube - single\"\n\
+                 [[panel]]\nname = \"p\"\nkind = \"phases\"\nsingle = \"single\"\n\
+                 tube = \"tube\"\nderived = \"dE\"\nrho = [0.1]\n\
+                 along = \"spontaneous_curvature\"\nvalues = [-0.25, 0.25]\n";
+    let cfg = config(&format!("{}{}{panel}", sweep("single"), sweep("tube")));
+    let dir = tempfile::tempdir().unwrap();
+    out_to("figure", cfg.path(), dir.path()).success();
+    let (head, states) = common::read_csv(&dir.path().join("p_states.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    assert_eq!(states.len(), 4);
+    for r in &states {
+        assert_eq!(r[col("class")], r[col("class_in_diagram")], "{r:?}");
+        let d = |n: &str| r[col(n)].parse::<f64>().unwrap();
+        // The bound of the diagram over ρ: steps h ≤ 0.5, |E''| ≲ 4π · 0.25, two energies.
+        let bound = 2.0 * 0.5f64.powi(2) / 8.0 * 4.0 * std::f64::consts::PI * 0.25;
+        assert!(
+            (d("delta_E") - d("delta_E_in_diagram")).abs() <= bound,
+            "{r:?}"
+        );
+    }
+    let (head, lines) = common::read_csv(&dir.path().join("p_lines.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let half = |m: &str| -> f64 {
+        let r = lines
+            .iter()
+            .find(|r| r[col("line")] == "u_half" && r[col("spontaneous_curvature")] == m)
+            .unwrap_or_else(|| panic!("u_half at m̃ = {m}: {lines:?}"));
+        r[col("u")].parse().unwrap()
+    };
+    assert!(half("0.25") < half("-0.25"));
+}

@@ -1,7 +1,8 @@
 //! Spontaneous curvature m̃ (model.md, "Spontaneous curvature m"): m̃ = 0 unchanged to the
 //! bit, the bare cylinder and the enveloped state against their closed forms, a truncation
 //! that does not move the energy (the far field's boundary term), the sign convention, the
-//! physical form with [units], and bad input named.
+//! enveloped answer where no open neck exists, the physical form with [units], and bad input
+//! named.
 
 mod common;
 
@@ -81,6 +82,21 @@ fn the_enveloped_energy_carries_the_spontaneous_curvature() {
     let closed = 8.0 * PI * (1.0 - m * (1.0 + d)).powi(2)
         + 4.0 * PI * (1.0 + d).powi(2) * (u * v_hat + sigma);
     assert!((e.energy - closed).abs() < 1e-12);
+}
+
+/// Where every open-neck start presses on the wrapping limits (m̃ = 0.5 at ρ = 0.1, u = 3:
+/// the membrane would wrap further than an open neck allows), the answer is the enveloped
+/// state, converged and said so, with its closed-form energy to the bit; it failed before.
+#[test]
+fn where_no_open_neck_state_exists_the_answer_is_the_enveloped_state() {
+    let v = reference(&["--spontaneous-curvature", "0.5", "--points", "600"]);
+    let e = enveloped(Particle::SPHERE, 0.1, 3.0, Bilayer { sigma: 0.0, m: 0.5 });
+    assert_eq!(v["status"], "converged", "{v}");
+    assert_eq!(v["phase"], "enveloped", "{v}");
+    assert_eq!(num(&v, "E"), e.energy);
+    let said = v["message"].as_str().unwrap();
+    assert!(said.contains("no open-neck state"), "{said}");
+    assert!(said.contains("wrapping limit(s)"), "{said}");
 }
 
 /// E extrapolated from 1000 and 2000 points at truncation `r_out` (R).
@@ -167,4 +183,29 @@ fn a_spontaneous_curvature_out_of_range_is_refused_naming_the_flag() {
         "3",
     ];
     common::refused(&args, &["--spontaneous-curvature", "between"]);
+}
+
+/// A `transitions` panel along m̃ on a sweep that does not set the key: each column at its
+/// own m̃ (m̃ > 0 brings x = 1/2 to lower u), not every column at the default.
+#[test]
+fn a_diagram_along_the_spontaneous_curvature_sets_it_in_every_column() {
+    let cfg = common::config(
+        "[[sweep]]\nname = \"s\"\nscene = \"single\"\nrho = [0.1]\nu = [1.0]\npoints = 300\n\
+         [[panel]]\nname = \"t\"\nkind = \"transitions\"\nsweep = \"s\"\nrho = [0.1]\n\
+         along = \"spontaneous_curvature\"\nvalues = [0.0, 0.25]\nu = [0.5, 3.0]\n\
+         branches_rho = 0.1\nbranches = [0.0, 0.25]\ncaption = \"test\"\n",
+    );
+    let dir = tempfile::tempdir().unwrap();
+    common::out_to("figure", cfg.path(), dir.path()).success();
+    let (head, rows) = common::read_csv(&dir.path().join("t_lines.csv"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let half = |m: &str| -> f64 {
+        let r = rows
+            .iter()
+            .find(|r| r[col("line")] == "u_half" && r[col("spontaneous_curvature")] == m)
+            .unwrap_or_else(|| panic!("u_half at m̃ = {m}: {rows:?}"));
+        r[col("u")].parse().unwrap()
+    };
+    // (At ρ = 0.1: 1.94 at m̃ = 0, 1.23 at 0.25 on 500 points, results/curvature/.)
+    assert!(half("0.25") < half("0") - 0.5, "{rows:?}");
 }

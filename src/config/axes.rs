@@ -192,7 +192,8 @@ impl Axis {
         }
     }
 
-    /// Set the key to the one value `v` (a key the config lacks stays absent).
+    /// Set the key to the one value `v` (a repulsion, a particle count or a pinned spacing
+    /// the config lacks stays absent: those keys need their other fields).
     pub fn set(self, cfg: &mut Config, v: f64) {
         let m = &mut cfg.model;
         let one = Values::One(v);
@@ -200,11 +201,7 @@ impl Axis {
             Axis::Rho => m.rho = one,
             Axis::U => m.u = one,
             Axis::Sigma => m.sigma = Some(one),
-            Axis::SpontaneousCurvature => {
-                if m.spontaneous_curvature.is_some() {
-                    m.spontaneous_curvature = Some(one);
-                }
-            }
+            Axis::SpontaneousCurvature => m.spontaneous_curvature = Some(one),
             Axis::Aspect => m.aspect = Some(one),
             Axis::MembraneThickness => m.membrane_thickness = Some(one),
             Axis::RepulsionStrength => {

@@ -207,9 +207,16 @@ pub enum Panel {
         derived: String,
         #[serde(default)]
         levels: Vec<f64>,
-        /// The ρ of the diagram's columns (default the tube sweep's): a list or a range.
+        /// The ρ of the diagram's columns (default the tube sweep's): a list or a range;
+        /// with `along`, the one ρ of the diagram.
         #[serde(default)]
         rho: Option<Values>,
+        /// The key the columns vary in place of ρ (one of [`DIAGRAM_KEYS`]), at `values`.
+        #[serde(default)]
+        along: Option<Axis>,
+        /// The values of `along`: a list or a range.
+        #[serde(default)]
+        values: Option<Values>,
     },
     /// Where the tube's gain vanishes for tight necks: per membrane thickness and ρ the u
     /// from which ΔE = 0, against ρ and in the (ρ, t) plane.
@@ -370,12 +377,14 @@ fn sweep<'a>(
     })
 }
 
-/// Check that sweep `name` tells its states apart by (ρ, u) alone, as the panels that pick
-/// states by (ρ, u) need.
-fn by_rho_u(study: &Study, key: &str, name: &str) -> Result<(), Refusal> {
+/// Check that sweep `name` tells its states apart by (ρ, u) alone (and the key `along`
+/// where the panel has one), as the panels that pick states by (ρ, u) need.
+fn by_rho_u(study: &Study, key: &str, name: &str, along: Option<Axis>) -> Result<(), Refusal> {
     let s = sweep(study, key, name)?;
     let told = s.config.told_apart();
-    let beside = told.iter().filter(|a| !matches!(a, Axis::Rho | Axis::U));
+    let beside = told
+        .iter()
+        .filter(|a| !matches!(a, Axis::Rho | Axis::U) && Some(**a) != along);
     let extra: Vec<&str> = beside.map(|a| a.key()).collect();
     match extra.is_empty() {
         true => Ok(()),
@@ -418,7 +427,7 @@ fn has_states(
     rho: &[Option<f64>],
     us: &[f64],
 ) -> Result<(), Refusal> {
-    by_rho_u(study, key, name)?;
+    by_rho_u(study, key, name, None)?;
     has_rhos(study, key, name, rho, us)
 }
 
@@ -542,7 +551,7 @@ impl Panel {
             Panel::ChainSpacings { chains, u, rho } => check_chains(study, chains, *rho, u),
             Panel::ConstraintTable { sweeps, .. } => sweeps.iter().try_for_each(|s| {
                 is_scene(study, "sweeps", s, SceneKind::Tube)?;
-                by_rho_u(study, "sweeps", s)
+                by_rho_u(study, "sweeps", s, None)
             }),
         }
     }
@@ -620,6 +629,8 @@ impl Panel {
                 tube,
                 derived,
                 rho,
+                along,
+                values,
                 ..
             } => {
                 if let Some(r) = rho {
@@ -627,8 +638,10 @@ impl Panel {
                 }
                 is_scene(study, "single", single, SceneKind::Single)?;
                 is_scene(study, "tube", tube, SceneKind::Tube)?;
-                by_rho_u(study, "single", single)?;
-                by_rho_u(study, "tube", tube)?;
+                let base = &sweep(study, "tube", tube)?.config;
+                check_phases_along(base, rho.as_ref(), (*along, values.as_ref()))?;
+                by_rho_u(study, "single", single, *along)?;
+                by_rho_u(study, "tube", tube, *along)?;
                 is_derived(study, derived)
             }
             Panel::Gain {
@@ -686,6 +699,30 @@ const DIAGRAM_KEYS: [Axis; 4] = [
     Axis::Aspect,
     Axis::MembraneThickness,
 ];
+
+/// Check a phase diagram's `along` and `values`: both or neither; with them one ρ, and
+/// the key and values as [`check_along`] wants them.
+fn check_phases_along(
+    base: &crate::config::Config,
+    rho: Option<&Values>,
+    (along, values): (Option<Axis>, Option<&Values>),
+) -> Result<(), Refusal> {
+    match (along, values) {
+        (None, None) => Ok(()),
+        (Some(_), None) => Err(refuse("values", "is needed with `along`")),
+        (None, Some(_)) => Err(refuse("along", "is needed with `values`")),
+        (Some(a), Some(v)) => {
+            if rho.is_none_or(|r| r.values().len() != 1) {
+                let why = format!(
+                    "must be one ρ with `along` (the columns are values of {})",
+                    a.key()
+                );
+                return Err(refuse("rho", why));
+            }
+            check_along(base, a, &v.values())
+        }
+    }
+}
 
 /// Check a diagram's key and values: a key of [`DIAGRAM_KEYS`], each value one the sweep
 /// accepts at that key (as its config would be validated).

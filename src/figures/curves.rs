@@ -228,7 +228,7 @@ fn write_curves(
 fn at_label(at: &[(Axis, f64)]) -> String {
     let part = |&(a, v): &(Axis, f64)| match a {
         Axis::Rho => rho_label(v),
-        a => format!("{} = {v}", a.symbol()),
+        a => format!("{} = {}", a.symbol(), crate::output::signed(v)),
     };
     at.iter().map(part).collect::<Vec<_>>().join(", ")
 }

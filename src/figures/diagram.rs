@@ -29,6 +29,11 @@ const DESERNO_U_SPINODAL: f64 = 3.7321;
 /// In the contact limit a sphere binds from u = 2 for every σ̃ (model.md); a spheroid's tip
 /// of curvature α from 2α².
 const CONTACT_ONSET: f64 = 2.0;
+/// The contact limit's engulfment stability derived in docs/model.md ("Spontaneous
+/// curvature"): a sphere's closed neck is stable from u = 2 − 8m̃ (not yet confirmed by
+/// extrapolation in ρ).
+const ENGULFED_ONSET: f64 = 2.0;
+const ENGULFED_SLOPE: f64 = 8.0;
 /// The diagram's classes are read off the branches on a grid of this spacing in u (finer
 /// than the branches' steps of ≤ 0.1, coarser than the lines' brackets).
 const DIAGRAM_DU: f64 = 0.05;
@@ -214,18 +219,52 @@ fn branches_csv(ctx: &Ctx, p: &PanelConfig, along: Axis, all: &[Computed]) -> Re
     ctx.csv(&format!("{}_branches", p.name), &csv)
 }
 
+/// E_env of `c` where it is the lowest state, from the first u of `span` (on the diagram's
+/// grid) where it is to where it stops being so: the equilibrium past both branches.
+fn enveloped_run(c: &Computed, span: Span) -> Vec<(f64, f64)> {
+    let steps = ((span.end - span.start) / DIAGRAM_DU).round() as usize;
+    let at = |j: usize| (span.start + j as f64 * DIAGRAM_DU).min(span.end);
+    let lowest = |u: f64| {
+        let env = crate::physics::enveloped(c.particle, c.rho, u, c.bilayer).energy;
+        let branches = [c.traces.partial(), c.traces.deep()];
+        let open = branches.map(|t| TracePoint::interpolate(t, u).map(|(e, _)| e));
+        open.into_iter()
+            .flatten()
+            .all(|e| env < e)
+            .then_some((u, env))
+    };
+    (0..=steps)
+        .map(at)
+        .skip_while(|&u| lowest(u).is_none())
+        .map_while(lowest)
+        .collect()
+}
+
 /// E (or x) against u for the listed values at one ρ: the partially wrapped branch solid,
-/// the deep one dashed, a colour per value.
+/// the deep one dashed, a colour per value; with `enveloped`, E_env dotted where it is the
+/// lowest state.
 fn branch_plot(
     ctx: &Ctx,
     p: &PanelConfig,
-    (along, at): (Axis, Vec<&Computed>),
+    (along, at, span): (Axis, Vec<&Computed>, Option<Span>),
     (suffix, y_label, value): (&str, &str, fn(&TracePoint) -> f64),
 ) -> Result<(), Error> {
     let mut series = Vec::new();
+    if let Some(span) = span {
+        for (k, c) in at.iter().enumerate() {
+            let run = enveloped_run(c, span);
+            let label = match series.is_empty() {
+                true => "E_{env} where lowest (dotted)",
+                false => "",
+            };
+            if !run.is_empty() {
+                series.push(Series::new(Style::Dotted, label, run).with_color(k));
+            }
+        }
+    }
     for (k, c) in at.iter().enumerate() {
         let pts = |t: &[TracePoint]| t.iter().map(|q| (q.u, value(q))).collect::<Vec<_>>();
-        let label = format!("{} = {}", along.symbol(), c.value);
+        let label = format!("{} = {}", along.symbol(), crate::output::signed(c.value));
         series.push(Series::line(label.clone(), pts(c.traces.partial())).with_color(k));
         if !c.traces.deep().is_empty() {
             let deep = Series::new(
@@ -329,7 +368,8 @@ fn regions(at: &[&Computed], span: Span) -> Vec<Region> {
 
 /// The contact limit's references on a diagram over `along` of the states `at`, within
 /// `span`: the onset of binding at the tip, u = 2α² (where a cap's bending 2M² per area is
-/// paid by u; 2 for spheres, at every σ̃ and t), and under tension Deserno's values.
+/// paid by u; 2 for spheres, at every σ̃, m̃ and t), along m̃ the derived engulfment limit,
+/// and under tension Deserno's values.
 fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
     let onset = |c: &&Computed| (c.value, CONTACT_ONSET * c.particle.aspect.powi(2));
     let pts: Vec<(f64, f64)> = at.iter().map(onset).filter(|p| p.1 <= span.end).collect();
@@ -338,6 +378,13 @@ fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
         _ => "ρ → 0: binding from u = 2",
     };
     let mut out = vec![Series::reference(label, pts)];
+    if along == Axis::SpontaneousCurvature && at.iter().all(|c| c.particle.is_sphere()) {
+        let engulfed = |c: &&Computed| (c.value, ENGULFED_ONSET - ENGULFED_SLOPE * c.value);
+        let inside = |p: &(f64, f64)| (span.start..=span.end).contains(&p.1);
+        let pts: Vec<(f64, f64)> = at.iter().map(engulfed).filter(inside).collect();
+        let label = "ρ → 0 (derived, unconfirmed): engulfed stable from u = 2 − 8mR";
+        out.push(Series::new(Style::Dashed, label, pts).with_color(5));
+    }
     if along == Axis::Sigma && at.iter().all(|c| c.particle.is_sphere()) {
         let deserno = vec![
             (DESERNO_SIGMA, DESERNO_U_ENV),
@@ -504,11 +551,12 @@ pub fn diagrams(
     let at: Vec<&Computed> = all.iter().filter(pick).collect();
     let energy: fn(&TracePoint) -> f64 = |q| q.energy;
     let fraction: fn(&TracePoint) -> f64 = |q| q.wrapped_fraction;
-    branch_plot(ctx, p, (along, at.clone()), ("energy", "E_{1p}/κ", energy))?;
+    let energies = (along, at.clone(), Some(span));
+    branch_plot(ctx, p, energies, ("energy", "E_{1p}/κ", energy))?;
     branch_plot(
         ctx,
         p,
-        (along, at),
+        (along, at, None),
         ("fraction", "wrapped fraction x", fraction),
     )?;
     let limits = match limit {

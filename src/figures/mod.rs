@@ -216,7 +216,18 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             derived,
             levels,
             rho,
-        } => phases::phases(ctx, n, (single, tube, derived), (levels, rho.as_ref())),
+            along,
+            values,
+        } => {
+            let along = along.zip(values.as_ref());
+            phases::phases(
+                ctx,
+                n,
+                (single, tube, derived),
+                (levels, rho.as_ref()),
+                along,
+            )
+        }
         Panel::Gain {
             tube,
             thickness,

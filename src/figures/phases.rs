@@ -1,7 +1,8 @@
-//! The wrapping phase diagram over (log₁₀ ρ, u): the single particle's equilibrium by
-//! class (weakly wrapped, deeply wrapped with an open neck, tight neck, enveloped), read off
-//! the branches `transitions` follows at each ρ, with the lines where wrapping changes
-//! character bracketed to 1e-3, the regions polygons between them; and beside it the map of
+//! The wrapping phase diagram over (log₁₀ ρ, u), or over (key, u) at one ρ for a key the
+//! single scene varies (σ̃, m̃, α, t): the single particle's equilibrium by class (weakly
+//! wrapped, deeply wrapped with an open neck, tight neck, enveloped), read off the branches
+//! `transitions` follows in each column, with the lines where wrapping changes character
+//! bracketed to 1e-3, the regions polygons between them; and beside it the map of
 //! ΔE = E_tube − E_1p in bands, where the tube beats single wrapping. The sweeps' states
 //! are listed with the class the diagram gives them.
 
@@ -11,13 +12,14 @@ use crate::config::panel::PanelConfig;
 use crate::config::{Axis, Values};
 use crate::error::Error;
 use crate::output::plot::{PALETTE, Plot, Region, Series, Style, tint};
-use crate::output::{Csv, num};
+use crate::output::{Csv, num, signed};
 use crate::physics::Particle;
 use crate::scene::follow::TracePoint;
 use crate::scene::transitions::{Bracket, Line as TLine, Transitions};
 use crate::study::transitions::Traced;
 use crate::study::{Phase, StateRecord};
 use plotters::style::RGBColor;
+use rayon::prelude::*;
 
 /// The wrapped fraction that separates weak from deep wrapping (the x = 1/2).
 const HALF: f64 = 0.5;
@@ -70,9 +72,11 @@ impl Class {
     }
 }
 
-/// One state of the (ρ, u) grid: its class and ΔE there.
+/// One state of the (ρ, u) grid (or (key, u)): its class and ΔE there.
 struct GridState {
     rho: f64,
+    /// Its value of the diagram's key (None for a diagram over ρ).
+    value: Option<f64>,
     u: f64,
     class: Option<Class>,
     wrapped_fraction: Option<f64>,
@@ -80,26 +84,36 @@ struct GridState {
     delta_e: Option<f64>,
 }
 
-/// The single sweep's states with ΔE from the derived table, in (ρ, u) order.
-fn grid(ctx: &Ctx, single: &str, derived: &str) -> Vec<GridState> {
+/// The single sweep's states with ΔE from the derived table, in (ρ, key, u) order.
+fn grid(ctx: &Ctx, (single, derived): (&str, &str), along: Option<Axis>) -> Vec<GridState> {
     let delta = ctx.report.derived(derived);
     let mut v: Vec<GridState> = ctx
         .report
         .records(single)
         .iter()
-        .map(|r| GridState {
-            rho: r.rho,
-            u: r.u,
-            class: Class::of(r),
-            wrapped_fraction: r.values.as_ref().map(|v| v.observed.wrapped_fraction),
-            energy: r.energy(),
-            delta_e: delta
-                .iter()
-                .find(|d| d.rho == r.rho && d.u == r.u)
-                .and_then(|d| d.value),
+        .map(|r| {
+            let value = along.and_then(|a| r.at(a));
+            let same = |d: &&crate::study::DerivedRow| {
+                d.rho == r.rho && d.u == r.u && along.and_then(|a| d.of(a)) == value
+            };
+            GridState {
+                rho: r.rho,
+                value,
+                u: r.u,
+                class: Class::of(r),
+                wrapped_fraction: r.values.as_ref().map(|v| v.observed.wrapped_fraction),
+                energy: r.energy(),
+                delta_e: delta.iter().find(same).and_then(|d| d.value),
+            }
         })
         .collect();
-    v.sort_by(|a, b| a.rho.total_cmp(&b.rho).then(a.u.total_cmp(&b.u)));
+    let key = |g: &GridState| (g.rho, g.value.unwrap_or(0.0), g.u);
+    v.sort_by(|a, b| {
+        let (a, b) = (key(a), key(b));
+        a.0.total_cmp(&b.0)
+            .then(a.1.total_cmp(&b.1))
+            .then(a.2.total_cmp(&b.2))
+    });
     v
 }
 
@@ -172,13 +186,13 @@ impl Line {
 }
 
 /// The lines `which` through the brackets' midpoints.
-fn line_series(ts: &[&Transitions], which: &[Line]) -> Vec<Series> {
+fn line_series(ats: &[At], which: &[Line]) -> Vec<Series> {
     which
         .iter()
         .filter_map(|&l| {
-            let pts: Vec<(f64, f64)> = ts
+            let pts: Vec<(f64, f64)> = ats
                 .iter()
-                .filter_map(|t| Some((t.rho.log10(), l.of(t)?.mid())))
+                .filter_map(|a| Some((a.x, l.of(a.t)?.mid())))
                 .collect();
             let s = Series::new(Style::LineMarkers, l.label(), pts).with_color(l.color());
             (!s.points.is_empty()).then_some(s)
@@ -211,8 +225,43 @@ pub(super) fn traced(ctx: &Ctx, tube: &str, rho: Option<&Values>, t: Option<f64>
     out
 }
 
-/// What the diagram knows at one ρ: the equilibrium's branch, the tube's, E_env.
+/// The transitions and branches at ρ = `rho` for every value of `along`, under the tube
+/// sweep's points and options, in parallel: an error at one value leaves its column out and
+/// is said on stderr.
+fn traced_along(
+    ctx: &Ctx,
+    tube: &str,
+    rho: f64,
+    (along, values): (Axis, &Values),
+) -> Vec<(f64, Traced)> {
+    let Some(sweep) = ctx.study.sweep(tube) else {
+        return Vec::new();
+    };
+    let base = &sweep.config;
+    values
+        .values()
+        .par_iter()
+        .filter_map(|&v| {
+            let mut cfg = base.clone();
+            cfg.model.rho = Values::List(vec![rho]);
+            along.set(&mut cfg, v);
+            let mut one = crate::study::transitions::run_traced(&cfg);
+            match one.pop()? {
+                Ok(t) => Some((v, t)),
+                Err(e) => {
+                    crate::diag!("phases: {} = {v}: {e}: its column is left out", along.key());
+                    None
+                }
+            }
+        })
+        .collect()
+}
+
+/// What the diagram knows in one column (a ρ, or a value of its key): the equilibrium's
+/// branch, the tube's, E_env.
 pub(super) struct At<'a> {
+    /// The column's abscissa: log₁₀ ρ, or the key's value.
+    x: f64,
     t: &'a Transitions,
     equilibrium: Vec<TracePoint>,
     tube: &'a [TracePoint],
@@ -220,8 +269,15 @@ pub(super) struct At<'a> {
 }
 
 impl<'a> At<'a> {
+    /// The column of ρ (at log₁₀ ρ).
     pub(super) fn of(t: &'a Traced) -> Self {
+        Self::column(t.lines.rho.log10(), t)
+    }
+
+    /// The column at abscissa `x`.
+    fn column(x: f64, t: &'a Traced) -> Self {
         Self {
+            x,
             t: &t.lines,
             equilibrium: t.single.equilibrium(),
             tube: &t.scene,
@@ -275,7 +331,7 @@ pub(super) fn samples(span: (f64, f64)) -> Vec<f64> {
         .collect()
 }
 
-/// The regions of `class` (one polygon set per value it takes) in (log₁₀ ρ, u), the edges
+/// The regions of `class` (one polygon set per value it takes) in (x, u), the edges
 /// put on the bracketed `lines` where they change class.
 fn regions_of<'a, C: Copy + PartialEq>(
     ats: &[At<'a>],
@@ -285,20 +341,26 @@ fn regions_of<'a, C: Copy + PartialEq>(
     let us = samples(span);
     let columns: Vec<Column<C>> = ats
         .iter()
-        .map(|a| Column::sampled(a.t.rho.log10(), &us, |u| class(a, u), &a.t.mids(lines)))
+        .map(|a| Column::sampled(a.x, &us, |u| class(a, u), &a.t.mids(lines)))
         .collect();
     polygons(&columns, span)
 }
 
-/// `<name>_lines.csv`: every line's point per ρ with its bracket.
-fn lines_csv(ctx: &Ctx, p: &PanelConfig, ts: &[&Transitions]) -> Result<(), Error> {
-    let mut csv = Csv::new(&["line", "rho", "points", "u", "u_lo", "u_hi"]);
+/// `<name>_lines.csv`: every line's point per column (ρ, with the key's value where the
+/// diagram has one) with its bracket.
+fn lines_csv(ctx: &Ctx, p: &PanelConfig, ats: &[At], along: Option<Axis>) -> Result<(), Error> {
+    let mut head = vec!["line", "rho"];
+    head.extend(along.map(Axis::column));
+    head.extend(["points", "u", "u_lo", "u_hi"]);
+    let mut csv = Csv::new(&head);
     for l in Line::ALL {
-        for t in ts {
-            if let Some(b) = l.of(t) {
-                let row = [l.key().to_string(), t.rho.to_string(), t.points.to_string()];
-                let u = [b.mid(), b.lo, b.hi].map(|v| num(Some(v)));
-                csv.row(&[&row[..], &u[..]].concat());
+        for a in ats {
+            if let Some(b) = l.of(a.t) {
+                let mut row = vec![l.key().to_string(), a.t.rho.to_string()];
+                row.extend(along.map(|_| a.x.to_string()));
+                row.push(a.t.points.to_string());
+                row.extend([b.mid(), b.lo, b.hi].map(|v| num(Some(v))));
+                csv.row(&row);
             }
         }
     }
@@ -306,10 +368,16 @@ fn lines_csv(ctx: &Ctx, p: &PanelConfig, ts: &[&Transitions]) -> Result<(), Erro
 }
 
 /// `<name>_states.csv`: every grid state's class, energy and ΔE, and the class the diagram
-/// gives it where its ρ is one of the diagram's.
-fn states_csv(ctx: &Ctx, p: &PanelConfig, states: &[GridState], ats: &[At]) -> Result<(), Error> {
-    let head = [
-        "rho",
+/// gives it where its column is one of the diagram's.
+fn states_csv(
+    ctx: &Ctx,
+    p: &PanelConfig,
+    (states, ats): (&[GridState], &[At]),
+    along: Option<Axis>,
+) -> Result<(), Error> {
+    let mut head = vec!["rho"];
+    head.extend(along.map(Axis::column));
+    head.extend([
         "u",
         "class",
         "class_in_diagram",
@@ -317,35 +385,52 @@ fn states_csv(ctx: &Ctx, p: &PanelConfig, states: &[GridState], ats: &[At]) -> R
         "E_1p",
         "delta_E",
         "delta_E_in_diagram",
-    ];
+    ]);
     let mut csv = Csv::new(&head);
     for s in states {
         let class = s.class.map_or("not a physical state", Class::label);
-        let column = ats.iter().find(|a| a.t.rho == s.rho);
+        let column = ats
+            .iter()
+            .find(|a| a.t.rho == s.rho && s.value.is_none_or(|v| v == a.x));
         let in_diagram = column.map_or("", |a| a.class(s.u).label());
-        let row = [&s.rho.to_string(), &s.u.to_string(), class, in_diagram].map(String::from);
+        let mut row = vec![s.rho.to_string()];
+        row.extend(s.value.map(|v| v.to_string()));
+        row.extend([s.u.to_string(), class.into(), in_diagram.into()]);
         let d = column.map(|a| a.delta_e(s.u));
-        let v = [s.wrapped_fraction, s.energy, s.delta_e, d].map(num);
-        csv.row(&[&row[..], &v[..]].concat());
+        row.extend([s.wrapped_fraction, s.energy, s.delta_e, d].map(num));
+        csv.row(&row);
     }
     ctx.csv(&format!("{}_states", p.name), &csv)
 }
 
 /// The phase diagram of sweeps `single` and `tube` (ΔE from `derived`, banded at `levels`
-/// in κ) on the ρ of `rho` (default the tube sweep's): `<name>` shades the classes,
-/// `<name>_delta_e` the bands of ΔE.
+/// in κ) on the ρ of `rho` (default the tube sweep's), or with `along` over the values of
+/// that key at the one ρ of `rho`: `<name>` shades the classes, `<name>_delta_e` the bands
+/// of ΔE.
 pub fn phases(
     ctx: &Ctx,
     p: &PanelConfig,
     (single, tube, derived): (&str, &str, &str),
     (levels, rho): (&[f64], Option<&Values>),
+    along: Option<(Axis, &Values)>,
 ) -> Result<(), Error> {
-    let traced = traced(ctx, tube, rho, None);
-    let ats: Vec<At> = traced.iter().map(At::of).collect();
-    let ts: Vec<&Transitions> = ats.iter().map(|a| a.t).collect();
-    states_csv(ctx, p, &grid(ctx, single, derived), &ats)?;
-    lines_csv(ctx, p, &ts)?;
-    let span = ts.first().map_or((0.0, 1.0), |t| t.span);
+    let (traced, x_label) = match (along, rho.map(Values::values).as_deref()) {
+        (Some(a), Some(&[r])) => {
+            let mut t = traced_along(ctx, tube, r, a);
+            t.sort_by(|p, q| p.0.total_cmp(&q.0));
+            (t, a.0.label().to_string())
+        }
+        _ => {
+            let t = traced(ctx, tube, rho, None);
+            let columns = t.into_iter().map(|t| (t.lines.rho.log10(), t)).collect();
+            (columns, "log_{10}(ρ/R)".to_string())
+        }
+    };
+    let ats: Vec<At> = traced.iter().map(|(x, t)| At::column(*x, t)).collect();
+    let key = along.map(|a| a.0);
+    states_csv(ctx, p, (&grid(ctx, (single, derived), key), &ats), key)?;
+    lines_csv(ctx, p, &ats, key)?;
+    let span = ats.first().map_or((0.0, 1.0), |a| a.t.span);
     // The single particle's lines bound its classes (a tube's line is no edge of them).
     let classes = regions_of(&ats, (span, &TLine::SINGLE), At::class);
     let regions = Class::ALL
@@ -358,16 +443,16 @@ pub fn phases(
         .filter(|r| !r.polygons.is_empty())
         .collect();
     let plot = Plot {
-        x_label: p.x_label("log_{10}(ρ/R)"),
+        x_label: p.x_label(&x_label),
         y_label: p.y_label("u"),
-        series: line_series(&ts, &Line::ALL),
+        series: line_series(&ats, &Line::ALL),
         regions,
         y_range: Some(span),
         ..Plot::default()
     };
     ctx.plot(&p.name, &plot)?;
     let plot = Plot {
-        series: line_series(&ts, &[Line::DeltaEZero, Line::LeavesContact]),
+        series: line_series(&ats, &[Line::DeltaEZero, Line::LeavesContact]),
         regions: bands(&ats, span, levels),
         ..plot
     };
@@ -402,8 +487,8 @@ fn bands(ats: &[At], span: (f64, f64), levels: &[f64]) -> Vec<Region> {
     }];
     for (k, &hi) in edges.iter().enumerate() {
         let label = match edges.get(k + 1) {
-            Some(lo) => format!("{} ≤ ΔE/κ < {}", minus(*lo), minus(hi)),
-            None => format!("ΔE/κ < {}", minus(hi)),
+            Some(lo) => format!("{} ≤ ΔE/κ < {}", signed(*lo), signed(hi)),
+            None => format!("ΔE/κ < {}", signed(hi)),
         };
         out.push(Region {
             label,
@@ -412,9 +497,4 @@ fn bands(ats: &[At], span: (f64, f64), levels: &[f64]) -> Vec<Region> {
         });
     }
     out.into_iter().filter(|r| !r.polygons.is_empty()).collect()
-}
-
-/// A level with a true minus sign.
-fn minus(v: f64) -> String {
-    v.to_string().replace('-', "−")
 }

@@ -254,8 +254,11 @@ impl Legend {
         let stroke = color.stroke_width((self.size / 10.0).max(1.0) as u32);
         let sample: Vec<(i32, i32)> = vec![(sx0, mid), (sx1, mid)];
         match s.style {
-            Style::Reference | Style::Dashed => {
-                let dash = (self.size * 0.5) as i32;
+            Style::Reference | Style::Dashed | Style::Dotted => {
+                let dash = match s.style {
+                    Style::Dotted => (self.size * 0.15) as i32,
+                    _ => (self.size * 0.5) as i32,
+                };
                 for a in (sx0..sx1).step_by((2 * dash).max(1) as usize) {
                     area.draw(&PathElement::new(
                         vec![(a, mid), ((a + dash).min(sx1), mid)],

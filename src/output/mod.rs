@@ -129,6 +129,11 @@ pub fn short(v: f64) -> String {
     }
 }
 
+/// A number for a label on a plot: as it prints, with a true minus sign (−, not a hyphen).
+pub fn signed(v: f64) -> String {
+    v.to_string().replace('-', "−")
+}
+
 /// A number for a CSV field: the shortest form that reads back as the same number (with an
 /// exponent for very small and very large magnitudes), empty when absent or not finite.
 pub fn num(v: Option<f64>) -> String {

@@ -50,6 +50,8 @@ pub enum Style {
     Reference,
     /// A dashed line in the series' colour (a second branch of the same curve).
     Dashed,
+    /// A dotted line in the series' colour (a closed form beside computed branches).
+    Dotted,
     /// Open rings, larger than the markers: distinguished points (an optimum) drawn over
     /// a curve's markers without hiding them.
     Ring,
@@ -638,6 +640,10 @@ where
         Style::Reference | Style::Dashed => {
             let dash = DashedLineSeries::new(pts.clone(), px(3.0) as u32, px(2.0) as u32, line);
             chart.draw_series(dash).map_err(draw_err)?;
+        }
+        Style::Dotted => {
+            let dots = DashedLineSeries::new(pts.clone(), px(0.8) as u32, px(1.6) as u32, line);
+            chart.draw_series(dots).map_err(draw_err)?;
         }
         Style::Line | Style::LineMarkers => {
             chart

@@ -327,7 +327,8 @@ mod tests {
 
     /// The sphere with spontaneous curvature against its closed form,
     /// f(d) = 8π(1 − m̃(1 + d))² + 4π(1 + d)²(u V̂(d) + σ̃), minimised here by golden
-    /// sections on the well (independent of the Newton steps): equal to 1e-9.
+    /// sections on the well (independent of the Newton steps): equal to 1e-12 (the issue asks
+    /// 1e-9; both minimise to round-off).
     #[test]
     fn sphere_with_spontaneous_curvature_matches_its_closed_form() {
         let closed = |d: f64, rho: f64, u: f64, b: Bilayer| {
@@ -355,7 +356,7 @@ mod tests {
             }
             let least = f(0.5 * (lo + hi));
             assert!(
-                (env.energy - least).abs() < 1e-9,
+                (env.energy - least).abs() < 1e-12,
                 "{b:?}: {} vs {least}",
                 env.energy
             );

@@ -439,8 +439,13 @@ pub fn single_in(
     let partial = Branch::of(&f);
     let u_jump = end_if(&f, false);
     let deep = match u_jump {
-        Some(jump) => deep_above(spec, settings, jump, span)?,
-        None => deep_beside(spec, settings, &partial, span)?,
+        // (Where the jump lands on the enveloped state, a deep branch may still coexist
+        // with the partial one below the jump.)
+        Some(jump) => match deep_above(spec, settings, jump, span)? {
+            Some(d) => Some(d),
+            None => deep_beside(spec, settings, &partial, (span, true))?,
+        },
+        None => deep_beside(spec, settings, &partial, (span, false))?,
     };
     let u_switch = match &deep {
         Some(d) => switch(spec, settings, &partial, d)?,
@@ -629,23 +634,26 @@ where
 pub const SEED_U: [f64; 6] = [1.0, 1.5, 2.0, 3.0, 4.0, 6.0];
 
 /// The deeply wrapped branch beside the branch from weak wrapping `partial`: sought at
-/// [`SEED_U`] below where `partial` itself is deeply wrapped, from the deep branch start on
-/// the coarse grid (capped as a branch search's starts), refined and followed (None if none
-/// is found).
+/// [`SEED_U`] (and at the span's start if `at_start`: below a jump onto the enveloped
+/// state the deep branch may exist at weak adhesion only) below where `partial` itself is
+/// deeply wrapped, from the deep branch start on the coarse grid (capped as a branch
+/// search's starts), refined and followed (None if none is found).
 fn deep_beside(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
     partial: &Branch,
-    span: Span,
+    (span, at_start): (Span, bool),
 ) -> Result<Option<Deep>, SceneError> {
     let capped = Settings {
         max_iterations: settings.max_iterations.min(START_ITERATIONS),
         ..settings.clone()
     };
-    for u in SEED_U
-        .into_iter()
-        .filter(|&u| span.start < u && u < span.end)
-    {
+    let first = at_start.then_some(span.start);
+    for u in first.into_iter().chain(
+        SEED_U
+            .into_iter()
+            .filter(|&u| span.start < u && u < span.end),
+    ) {
         let x_partial = TracePoint::interpolate(&partial.trace, u).map(|(_, x)| x);
         if x_partial.is_none_or(|x| x >= DEEP_FRACTION) {
             break;
@@ -795,50 +803,112 @@ pub fn scene<S: Scene>(
         )),
         None => None,
     };
-    t.u_delta_e_zero = delta_e_zero::<S>(spec, single, settings, &f)?;
-    t.absent.extend(scene_absent(t, &f, single.0, span));
+    let tube = continued::<S>(spec, settings, &f, span);
+    let delta_e_from_start;
+    (t.u_delta_e_zero, delta_e_from_start) = delta_e_zero::<S>(spec, single, settings, &tube)?;
+    let last = tube.trace.last().map_or(span.start, |p| p.u);
+    t.absent.extend(scene_absent(
+        t,
+        &f,
+        (single.0, delta_e_from_start),
+        (span, last),
+    ));
     let n = S::particles(&spec.options) as f64;
     let per_particle = |p: &TracePoint| TracePoint {
         energy: p.energy / n,
         ..*p
     };
-    Ok(f.trace.iter().map(per_particle).collect())
+    Ok(tube.trace.iter().map(per_particle).collect())
 }
 
-/// Where ΔE = E/n − E_1p of the followed branch `f` of `spec` turns negative, E_1p the
-/// single particle's equilibrium.
+/// How many times a scene's followed branch is restarted past an end short of envelopment
+/// (each such end a jump to another of its branches; the tubes measured make one).
+const MAX_RESTARTS: usize = 4;
+
+/// The scene's branch `f` continued past every end short of envelopment: restarted from
+/// the scene's analytic starts [`DEEP_START_MARGIN`] above the end (as the single
+/// particle's deep branch is past its jump) and followed on, to the span's end or an end in
+/// envelopment; the traces joined in increasing u.
+fn continued<S: Scene>(
+    spec: &Spec<S::Options>,
+    settings: &Settings,
+    f: &Followed<S>,
+    span: Span,
+) -> Branch {
+    let mut branch = Branch::of(f);
+    let mut end = end_if(f, false);
+    for _ in 0..MAX_RESTARTS {
+        let Some(u0) = end
+            .map(|e| e.hi + DEEP_START_MARGIN)
+            .filter(|&u| u < span.end)
+        else {
+            break;
+        };
+        let start = from_starts::<S>(&spec.at(spec.rho, u0), settings);
+        let Some(start) = start.ok().filter(State::is_physical) else {
+            break;
+        };
+        let next = follow(&start, span.end, settings, &how());
+        branch.trace.extend(next.trace.iter().copied());
+        branch.checkpoints.extend(next.checkpoints.iter().cloned());
+        end = end_if(&next, false);
+    }
+    branch
+}
+
+/// Where ΔE = E/n − E_1p of the followed branch `f` of `spec` (continued past its jumps)
+/// turns negative, each energy
+/// the lower of its state and E_env (the enveloped particles, equal in both scenes), E_1p
+/// the single particle's equilibrium; and the u from which ΔE is negative where it is so
+/// from the branch's first state on.
 fn delta_e_zero<S: Scene>(
     spec: &Spec<S::Options>,
     single: (&Traces, &Spec<SingleOptions>),
     settings: &Settings,
-    f: &Followed<S>,
-) -> Result<Option<Bracket>, SceneError> {
+    f: &Branch,
+) -> Result<(Option<Bracket>, Option<f64>), SceneError> {
     let n = S::particles(&spec.options) as f64;
-    let eq = single.0.equilibrium();
-    let below = |p: &TracePoint| interpolate(&eq, p.u).map(|e1| p.energy / n - e1 < 0.0);
-    let from = f.trace.iter().filter(|p| below(p).is_some()).copied();
-    let Some((lo, hi)) = crossing(&from.collect::<Vec<_>>(), |p| below(p) == Some(true)) else {
-        return Ok(None);
+    let (eq, env) = (single.0.equilibrium(), enveloped_energy(single.1));
+    let delta = |e: f64, e1: f64, u: f64| e.min(env(u)) - e1.min(env(u));
+    let below = |p: &TracePoint| interpolate(&eq, p.u).map(|e1| delta(p.energy / n, e1, p.u) < 0.0);
+    let from: Vec<TracePoint> = f
+        .trace
+        .iter()
+        .filter(|p| below(p).is_some())
+        .copied()
+        .collect();
+    let Some((lo, hi)) = crossing(&from, |p| below(p) == Some(true)) else {
+        let start = from.first().filter(|p| below(p) == Some(true)).map(|p| p.u);
+        return Ok((None, start));
     };
     let energy = |st: &State<S>| st.solution.objective / n;
-    let mut tube = prober_on::<S, _, _, _>(spec, settings, &Branch::of(f), lo, energy, |_| true)?;
+    let mut tube = prober_on::<S, _, _, _>(spec, settings, f, lo, energy, |_| true)?;
     let e1 = |st: &State<Single>| st.solution.objective;
     let mut one = lowest::<Single, _, _>(single.1, settings, &single.0.branches, lo, e1)?;
-    let mut negative = |u: f64| Some(tube(u)? - one(u)? < 0.0);
+    let mut negative = |u: f64| Some(delta(tube(u)?, one(u)?, u) < 0.0);
     Ok(match (negative(lo), negative(hi)) {
-        (Some(false), Some(true)) => Some(bisect(lo, hi, negative)),
-        _ => None,
+        (Some(false), Some(true)) => (Some(bisect(lo, hi, negative)), None),
+        _ => (None, None),
     })
 }
 
-/// Why each of a tube's or chain's lines missing from `t` is missing.
+/// Why each of a tube's or chain's lines missing from `t` is missing (`negative_from`: the
+/// u from which ΔE is negative where it is so from the branch's start).
 fn scene_absent<S: Scene>(
     t: &Transitions,
     f: &Followed<S>,
-    single: &Traces,
-    span: Span,
+    (single, negative_from): (&Traces, Option<f64>),
+    (span, continued_to): (Span, f64),
 ) -> Vec<(Line, String)> {
     let last = short(f.trace.last().map_or(span.start, |p| p.u));
+    let continued_to = short(continued_to);
+    let negative = negative_from.map(|u| {
+        format!(
+            "ΔE < 0 from the branch's first state on: the tube is favoured over all of \
+             u ∈ [{}, {continued_to}]",
+            short(u)
+        )
+    });
     let why = |l: Line| match l {
         Line::FoldScene if f.end_above.is_some() => {
             "its open branch ends short of envelopment".to_string()
@@ -849,8 +919,9 @@ fn scene_absent<S: Scene>(
         }
         Line::LeavesContact => format!("the spacing stays at its bound up to u = {last}"),
         _ if single.partial().is_empty() => "the single particle has no branch".into(),
+        _ if negative.is_some() => negative.clone().unwrap_or_default(),
         _ => format!(
-            "ΔE does not turn negative over u ∈ [{}, {last}]",
+            "ΔE does not turn negative over u ∈ [{}, {continued_to}]",
             span.start
         ),
     };

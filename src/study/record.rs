@@ -369,10 +369,20 @@ impl StateRecord {
         let string = S::pinned_envelope(&spec.options);
         let e_env = n as f64 * env.energy + string.map_or(0.0, |s| s.repulsion);
         (rec.branch_end, rec.energy_enveloped) = (st.branch_end, Some(e_env));
-        match (ended, rec.energy()) {
-            (Some(end), _) => rec.envelop(&env, n, string, &end.describe()),
-            (None, Some(e)) if e_env < e => {
+        match (ended, rec.energy(), st.verdict()) {
+            (Some(end), _, _) => rec.envelop(&env, n, string, &end.describe()),
+            (None, Some(e), _) if e_env < e => {
                 let why = format!("the open-neck state (E = {e}) lies above the enveloped one");
+                rec.envelop(&env, n, string, &why)
+            }
+            // (No open-neck state: the profile presses on the limits of wrapping, the
+            // evidence a continuation's end in envelopment gives.)
+            (None, None, Verdict::OnLimits(limits)) => {
+                let why = format!(
+                    "no open-neck state: the membrane presses on {} wrapping limit(s) ({})",
+                    limits.len(),
+                    first_names(&limits)
+                );
                 rec.envelop(&env, n, string, &why)
             }
             _ => {}
@@ -698,15 +708,26 @@ impl StateRecord {
             return;
         }
         let n = self.wrapping_limits.len();
-        let first = self.wrapping_limits[..n.min(3)].join(", ");
         self.message = format!(
-            "{}; on {n} wrapping limit(s) ({first}{}): no physical state (open necks, no \
+            "{}; on {n} wrapping limit(s) ({}): no physical state (open necks, no \
              fold-back) was found at this (ρ, u) — at large u and ρ the necks close and the \
              free membrane collapses onto the wrapped particle (docs/reliability.md, \
              \"Stability at the extremes\"); lower u, or sweep u upwards from a physical \
              state to find where the physical branch ends",
             self.message,
-            if n > 3 { ", …" } else { "" }
+            first_names(&self.wrapping_limits)
         );
+    }
+}
+
+/// How many constraint names a message lists before it says "…".
+const NAMES_LISTED: usize = 3;
+
+/// The first [`NAMES_LISTED`] of `names`, joined, with "…" where there are more.
+fn first_names(names: &[String]) -> String {
+    let first = names[..names.len().min(NAMES_LISTED)].join(", ");
+    match names.len() > NAMES_LISTED {
+        true => format!("{first}, …"),
+        false => first,
     }
 }

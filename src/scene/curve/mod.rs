@@ -100,11 +100,37 @@ mod tests {
         }
     }
 
+    /// The polar angle of the unit-sphere cap the quadrature tests integrate over.
+    const CAP_ANGLE: f64 = 1.0;
+
+    /// The observed order of `sum(piece, x) − exact` on the cap of [`CAP_ANGLE`] on one
+    /// chart-2 piece of 200, 400 and 800 points (pre-asymptotic below n ≈ 200: the
+    /// integrand's derivatives grow like (1 − r²)^(−k)).
+    fn cap_order(exact: f64, sum: impl Fn(&Piece, &[f64], usize) -> f64) -> (f64, Vec<f64>) {
+        let errs: Vec<f64> = [200, 400, 800]
+            .into_iter()
+            .map(|n| {
+                let (pc, x) = piece_z_of_r(
+                    |r| 1.0 - (1.0 - r * r).sqrt(),
+                    0.0,
+                    CAP_ANGLE.sin(),
+                    n,
+                    Mapping::Uniform,
+                );
+                let e: f64 = (0..=n)
+                    .filter(|&i| !pc.is_pole(i))
+                    .map(|i| sum(&pc, &x, i))
+                    .sum();
+                e - exact
+            })
+            .collect();
+        ((errs[1] / errs[2]).log2(), errs)
+    }
+
     #[test]
     fn cap_energy_converges_at_second_order() {
-        // Bending of a cap of polar angle 1 on one chart-2 piece, trapezoid in s.
-        let theta: f64 = 1.0;
-        let exact = 4.0 * std::f64::consts::PI * (1.0 - theta.cos());
+        // Bending of the cap, 4π(1 − cos θ), trapezoid in s.
+        let exact = 4.0 * std::f64::consts::PI * (1.0 - CAP_ANGLE.cos());
         let term = NodeEnergy {
             adhesion: Adhesion {
                 u: 0.0,
@@ -117,29 +143,12 @@ mod tests {
             spontaneous: None,
             part: Part::Bending,
         };
-        let mut errs = Vec::new();
-        for n in [200, 400, 800] {
-            let (pc, x) = piece_z_of_r(
-                |r| 1.0 - (1.0 - r * r).sqrt(),
-                0.0,
-                theta.sin(),
-                n,
-                Mapping::Uniform,
-            );
-            let mut e = 0.0;
-            for i in 0..=n {
-                if pc.is_pole(i) {
-                    continue;
-                }
-                let mut loc = Locals::default();
-                let g = pc.geom(i, &mut loc);
-                let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
-                e += term.eval(&local, &(g, pc.weight(i)));
-            }
-            errs.push(e - exact);
-        }
-        // Pre-asymptotic below n ≈ 200 (the integrand's derivatives grow like (1 − r²)^(−k)).
-        let order = (errs[1] / errs[2]).log2();
+        let (order, errs) = cap_order(exact, |pc, x, i| {
+            let mut loc = Locals::default();
+            let g = pc.geom(i, &mut loc);
+            let local: Vec<f64> = loc.vars.iter().map(|&v| x[v]).collect();
+            term.eval(&local, &(g, pc.weight(i)))
+        });
         assert!(order > 1.8 && order < 2.2, "{errs:?}");
     }
 
@@ -147,31 +156,14 @@ mod tests {
     /// −4m̃ ∫M dA = −4m̃ · 2π(1 − cos θ) for the unit sphere (M = 1), at second order.
     #[test]
     fn mean_curvature_integral_converges_at_second_order() {
-        let theta: f64 = 1.0;
         let m = 0.5;
-        let exact = -4.0 * m * 2.0 * std::f64::consts::PI * (1.0 - theta.cos());
+        let exact = -4.0 * m * 2.0 * std::f64::consts::PI * (1.0 - CAP_ANGLE.cos());
         let share = Spontaneous { m, excess: false };
-        let mut errs = Vec::new();
-        for n in [200, 400, 800] {
-            let (pc, x) = piece_z_of_r(
-                |r| 1.0 - (1.0 - r * r).sqrt(),
-                0.0,
-                theta.sin(),
-                n,
-                Mapping::Uniform,
-            );
-            let mut e = 0.0;
-            for i in 0..=n {
-                if pc.is_pole(i) {
-                    continue;
-                }
-                let p = pc.point(&x, i);
-                let l2 = speed_squared(p);
-                e += share.linear(bending_numerator(p, l2), p.rs, p.zs) * pc.weight(i);
-            }
-            errs.push(e - exact);
-        }
-        let order = (errs[1] / errs[2]).log2();
+        let (order, errs) = cap_order(exact, |pc, x, i| {
+            let p = pc.point(x, i);
+            let l2 = speed_squared(p);
+            share.linear(bending_numerator(p, l2), p.rs, p.zs) * pc.weight(i)
+        });
         assert!(order > 1.8 && order < 2.2, "{errs:?}");
     }
 }
