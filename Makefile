@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test python-test figures convergence phases necks tension particles bench speed lint clean-results $(FIGURES)
+.PHONY: all build test python-test figures convergence phases necks tension particles curvature bench speed lint clean-results $(FIGURES)
 
 all: build
 
@@ -69,6 +69,13 @@ tension: build
 # of `figures`).
 particles: build
 	$(BIN) figure configs/particles.toml --out results/particles
+	$(BIN) index results
+
+# Spontaneous curvature: ΔE against u at ρ = 0.1 and 0.01 for m̃ = −0.5 … 0.5, the
+# single particle's (m̃, u) wrapping diagrams and the (m̃, u) phase diagrams with the map of
+# ΔE: results/curvature/ (about 5 minutes; not part of `figures`).
+curvature: build
+	$(BIN) figure configs/curvature.toml --out results/curvature
 	$(BIN) index results
 
 bench:
