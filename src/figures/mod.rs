@@ -192,7 +192,7 @@ fn draw(n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
 }
 
 /// Draw a panel of the kinds that compute their own states or compare studies: tables of
-/// constraints, interactions, convergence, phases, comparisons and tension.
+/// constraints, interactions, convergence, comparisons, and the diagrams.
 fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
     match kind {
         Panel::ConstraintTable { sweeps, u } => constraints::table(ctx, n, sweeps, u),
@@ -210,30 +210,9 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             tolerance_points,
             cases,
         } => convergence::convergence(ctx, n, *u, points, (tolerances, *tolerance_points), cases),
-        Panel::Phases {
-            single,
-            tube,
-            derived,
-            levels,
-            rho,
-            along,
-            values,
-        } => {
-            let along = along.zip(values.as_ref());
-            phases::phases(
-                ctx,
-                n,
-                (single, tube, derived),
-                (levels, rho.as_ref()),
-                along,
-            )
+        Panel::Phases { .. } | Panel::Gain { .. } | Panel::Transitions { .. } => {
+            draw_diagram(kind, n, ctx)
         }
-        Panel::Gain {
-            tube,
-            thickness,
-            rho,
-            levels,
-        } => gain::gain(ctx, n, tube, (thickness, rho), levels),
         Panel::Compare {
             sweeps,
             labels,
@@ -262,6 +241,37 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             rho,
             lines,
         } => curves::scan_derived(ctx, n, (derived, x), (*u, rho), lines),
+        _ => unreachable!("draw handles the other kinds"),
+    }
+}
+
+/// Draw a diagram panel, which follows branches of its own: phases, gain, transitions.
+fn draw_diagram(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
+    match kind {
+        Panel::Phases {
+            single,
+            tube,
+            derived,
+            levels,
+            rho,
+            along,
+            values,
+        } => {
+            let along = along.zip(values.as_ref());
+            phases::phases(
+                ctx,
+                n,
+                (single, tube, derived),
+                (levels, rho.as_ref()),
+                along,
+            )
+        }
+        Panel::Gain {
+            tube,
+            thickness,
+            rho,
+            levels,
+        } => gain::gain(ctx, n, tube, (thickness, rho), levels),
         Panel::Transitions {
             sweep,
             rho,
@@ -280,7 +290,7 @@ fn draw_study(kind: &Panel, n: &PanelConfig, ctx: &Ctx) -> Result<(), Error> {
             (*branches_rho, branches),
             contact_limit.as_ref(),
         ),
-        _ => unreachable!("draw handles the other kinds"),
+        _ => unreachable!("draw_study hands on only the diagrams"),
     }
 }
 

@@ -744,13 +744,7 @@ fn switch(
     deep: &Deep,
 ) -> Result<Option<Bracket>, SceneError> {
     let below = |p: &TracePoint| interpolate(&partial.trace, p.u).map(|e| p.energy < e);
-    let both: Vec<TracePoint> = deep
-        .branch
-        .trace
-        .iter()
-        .filter(|p| below(p).is_some())
-        .copied()
-        .collect();
+    let both = comparable(&deep.branch.trace, below);
     let Some((lo, hi)) = crossing(&both, |p| below(p) == Some(true)) else {
         return Ok(None);
     };
@@ -871,12 +865,7 @@ fn delta_e_zero<S: Scene>(
     let (eq, env) = (single.0.equilibrium(), enveloped_energy(single.1));
     let delta = |e: f64, e1: f64, u: f64| e.min(env(u)) - e1.min(env(u));
     let below = |p: &TracePoint| interpolate(&eq, p.u).map(|e1| delta(p.energy / n, e1, p.u) < 0.0);
-    let from: Vec<TracePoint> = f
-        .trace
-        .iter()
-        .filter(|p| below(p).is_some())
-        .copied()
-        .collect();
+    let from = comparable(&f.trace, below);
     let Some((lo, hi)) = crossing(&from, |p| below(p) == Some(true)) else {
         let start = from.first().filter(|p| below(p) == Some(true)).map(|p| p.u);
         return Ok((None, start));
@@ -939,6 +928,19 @@ const REASON_DECIMALS: i32 = 6;
 fn short(u: f64) -> f64 {
     let scale = 10f64.powi(REASON_DECIMALS);
     (u * scale).round() / scale
+}
+
+/// The points of `trace` where `compare` has an answer (where the trace it compares with
+/// reaches).
+fn comparable(
+    trace: &[TracePoint],
+    compare: impl Fn(&TracePoint) -> Option<bool>,
+) -> Vec<TracePoint> {
+    trace
+        .iter()
+        .filter(|p| compare(p).is_some())
+        .copied()
+        .collect()
 }
 
 /// The energy of a followed trace at u, linear between its points (None outside it).
