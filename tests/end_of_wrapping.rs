@@ -397,14 +397,6 @@ fn a_phase_diagram_along_the_spontaneous_curvature_classes_every_state() {
             "{r:?}"
         );
     }
-    let (head, lines) = common::read_csv(&dir.path().join("p_lines.csv"));
-    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
-    let half = |m: &str| -> f64 {
-        let r = lines
-            .iter()
-            .find(|r| r[col("line")] == "u_half" && r[col("spontaneous_curvature")] == m)
-            .unwrap_or_else(|| panic!("u_half at m̃ = {m}: {lines:?}"));
-        r[col("u")].parse().unwrap()
-    };
+    let half = |m: &str| common::line_at_curvature(&dir.path().join("p_lines.csv"), "u_half", m);
     assert!(half("0.25") < half("-0.25"));
 }

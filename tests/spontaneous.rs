@@ -197,15 +197,7 @@ fn a_diagram_along_the_spontaneous_curvature_sets_it_in_every_column() {
     );
     let dir = tempfile::tempdir().unwrap();
     common::out_to("figure", cfg.path(), dir.path()).success();
-    let (head, rows) = common::read_csv(&dir.path().join("t_lines.csv"));
-    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
-    let half = |m: &str| -> f64 {
-        let r = rows
-            .iter()
-            .find(|r| r[col("line")] == "u_half" && r[col("spontaneous_curvature")] == m)
-            .unwrap_or_else(|| panic!("u_half at m̃ = {m}: {rows:?}"));
-        r[col("u")].parse().unwrap()
-    };
+    let half = |m: &str| common::line_at_curvature(&dir.path().join("t_lines.csv"), "u_half", m);
     // (At ρ = 0.1: 1.94 at m̃ = 0, 1.23 at 0.25 on 500 points, results/curvature/.)
-    assert!(half("0.25") < half("0") - 0.5, "{rows:?}");
+    assert!(half("0.25") < half("0") - 0.5);
 }

@@ -155,3 +155,15 @@ pub fn merge(out: &std::path::Path, shards: &[std::path::PathBuf]) -> assert_cmd
         .args(shards)
         .assert()
 }
+
+/// The u of `line` at spontaneous curvature `m` (as written) in a lines table of a diagram
+/// along m̃ (`<panel>_lines.csv`).
+pub fn line_at_curvature(path: &std::path::Path, line: &str, m: &str) -> f64 {
+    let (head, rows) = read_csv(path);
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let r = rows
+        .iter()
+        .find(|r| r[col("line")] == line && r[col("spontaneous_curvature")] == m)
+        .unwrap_or_else(|| panic!("{line} at m̃ = {m}: {rows:?}"));
+    r[col("u")].parse().unwrap()
+}
