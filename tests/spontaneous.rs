@@ -113,12 +113,8 @@ fn extrapolated(m: f64, r_out: f64) -> f64 {
 #[test]
 fn moving_the_truncation_leaves_the_energy_with_spontaneous_curvature() {
     let ms = [0.1, -0.3];
-    let gaps: Vec<f64> = std::thread::scope(|s| {
-        let hs: Vec<_> = ms
-            .iter()
-            .map(|&m| s.spawn(move || (extrapolated(m, 6.0) - extrapolated(m, 12.0)).abs()))
-            .collect();
-        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    let gaps = common::on_threads(&ms, |m| {
+        (extrapolated(m, 6.0) - extrapolated(m, 12.0)).abs()
     });
     for (m, gap) in ms.iter().zip(&gaps) {
         assert!(*gap < 2e-4, "m̃ = {m}: {gaps:?}");
@@ -172,16 +168,11 @@ fn a_curvature_per_nanometre_becomes_the_reduced_one() {
 #[test]
 fn a_spontaneous_curvature_out_of_range_is_refused_naming_the_flag() {
     let args = [
-        "solve",
-        "--scene",
-        "single",
-        "--rho",
-        "0.1",
-        "--u",
-        "3",
-        "--spontaneous-curvature",
-        "3",
-    ];
+        &["solve"][..],
+        &REFERENCE,
+        &["--spontaneous-curvature", "3"],
+    ]
+    .concat();
     common::refused(&args, &["--spontaneous-curvature", "between"]);
 }
 

@@ -60,14 +60,8 @@ fn extrapolated(sigma: f64, r_out: f64) -> f64 {
 #[test]
 fn moving_the_truncation_leaves_the_energy() {
     let sigmas = [0.01, 0.1, 1.0, 10.0];
-    let gaps: Vec<f64> = std::thread::scope(|s| {
-        let handles: Vec<_> = sigmas
-            .iter()
-            .map(|&sigma| {
-                s.spawn(move || (extrapolated(sigma, 6.0) - extrapolated(sigma, 12.0)).abs())
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    let gaps = common::on_threads(&sigmas, |sigma| {
+        (extrapolated(sigma, 6.0) - extrapolated(sigma, 12.0)).abs()
     });
     for (sigma, gap) in sigmas.iter().zip(&gaps) {
         assert!(*gap < 2e-4, "σ̃ = {sigma}: {gaps:?}");

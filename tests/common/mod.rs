@@ -167,3 +167,12 @@ pub fn line_at_curvature(path: &std::path::Path, line: &str, m: &str) -> f64 {
         .unwrap_or_else(|| panic!("{line} at m̃ = {m}: {rows:?}"));
     r[col("u")].parse().unwrap()
 }
+
+/// `f` of each of `values`, each on a thread of its own (the tests' long solves), in order.
+pub fn on_threads(values: &[f64], f: impl Fn(f64) -> f64 + Sync) -> Vec<f64> {
+    std::thread::scope(|s| {
+        let f = &f;
+        let handles: Vec<_> = values.iter().map(|&v| s.spawn(move || f(v))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
