@@ -192,3 +192,73 @@ fn a_diagram_along_the_spontaneous_curvature_sets_it_in_every_column() {
     // (At ρ = 0.1: 1.94 at m̃ = 0, 1.23 at 0.25 on 500 points, results/curvature/.)
     assert!(half("0.25") < half("0") - 0.5);
 }
+
+/// The wrapped fraction of the single particle at (ρ, u, m̃), 1000 points.
+fn fraction(rho: f64, u: f64, m: f64) -> f64 {
+    let (r, u, m) = (rho.to_string(), u.to_string(), m.to_string());
+    let args = [
+        "--scene",
+        "single",
+        "--rho",
+        &r,
+        "--u",
+        &u,
+        "--spontaneous-curvature",
+        &m,
+        "--points",
+        "1000",
+    ];
+    num(&solve(&args), "wrapped_fraction")
+}
+
+/// In the contact limit binding starts at u = 2 whatever m̃ (docs/model.md: the cap's
+/// −4m̃∫M dA is cancelled by the free membrane's), where a cap's spontaneous curvature alone
+/// would move it to 2 − 4m̃ (4 at m̃ = −0.5, 3 at −0.25). As for tension (tests/tension.rs),
+/// x(ρ) is extrapolated in √ρ from ρ = 0.01 and 0.005 at u = 2.2 and 2.4, and the line
+/// through the two meets x = 0 at 1.977 (m̃ = −0.5) and 1.976 (−0.25) (measured). The
+/// estimate moves by up to 0.05 with the pairs chosen (ρ = 0.0025 and 0.00125: 2.008,
+/// 2.017; u = 2.1 and 2.2: 1.934 … 1.969; at 2000 points x changes by < 1e-4), so the test
+/// asks for 0.05, not the 1e-2 issue 35 hoped for. (For m̃ > 0 the partially wrapped branch
+/// ends below u = 2 at these ρ.)
+#[test]
+fn binding_starts_at_u_2_for_every_spontaneous_curvature_in_the_contact_limit() {
+    for m in [-0.5, -0.25] {
+        let (onset, x) = common::contact_onset(|rho, u| fraction(rho, u, m));
+        assert!(
+            (onset - 2.0).abs() < 0.05,
+            "m̃ = {m}: x = {x:?}, onset {onset}"
+        );
+    }
+}
+
+/// The lower end of the deeply wrapped branch (`u_unwrap`) at m̃ = 0.15, 1000 points, ρ =
+/// 0.02, 0.01, 0.005: 1.2230, 1.1494, 1.0982 (measured), extrapolated to ρ → 0 as
+/// u₀ + cρ^p with p fitted to the three (0.52): 0.981, where the contact limit's engulfed
+/// sphere stays engulfed from u = 2(1 − 2m̃)² = 0.98 (the neck condition, docs/model.md), not
+/// from its first-order 2 − 8m̃ = 0.8. The same extrapolation lands 0.003 below the closed
+/// form at m̃ = 0.1 and 0.043 below at m̃ = 0.2 (from ρ = 0.01 … 0.0025: 0.011, 0.014, 0.046;
+/// the next order is not known), so the test asks for 0.05.
+#[test]
+fn the_deep_branch_ends_where_the_engulfed_neck_opens_in_the_contact_limit() {
+    let m = 0.15;
+    let ends = common::on_threads(&[0.02, 0.01, 0.005], |rho| {
+        let (r, m) = (rho.to_string(), m.to_string());
+        let args = [
+            "--rho",
+            &r,
+            "--spontaneous-curvature",
+            &m,
+            "--points",
+            "1000",
+        ];
+        let unwrap = &common::transitions_json(&args)["transitions"][0]["u_unwrap"];
+        0.5 * (num(unwrap, "lo") + num(unwrap, "hi"))
+    });
+    let (d1, d2) = (ends[1] - ends[0], ends[2] - ends[1]);
+    let limit = ends[2] + d2 / (d1 / d2 - 1.0);
+    let closed = tubewrap::physics::engulfment_limit(m);
+    assert!(
+        (limit - closed).abs() < 0.05,
+        "{ends:?} → {limit}, {closed}"
+    );
+}

@@ -190,18 +190,8 @@ fn fraction(rho: f64, u: f64, sigma: f64) -> f64 {
 /// before u = 2.4 at these ρ.)
 #[test]
 fn binding_starts_at_u_2_for_every_tension_in_the_contact_limit() {
-    let root = 2f64.sqrt() - 1.0;
     for sigma in [0.5, 1.0, 2.0] {
-        let x: Vec<f64> = std::thread::scope(|s| {
-            let hs: Vec<_> = [(0.01, 2.2), (0.005, 2.2), (0.01, 2.4), (0.005, 2.4)]
-                .into_iter()
-                .map(|(rho, u)| s.spawn(move || fraction(rho, u, sigma)))
-                .collect();
-            hs.into_iter().map(|h| h.join().unwrap()).collect()
-        });
-        let limit = |coarse: f64, fine: f64| fine - (coarse - fine) / root;
-        let (x1, x2) = (limit(x[0], x[1]), limit(x[2], x[3]));
-        let onset = 2.2 - x1 * 0.2 / (x2 - x1);
+        let (onset, x) = common::contact_onset(|rho, u| fraction(rho, u, sigma));
         assert!(
             (onset - 2.0).abs() < 0.05,
             "σ̃ = {sigma}: x = {x:?}, onset {onset}"

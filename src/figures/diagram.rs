@@ -29,11 +29,6 @@ const DESERNO_U_SPINODAL: f64 = 3.7321;
 /// In the contact limit a sphere binds from u = 2 for every σ̃ (model.md); a spheroid's tip
 /// of curvature α from 2α².
 const CONTACT_ONSET: f64 = 2.0;
-/// The contact limit's engulfment stability derived in docs/model.md ("Spontaneous
-/// curvature"): a sphere's closed neck is stable from u = 2 − 8m̃ (not yet confirmed by
-/// extrapolation in ρ).
-const ENGULFED_ONSET: f64 = 2.0;
-const ENGULFED_SLOPE: f64 = 8.0;
 /// The diagram's classes are read off the branches on a grid of this spacing in u (finer
 /// than the branches' steps of ≤ 0.1, coarser than the lines' brackets).
 const DIAGRAM_DU: f64 = 0.05;
@@ -368,7 +363,8 @@ fn regions(at: &[&Computed], span: Span) -> Vec<Region> {
 
 /// The contact limit's references on a diagram over `along` of the states `at`, within
 /// `span`: the onset of binding at the tip, u = 2α² (where a cap's bending 2M² per area is
-/// paid by u; 2 for spheres, at every σ̃, m̃ and t), along m̃ the derived engulfment limit,
+/// paid by u; 2 for spheres, at every σ̃, m̃ and t), along m̃ at σ̃ = 0 the derived engulfment
+/// limit,
 /// and under tension Deserno's values.
 fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
     let onset = |c: &&Computed| (c.value, CONTACT_ONSET * c.particle.aspect.powi(2));
@@ -378,11 +374,14 @@ fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
         _ => "ρ → 0: binding from u = 2",
     };
     let mut out = vec![Series::reference(label, pts)];
-    if along == Axis::SpontaneousCurvature && at.iter().all(|c| c.particle.is_sphere()) {
-        let engulfed = |c: &&Computed| (c.value, ENGULFED_ONSET - ENGULFED_SLOPE * c.value);
+    let flat_spheres = at
+        .iter()
+        .all(|c| c.particle.is_sphere() && c.bilayer.sigma == 0.0);
+    if along == Axis::SpontaneousCurvature && flat_spheres {
+        let engulfed = |c: &&Computed| (c.value, crate::physics::engulfment_limit(c.value));
         let inside = |p: &(f64, f64)| (span.start..=span.end).contains(&p.1);
         let pts: Vec<(f64, f64)> = at.iter().map(engulfed).filter(inside).collect();
-        let label = "ρ → 0 (derived, unconfirmed): engulfed stable from u = 2 − 8mR";
+        let label = "ρ → 0 (derived): engulfed stable from u = 2(1 − 2mR)^{2}";
         out.push(Series::new(Style::Dashed, label, pts).with_color(5));
     }
     if along == Axis::Sigma && at.iter().all(|c| c.particle.is_sphere()) {

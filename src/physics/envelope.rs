@@ -225,9 +225,39 @@ fn shell_distance(surface: &Surface, rho: f64, u: f64, bilayer: Bilayer) -> f64 
     d
 }
 
+/// Spontaneous curvature from which the engulfed sphere's closed neck is stable for every u.
+const NECK_ALWAYS_CLOSED: f64 = 0.5;
+
+/// The contact limit's lowest u at which an engulfed sphere (R = κ = 1) on a flat
+/// tensionless membrane stays engulfed (docs/model.md, "Spontaneous curvature"): its closed
+/// neck is stable while the mean curvatures on its two sides sum to at most 2m̃ (the neck
+/// condition), the free membrane's at the contact line being 1 − √(u/2) (the contact
+/// curvature condition) and the flat membrane's 0: u ≥ 2(1 − 2m̃)², every u from m̃ = 1/2 on.
+/// Derived, not confirmed by the solver to better than a few hundredths (model.md).
+pub fn engulfment_limit(m: f64) -> f64 {
+    if m >= NECK_ALWAYS_CLOSED {
+        0.0
+    } else {
+        2.0 * (1.0 - 2.0 * m).powi(2)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The engulfment limit: u = 2 without spontaneous curvature (engulfment and binding
+    /// coincide), 2 − 8m̃ to first order, 0 at m̃ = 1/2 (a bud of the particle's radius on a
+    /// flat membrane is the limit shape of the neck condition with no adhesion at all).
+    #[test]
+    fn engulfment_limit_at_its_exact_points() {
+        assert_eq!(engulfment_limit(0.0), 2.0);
+        assert_eq!(engulfment_limit(0.5), 0.0);
+        assert_eq!(engulfment_limit(0.7), 0.0);
+        let h = 1e-6;
+        let slope = (engulfment_limit(h) - engulfment_limit(-h)) / (2.0 * h);
+        assert!((slope + 8.0).abs() < 1e-8, "{slope}");
+    }
 
     /// model.md's examples, printed to 5 decimals (so ±5e-6).
     #[test]

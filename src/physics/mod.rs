@@ -14,7 +14,7 @@ pub use density::{
     bending_numerator, bending_parametric, bending_r_of_z, bending_z_of_r, excess_area_parametric,
     meridional_curvature, speed_squared,
 };
-pub use envelope::{Bilayer, Enveloped, enveloped};
+pub use envelope::{Bilayer, Enveloped, engulfment_limit, enveloped};
 pub use far_field::far_field_coefficient;
 pub use morse::morse;
 pub use particle::{MAX_ASPECT, Particle};

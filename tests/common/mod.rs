@@ -176,3 +176,23 @@ pub fn on_threads(values: &[f64], f: impl Fn(f64) -> f64 + Sync) -> Vec<f64> {
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     })
 }
+
+/// The contact limit's onset of binding from the wrapped fraction `x(ρ, u)`: x extrapolated
+/// to ρ → 0 in √ρ from ρ = 0.01 and 0.005 at u = 2.2 and 2.4 (past a tangential contact line
+/// the membrane within ρ of the particle reaches ∝ √ρ further), and the u where the line
+/// through the two extrapolated x meets x = 0. Also returns the four x.
+pub fn contact_onset(x: impl Fn(f64, f64) -> f64 + Sync) -> (f64, Vec<f64>) {
+    let cases = [(0.01, 2.2), (0.005, 2.2), (0.01, 2.4), (0.005, 2.4)];
+    let xs: Vec<f64> = std::thread::scope(|s| {
+        let x = &x;
+        let hs: Vec<_> = cases
+            .into_iter()
+            .map(|(rho, u)| s.spawn(move || x(rho, u)))
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let root = 2f64.sqrt() - 1.0;
+    let limit = |coarse: f64, fine: f64| fine - (coarse - fine) / root;
+    let (x1, x2) = (limit(xs[0], xs[1]), limit(xs[2], xs[3]));
+    (2.2 - x1 * 0.2 / (x2 - x1), xs)
+}
