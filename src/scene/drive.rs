@@ -13,7 +13,20 @@ pub const MAX_REFITS: usize = 3;
 
 /// Solve a start, re-fitting the grid to the solution while it moves (the scene's
 /// [`Scene::refit`]), so that a state's grid is a function of the state, not of the start.
+/// A start solved a moment ago on this thread under the same settings is not solved again
+/// ([`super::memo`]): a point's search meets the same start more than once.
 pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>, SceneError> {
+    let key = super::memo::Key::of(settings, &start);
+    if let Some(st) = super::memo::recall(&key) {
+        return Ok(st);
+    }
+    let st = solve_anew(settings, start)?;
+    super::memo::keep(key, &st);
+    Ok(st)
+}
+
+/// [`solve`] without the memo.
+fn solve_anew<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>, SceneError> {
     let sqp = Sqp::new(settings.clone());
     let mut path = vec![start.label];
     let (mut model, mut x0, mut lambda) = (start.model, start.x0, start.multipliers);

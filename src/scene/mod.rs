@@ -19,6 +19,7 @@ pub mod drive;
 #[cfg(test)]
 mod evaluation_tests;
 pub mod follow;
+mod memo;
 mod node_derivatives;
 pub mod observe;
 pub mod profile;

@@ -86,6 +86,8 @@ pub(crate) struct Run<'a> {
     pub asm: Arc<Assembly>,
     pub layout: Arc<QpLayout>,
     pub convexifier: Convexifier,
+    /// Clarabel's solvers, kept from one QP to the next.
+    pub qp_solvers: qp::KeptSolvers,
     pub stats: Stats,
 }
 
@@ -229,6 +231,7 @@ impl<'a> Run<'a> {
             asm: structure.asm,
             layout: structure.layout,
             convexifier: Convexifier::new(structure.symbolic),
+            qp_solvers: qp::KeptSolvers::default(),
             stats: Stats::default(),
         }
     }

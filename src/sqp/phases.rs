@@ -113,7 +113,7 @@ impl<'a> Phases<'a> {
             tol: s.qp_tol,
             max_iter: s.qp_max_iterations,
         };
-        match qp::solve(&inp, Elastic::Off) {
+        match qp::solve(&inp, Elastic::Off, &mut qp::KeptSolvers::default()) {
             QpOutcome::Solved(q) => Some(norm(&q.p)),
             _ => None,
         }

@@ -428,8 +428,36 @@ fn settings(tol: f64, max_iter: u32) -> DefaultSettings<f64> {
     }
 }
 
-/// Solve the QP (plain or elastic).
-pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
+/// Clarabel solvers kept between the QPs of one SQP solve, one per form (plain, and elastic,
+/// whose slack columns the feasibility and penalty QPs share): the structure a solver builds
+/// (the KKT pattern, its AMD ordering and symbolic factorisation) is the layout's, the same
+/// at every iterate, so each later QP swaps in its values only. (Building a solver was an
+/// eighth of a single-particle solve at 1000 points, measured with perf.)
+#[derive(Default)]
+pub(crate) struct KeptSolvers {
+    plain: Option<DefaultSolver<f64>>,
+    elastic: Option<DefaultSolver<f64>>,
+}
+
+/// A solver for `data`: the kept one with the data swapped in where it has the same
+/// structure, else a new one.
+fn solver_for(
+    kept: Option<DefaultSolver<f64>>,
+    data: &QpData,
+    cones: &[clarabel::solver::SupportedConeT<f64>],
+    set: DefaultSettings<f64>,
+) -> Result<DefaultSolver<f64>, String> {
+    if let Some(mut s) = kept
+        && s.update_data(&data.p, &data.q, &data.a, &data.b).is_ok()
+    {
+        return Ok(s);
+    }
+    DefaultSolver::new(&data.p, &data.q, &data.a, &data.b, cones, set)
+        .map_err(|e| format!("Clarabel rejected the QP: {e:?}"))
+}
+
+/// Solve the QP (plain or elastic) with a solver kept in `kept` (and left there).
+pub(crate) fn solve(inp: &QpInput, elastic: Elastic, kept: &mut KeptSolvers) -> QpOutcome {
     let (sigma, h_scale, g_scale, slack_cost) = scaling(inp, elastic);
     let data = qp_data(inp, h_scale, g_scale, slack_cost);
     let m_total = data.b.len();
@@ -445,10 +473,21 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
         cones.push(NonnegativeConeT(m_total - n_zero));
     }
     let set = settings(inp.tol, inp.max_iter);
-    let mut solver = match DefaultSolver::new(&data.p, &data.q, &data.a, &data.b, &cones, set) {
-        Ok(s) => s,
-        Err(e) => return QpOutcome::Failed(format!("Clarabel rejected the QP: {e:?}")),
+    let slot = match slack_cost {
+        None => &mut kept.plain,
+        Some(_) => &mut kept.elastic,
     };
+    let mut solver = match solver_for(slot.take(), &data, &cones, set) {
+        Ok(s) => s,
+        Err(e) => return QpOutcome::Failed(e),
+    };
+    let outcome = solved(inp, &mut solver, sigma, data.n_slack);
+    *slot = Some(solver);
+    outcome
+}
+
+/// Run `solver` and read its answer (duals unscaled by `sigma`; `n_slack` elastic columns).
+fn solved(inp: &QpInput, solver: &mut DefaultSolver<f64>, sigma: f64, n_slack: usize) -> QpOutcome {
     solver.solve();
     let sol = &solver.solution;
     let usable = match sol.status {
@@ -472,7 +511,7 @@ pub(crate) fn solve(inp: &QpInput, elastic: Elastic) -> QpOutcome {
             .iter()
             .map(|v| v / sigma)
             .collect(),
-        elastic_violation: sol.x[n..n + data.n_slack].iter().map(|v| v.max(0.0)).sum(),
+        elastic_violation: sol.x[n..n + n_slack].iter().map(|v| v.max(0.0)).sum(),
         iterations: sol.iterations,
         status: sol.status,
     })

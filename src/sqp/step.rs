@@ -4,7 +4,7 @@
 
 use super::active_set::{ActiveGuess, ActiveSetQp};
 use super::convexify::Convexified;
-use super::qp::{self, Elastic, QpInput, QpLayout, QpOutcome, QpSolution};
+use super::qp::{self, Elastic, KeptSolvers, QpInput, QpLayout, QpOutcome, QpSolution};
 use super::settings::Settings;
 use super::{Run, Stats, Values};
 use clarabel::solver::SolverStatus;
@@ -73,9 +73,14 @@ pub(crate) fn qp_input<'b>(
 
 impl Stats {
     /// Solve a QP by Clarabel, timing it and counting its iterations.
-    pub(crate) fn clarabel(&mut self, inp: &QpInput, elastic: Elastic) -> QpOutcome {
+    pub(crate) fn clarabel(
+        &mut self,
+        inp: &QpInput,
+        elastic: Elastic,
+        kept: &mut KeptSolvers,
+    ) -> QpOutcome {
         let t = Instant::now();
-        let outcome = qp::solve(inp, elastic);
+        let outcome = qp::solve(inp, elastic, kept);
         self.timing.qp += t.elapsed().as_secs_f64();
         if let QpOutcome::Solved(q) = &outcome {
             self.qp_iterations += q.iterations as usize;
@@ -132,7 +137,10 @@ impl Run<'_> {
             return Ok(s);
         }
         let inp = qp_input(&self.layout, self.settings, m, m.b);
-        match self.stats.clarabel(&inp, Elastic::Off) {
+        match self
+            .stats
+            .clarabel(&inp, Elastic::Off, &mut self.qp_solvers)
+        {
             QpOutcome::Solved(q) => self.polished(m, q),
             QpOutcome::Failed(msg) => Err(StepError::Failed(msg)),
             QpOutcome::Infeasible => self.elastic(m, mu),
@@ -177,7 +185,10 @@ impl Run<'_> {
     /// step achieves a fraction of the reachable reduction (steering rule).
     fn elastic(&mut self, m: &Model, mu: &mut f64) -> Result<Step, StepError> {
         let inp = qp_input(&self.layout, self.settings, m, m.b);
-        let best = match self.stats.clarabel(&inp, Elastic::Feasibility) {
+        let best = match self
+            .stats
+            .clarabel(&inp, Elastic::Feasibility, &mut self.qp_solvers)
+        {
             QpOutcome::Solved(q) => q.elastic_violation,
             QpOutcome::Infeasible => {
                 return Err(StepError::Failed(
@@ -198,7 +209,10 @@ impl Run<'_> {
         let mut penalty = (*mu).max(1.0);
         let mut last = None;
         for _ in 0..MAX_PENALTY_RAISES {
-            match self.stats.clarabel(&inp, Elastic::Penalty(penalty)) {
+            match self
+                .stats
+                .clarabel(&inp, Elastic::Penalty(penalty), &mut self.qp_solvers)
+            {
                 QpOutcome::Solved(q) => {
                     let enough = viol - q.elastic_violation >= STEERING_FRACTION * reachable;
                     last = Some(q);
