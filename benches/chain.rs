@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tubewrap::scene::chain::{Chain, ChainSpec};
-use tubewrap::scene::{cold, from_neighbour};
+use tubewrap::scene::{cold, forget_solves, from_neighbour};
 use tubewrap::sqp::Settings;
 
 fn bench(c: &mut Criterion) {
@@ -25,10 +25,16 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain2_1500");
     g.sample_size(10);
     g.bench_function("cold", |b| {
-        b.iter(|| cold::<Chain>(black_box(&spec), &s).unwrap())
+        b.iter(|| {
+            forget_solves();
+            cold::<Chain>(black_box(&spec), &s).unwrap()
+        })
     });
     g.bench_function("warm_continuation", |b| {
-        b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
+        b.iter(|| {
+            forget_solves();
+            from_neighbour(black_box(&next), &s, &base).unwrap()
+        })
     });
     g.finish();
 }

@@ -7,7 +7,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tubewrap::scene::single::{Single, SingleSpec};
-use tubewrap::scene::{cold, from_neighbour};
+use tubewrap::scene::{cold, forget_solves, from_neighbour};
 use tubewrap::sqp::Settings;
 use tubewrap::sqp::phases::Phases;
 
@@ -45,11 +45,17 @@ fn bench(c: &mut Criterion) {
     for (&n, st) in sizes.iter().zip(&states) {
         let next = SingleSpec::new(0.1, 3.05, n);
         g.bench_with_input(BenchmarkId::new("warm", n), &n, |b, _| {
-            b.iter(|| from_neighbour(black_box(&next), &s, st).unwrap())
+            b.iter(|| {
+                forget_solves();
+                from_neighbour(black_box(&next), &s, st).unwrap()
+            })
         });
         let spec = SingleSpec::new(0.1, 3.0, n);
         g.bench_with_input(BenchmarkId::new("cold", n), &n, |b, _| {
-            b.iter(|| cold::<Single>(black_box(&spec), &s).unwrap())
+            b.iter(|| {
+                forget_solves();
+                cold::<Single>(black_box(&spec), &s).unwrap()
+            })
         });
     }
     g.finish();

@@ -6,7 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tubewrap::scene::single::{Single, SingleSpec};
-use tubewrap::scene::{Scene, cold, from_neighbour};
+use tubewrap::scene::{Scene, cold, forget_solves, from_neighbour};
 use tubewrap::sqp::{Settings, Sqp};
 
 fn bench(c: &mut Criterion) {
@@ -29,10 +29,16 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("single_1000");
     g.sample_size(10);
     g.bench_function("cold", |b| {
-        b.iter(|| cold::<Single>(black_box(&SingleSpec::new(0.1, 3.0, 1000)), &s).unwrap())
+        b.iter(|| {
+            forget_solves();
+            cold::<Single>(black_box(&SingleSpec::new(0.1, 3.0, 1000)), &s).unwrap()
+        })
     });
     g.bench_function("warm_continuation", |b| {
-        b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
+        b.iter(|| {
+            forget_solves();
+            from_neighbour(black_box(&next), &s, &base).unwrap()
+        })
     });
     // The SQP alone on the converged state's grid, from its x and multipliers.
     let model = Single::build(&next, &base.model.grid);

@@ -13,7 +13,7 @@ use std::process::Command;
 use std::time::Duration;
 use tubewrap::scene::chain::{Chain, ChainSpec};
 use tubewrap::scene::single::{Single, SingleSpec};
-use tubewrap::scene::{cold, from_neighbour};
+use tubewrap::scene::{cold, forget_solves, from_neighbour};
 use tubewrap::sqp::Settings;
 
 /// A row of the table: criterion group and id, what it measures, and the baseline median
@@ -79,7 +79,10 @@ fn rows(c: &mut Criterion) {
     let base = cold::<Single>(&SingleSpec::new(0.1, 3.0, 1000), &s).expect("cold solve");
     let next = SingleSpec::new(0.1, 3.05, 1000);
     g.bench_function(ROWS[0].id, |b| {
-        b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
+        b.iter(|| {
+            forget_solves();
+            from_neighbour(black_box(&next), &s, &base).unwrap()
+        })
     });
     g.bench_function(ROWS[1].id, |b| {
         b.iter(|| process("--scene single --rho 0.1 --u 3 --points 1000"))
@@ -89,7 +92,10 @@ fn rows(c: &mut Criterion) {
     });
     let chain = ChainSpec::new(0.1, 3.0, 3, 1800);
     g.bench_function(ROWS[3].id, |b| {
-        b.iter(|| cold::<Chain>(black_box(&chain), &s).unwrap())
+        b.iter(|| {
+            forget_solves();
+            cold::<Chain>(black_box(&chain), &s).unwrap()
+        })
     });
     g.finish();
 }
@@ -101,12 +107,18 @@ fn growth(c: &mut Criterion) {
     for n in POINTS {
         let spec = SingleSpec::new(0.1, 3.0, n);
         g.bench_function(format!("cold_{n}"), |b| {
-            b.iter(|| cold::<Single>(black_box(&spec), &s).unwrap())
+            b.iter(|| {
+                forget_solves();
+                cold::<Single>(black_box(&spec), &s).unwrap()
+            })
         });
         let base = cold::<Single>(&spec, &s).expect("cold solve");
         let next = SingleSpec::new(0.1, 3.05, n);
         g.bench_function(format!("warm_{n}"), |b| {
-            b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
+            b.iter(|| {
+                forget_solves();
+                from_neighbour(black_box(&next), &s, &base).unwrap()
+            })
         });
     }
     g.finish();

@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tubewrap::scene::tube::{Tube, TubeSpec};
-use tubewrap::scene::{cold, from_neighbour};
+use tubewrap::scene::{cold, forget_solves, from_neighbour};
 use tubewrap::sqp::Settings;
 
 fn bench(c: &mut Criterion) {
@@ -26,10 +26,16 @@ fn bench(c: &mut Criterion) {
             warm.spacings()[0]
         );
         g.bench_function(format!("cold_rho_{rho}"), |b| {
-            b.iter(|| cold::<Tube>(black_box(&next), &s).unwrap())
+            b.iter(|| {
+                forget_solves();
+                cold::<Tube>(black_box(&next), &s).unwrap()
+            })
         });
         g.bench_function(format!("warm_rho_{rho}"), |b| {
-            b.iter(|| from_neighbour(black_box(&next), &s, &base).unwrap())
+            b.iter(|| {
+                forget_solves();
+                from_neighbour(black_box(&next), &s, &base).unwrap()
+            })
         });
     }
     g.finish();

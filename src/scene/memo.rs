@@ -102,3 +102,9 @@ pub fn keep<S: Scene>(key: Key<S>, st: &State<S>) {
         solves.push(Box::new(o));
     });
 }
+
+/// Forget every solve this thread remembers: a benchmark that repeats one solve measures
+/// the solve, not the recall.
+pub fn forget() {
+    SOLVES.with(|solves| solves.borrow_mut().clear());
+}

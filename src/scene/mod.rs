@@ -31,6 +31,7 @@ pub mod transitions;
 pub mod tube;
 
 pub use drive::{better, cold, from_neighbour, warm};
+pub use memo::forget as forget_solves;
 
 /// Whether an option is zero (an option that is zero by default is left out of a state's
 /// identity, so that adding it keeps every earlier state's).
