@@ -25,37 +25,76 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
     Ok(st)
 }
 
-/// [`solve`] without the memo.
+/// Most SQP iterations of a re-solve on a refitted grid. It starts from a converged shape
+/// moved onto the new grid (fig5: at most 14 measured), so one that needs more met a
+/// transfer it cannot use: at ρ = 0.1, m̃ = 0.25, u = 2.25 (500 points) such a re-solve ran
+/// its 200 iterations without converging, half of the point's time, and lost the state it
+/// came from.
+pub const REFIT_ITERATIONS: usize = 40;
+
+/// `settings` with at most [`REFIT_ITERATIONS`] iterations: for re-solves from a converged
+/// state on a grid fitted to it.
+fn refit_capped(settings: &Settings) -> Settings {
+    Settings {
+        max_iterations: settings.max_iterations.min(REFIT_ITERATIONS),
+        ..settings.clone()
+    }
+}
+
+/// [`solve`] without the memo: the start solved, then re-solved on the grid refitted to its
+/// solution while that moves; a re-solve that fails or does not converge leaves the state
+/// on the grid it converged on.
 fn solve_anew<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>, SceneError> {
     let sqp = Sqp::new(settings.clone());
-    let mut path = vec![start.label];
-    let (mut model, mut x0, mut lambda) = (start.model, start.x0, start.multipliers);
-    for refits in 0.. {
-        let solution = sqp.solve_warm(&model.nlp, &x0, lambda.as_deref())?;
-        let what = match refits {
-            0 => "solve",
-            _ => "re-solve on the refitted grid",
-        };
-        path.push(format!(
-            "{what}: {} in {} iterations",
+    let solution = sqp.solve_warm(&start.model.nlp, &start.x0, start.multipliers.as_deref())?;
+    let path = vec![
+        start.label,
+        format!(
+            "solve: {} in {} iterations",
             solution.status, solution.iterations
-        ));
-        let next = match solution.converged() && refits < MAX_REFITS {
-            true => S::refit(&model, &solution, Fit::Moved),
-            false => None,
+        ),
+    ];
+    let mut st = State {
+        model: start.model,
+        solution,
+        path,
+        branch_end: None,
+    };
+    let resolve = Sqp::new(refit_capped(settings));
+    for _ in 0..MAX_REFITS {
+        if !st.solution.converged() {
+            break;
+        }
+        let Some(next) = S::refit(&st.model, &st.solution, Fit::Moved) else {
+            break;
         };
-        let Some(next) = next else {
-            return Ok(State {
-                model,
-                solution,
-                path,
-                branch_end: None,
-            });
-        };
-        path.push(next.label);
-        (model, x0, lambda) = (next.model, next.x0, None);
+        st.path.push(next.label);
+        match resolve.solve_warm(&next.model.nlp, &next.x0, None) {
+            Ok(solution) if solution.converged() => {
+                st.path.push(format!(
+                    "re-solve on the refitted grid: {} in {} iterations",
+                    solution.status, solution.iterations
+                ));
+                (st.model, st.solution) = (next.model, solution);
+            }
+            Ok(solution) => {
+                st.path.push(format!(
+                    "the re-solve did not converge ({} in {} iterations): the state stays on \
+                     the grid it converged on",
+                    solution.status, solution.iterations
+                ));
+                break;
+            }
+            Err(e) => {
+                st.path.push(format!(
+                    "the re-solve could not start ({e}): the state stays on the grid it \
+                     converged on"
+                ));
+                break;
+            }
+        }
     }
-    unreachable!("the refit loop returns")
+    Ok(st)
 }
 
 /// A physical state re-solved on the grid fitted to it exactly ([`Fit::Exact`]) until that
@@ -63,7 +102,8 @@ fn solve_anew<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>
 /// state fits, not on one its path left within [`super::profile::REFIT_SPLIT`] (3e-5 in E
 /// measured between a sweep's state and a cold one at ρ = 0.1, u = 2.2). A re-solve that
 /// does not stay physical leaves the state as it was, and so does a branch's last state
-/// below its end (a state of another u: the evidence of envelopment, not an answer).
+/// below its end (a state of another u: the evidence of envelopment, not an answer). Each
+/// re-solve is capped at [`REFIT_ITERATIONS`], as a refit in [`solve`] is.
 pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
     for _ in 0..MAX_REFITS {
         if !st.is_physical() || st.branch_end.is_some() {
@@ -72,7 +112,7 @@ pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
         let Some(start) = S::refit(&st.model, &st.solution, Fit::Exact) else {
             break;
         };
-        match solve(settings, start) {
+        match solve(&refit_capped(settings), start) {
             Ok(mut next) if next.is_physical() => {
                 let mut path = std::mem::take(&mut st.path);
                 path.push("settled on the grid its state fits".into());
@@ -422,4 +462,31 @@ pub fn from_neighbour<S: Scene>(
         Ok(c) => better(st, c),
         Err(_) => st,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::single::{Single, SingleSpec};
+
+    /// At ρ = 0.1, m̃ = 0.25, u = 2.25 (500 points) one branch start converges and the
+    /// re-solve on the grid refitted to it does not (it ran 200 iterations before
+    /// [`REFIT_ITERATIONS`], and the state it came from was lost): every start that went
+    /// through a refit must come back converged, refits happening only after convergence.
+    #[test]
+    fn a_refit_never_loses_a_converged_state() {
+        let mut spec = SingleSpec::new(0.1, 2.25, 500);
+        spec.options.spontaneous_curvature = 0.25;
+        let settings = Settings::default();
+        let mut refitted = 0;
+        for start in Single::branch_starts(&spec) {
+            let st = solve(&settings, start.expect("a start")).expect("a solve");
+            // (A path of the start and its solve alone had no refit.)
+            if st.path.len() > 2 {
+                refitted += 1;
+                assert!(st.converged(), "{:?}", st.path);
+            }
+        }
+        assert!(refitted > 0, "some start was refitted");
+    }
 }
