@@ -68,15 +68,16 @@ def test_a_rerun_reuses_the_checkpoints(tmp_path):
 
 
 def test_ctrl_c_interrupts_a_long_run_and_it_resumes(tmp_path):
-    # 80 states, about 5 s (the slowest 0.13 s): long enough that the interrupt, sent after
-    # the third, lands in the middle even on a loaded machine (a run of 2 s had finished
-    # before its interrupt on a CI machine).
+    # 40 states of about 0.1 s each: long enough to interrupt in the middle.
     config = {
-        "sweep": [{"name": "long", "scene": "single", "rho": [0.05], "u": {"from": 1.0, "to": 4.95, "step": 0.05}, "points": 1000}]
+        "sweep": [{"name": "long", "scene": "single", "rho": [0.05], "u": {"from": 1.0, "to": 4.9, "step": 0.1}, "points": 600}]
     }
     script = textwrap.dedent(
         f"""
-        import tubewrap, sys
+        import signal, sys, tubewrap
+        # (Python leaves SIGINT ignored when it starts so, as a background job of a shell
+        # without job control does: the interrupt is what is tested, not the launcher.)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         try:
             tubewrap.run({config!r}, out={str(tmp_path)!r})
         except KeyboardInterrupt as e:
@@ -97,10 +98,10 @@ def test_ctrl_c_interrupts_a_long_run_and_it_resumes(tmp_path):
     assert proc.returncode == 3, (out, err)
     assert waited < 2.0, f"{waited:.2f} s from Ctrl-C to the exception"
     done = ckpt.read_text().count("\n")
-    assert 3 <= done < 80
+    assert 3 <= done < 40
     rerun = tubewrap.run(config, out=tmp_path)
-    assert len(rerun.tables["long"]) == 80
-    assert ckpt.read_text().count("\n") == 80, "the rerun added only the missing states"
+    assert len(rerun.tables["long"]) == 40
+    assert ckpt.read_text().count("\n") == 40, "the rerun added only the missing states"
 
 
 def test_progress_counts_every_state_up_to_the_total(tmp_path):
