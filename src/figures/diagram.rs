@@ -364,8 +364,7 @@ fn regions(at: &[&Computed], span: Span) -> Vec<Region> {
 /// The contact limit's references on a diagram over `along` of the states `at`, within
 /// `span`: the onset of binding at the tip, u = 2α² (where a cap's bending 2M² per area is
 /// paid by u; 2 for spheres, at every σ̃, m̃ and t), along m̃ at σ̃ = 0 the derived engulfment
-/// limit,
-/// and under tension Deserno's values.
+/// limit, and under tension Deserno's values.
 fn contact_limit(along: Axis, at: &[&Computed], span: Span) -> Vec<Series> {
     let onset = |c: &&Computed| (c.value, CONTACT_ONSET * c.particle.aspect.powi(2));
     let pts: Vec<(f64, f64)> = at.iter().map(onset).filter(|p| p.1 <= span.end).collect();

@@ -209,10 +209,7 @@ pub fn search<S: Scene>(
 ) -> Result<Vec<State<S>>, SceneError> {
     let mut found = Found::new(spec.u);
     let mut err = None;
-    let capped = Settings {
-        max_iterations: settings.max_iterations.min(START_ITERATIONS),
-        ..settings.clone()
-    };
+    let capped = settings.capped(START_ITERATIONS);
     match S::coarse(spec) {
         Some(c) => {
             for coarse in each_start::<S>(&c, &capped, &mut err) {
@@ -262,10 +259,7 @@ pub fn search<S: Scene>(
 /// grid (on `spec`'s own where the scene has none), each start capped as in [`search`]: a
 /// cheap look for the branches of a point, to be refined where one is wanted.
 pub fn coarse_states<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Vec<State<S>> {
-    let capped = Settings {
-        max_iterations: settings.max_iterations.min(START_ITERATIONS),
-        ..settings.clone()
-    };
+    let capped = settings.capped(START_ITERATIONS);
     let coarse = S::coarse(spec).unwrap_or_else(|| spec.clone());
     each_start::<S>(&coarse, &capped, &mut None)
 }

@@ -32,15 +32,6 @@ pub fn solve<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>,
 /// came from.
 pub const REFIT_ITERATIONS: usize = 40;
 
-/// `settings` with at most [`REFIT_ITERATIONS`] iterations: for re-solves from a converged
-/// state on a grid fitted to it.
-fn refit_capped(settings: &Settings) -> Settings {
-    Settings {
-        max_iterations: settings.max_iterations.min(REFIT_ITERATIONS),
-        ..settings.clone()
-    }
-}
-
 /// [`solve`] without the memo: the start solved, then re-solved on the grid refitted to its
 /// solution while that moves; a re-solve that fails or does not converge leaves the state
 /// on the grid it converged on.
@@ -60,7 +51,7 @@ fn solve_anew<S: Scene>(settings: &Settings, start: Start<S>) -> Result<State<S>
         path,
         branch_end: None,
     };
-    let resolve = Sqp::new(refit_capped(settings));
+    let resolve = Sqp::new(settings.capped(REFIT_ITERATIONS));
     for _ in 0..MAX_REFITS {
         if !st.solution.converged() {
             break;
@@ -112,7 +103,7 @@ pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
         let Some(start) = S::refit(&st.model, &st.solution, Fit::Exact) else {
             break;
         };
-        match solve(&refit_capped(settings), start) {
+        match solve(&settings.capped(REFIT_ITERATIONS), start) {
             Ok(mut next) if next.is_physical() => {
                 let mut path = std::mem::take(&mut st.path);
                 path.push("settled on the grid its state fits".into());
@@ -472,21 +463,30 @@ mod tests {
     /// At ρ = 0.1, m̃ = 0.25, u = 2.25 (500 points) one branch start converges and the
     /// re-solve on the grid refitted to it does not (it ran 200 iterations before
     /// [`REFIT_ITERATIONS`], and the state it came from was lost): every start that went
-    /// through a refit must come back converged, refits happening only after convergence.
+    /// through a refit must come back converged, refits happening only after convergence,
+    /// and the one whose re-solve failed on the grid it converged on (a refit always moves
+    /// the grid, so that grid is the start's).
     #[test]
     fn a_refit_never_loses_a_converged_state() {
         let mut spec = SingleSpec::new(0.1, 2.25, 500);
         spec.options.spontaneous_curvature = 0.25;
         let settings = Settings::default();
-        let mut refitted = 0;
+        let (mut refitted, mut kept) = (0, 0);
         for start in Single::branch_starts(&spec) {
-            let st = solve(&settings, start.expect("a start")).expect("a solve");
+            let start = start.expect("a start");
+            let grid = start.model.grid.clone();
+            let st = solve(&settings, start).expect("a solve");
             // (A path of the start and its solve alone had no refit.)
             if st.path.len() > 2 {
                 refitted += 1;
                 assert!(st.converged(), "{:?}", st.path);
+                kept += usize::from(st.model.grid == grid);
             }
         }
         assert!(refitted > 0, "some start was refitted");
+        assert!(
+            kept > 0,
+            "some refit's re-solve failed and its state kept its grid"
+        );
     }
 }

@@ -78,10 +78,7 @@ impl Default for FollowSettings {
 impl FollowSettings {
     /// `settings` with at most this follow's iterations per solve.
     pub fn capped(&self, settings: &Settings) -> Settings {
-        Settings {
-            max_iterations: settings.max_iterations.min(self.max_iterations),
-            ..settings.clone()
-        }
+        settings.capped(self.max_iterations)
     }
 }
 

@@ -42,14 +42,23 @@ impl<S: Scene> Key<S> {
     /// Equal in every input, floats compared by their bits (so −0 ≠ 0 and NaN = NaN: the
     /// solve sees bits).
     fn same(&self, other: &Self) -> bool {
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let multipliers = || match (&self.multipliers, &other.multipliers) {
+            (Some(a), Some(b)) => same_bits(a, b),
+            (a, b) => a.is_none() && b.is_none(),
+        };
         self.settings == other.settings
             && self.label == other.label
             && self.spec == other.spec
             && self.grid == other.grid
-            && bits(&self.x0) == bits(&other.x0)
-            && self.multipliers.as_deref().map(bits) == other.multipliers.as_deref().map(bits)
+            && same_bits(&self.x0, &other.x0)
+            && multipliers()
     }
+}
+
+/// Whether two vectors hold the same bits (every recall compares a start of ~1000 values
+/// against each remembered one: no copies).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// A solve's outcome, enough to rebuild its state: the model it ended on (rebuilt by

@@ -644,10 +644,7 @@ fn deep_beside(
     partial: &Branch,
     (span, at_start): (Span, bool),
 ) -> Result<Option<Deep>, SceneError> {
-    let capped = Settings {
-        max_iterations: settings.max_iterations.min(START_ITERATIONS),
-        ..settings.clone()
-    };
+    let capped = settings.capped(START_ITERATIONS);
     let first = at_start.then_some(span.start);
     for u in first.into_iter().chain(
         SEED_U

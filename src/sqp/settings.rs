@@ -85,6 +85,15 @@ pub struct SettingsError {
 }
 
 impl Settings {
+    /// These settings with at most `max_iterations` SQP iterations (the caps of branch
+    /// starts, follow steps and refit re-solves).
+    pub fn capped(&self, max_iterations: usize) -> Settings {
+        Settings {
+            max_iterations: self.max_iterations.min(max_iterations),
+            ..self.clone()
+        }
+    }
+
     /// Check every field; the error names the field, its value and what is wrong.
     pub fn validate(&self) -> Result<(), SettingsError> {
         let bad = |key, value: String, reason| Err(SettingsError { key, value, reason });

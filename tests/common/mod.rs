@@ -169,7 +169,7 @@ pub fn line_at_curvature(path: &std::path::Path, line: &str, m: &str) -> f64 {
 }
 
 /// `f` of each of `values`, each on a thread of its own (the tests' long solves), in order.
-pub fn on_threads(values: &[f64], f: impl Fn(f64) -> f64 + Sync) -> Vec<f64> {
+pub fn on_threads<T: Copy + Send + Sync>(values: &[T], f: impl Fn(T) -> f64 + Sync) -> Vec<f64> {
     std::thread::scope(|s| {
         let f = &f;
         let handles: Vec<_> = values.iter().map(|&v| s.spawn(move || f(v))).collect();
@@ -183,14 +183,7 @@ pub fn on_threads(values: &[f64], f: impl Fn(f64) -> f64 + Sync) -> Vec<f64> {
 /// through the two extrapolated x meets x = 0. Also returns the four x.
 pub fn contact_onset(x: impl Fn(f64, f64) -> f64 + Sync) -> (f64, Vec<f64>) {
     let cases = [(0.01, 2.2), (0.005, 2.2), (0.01, 2.4), (0.005, 2.4)];
-    let xs: Vec<f64> = std::thread::scope(|s| {
-        let x = &x;
-        let hs: Vec<_> = cases
-            .into_iter()
-            .map(|(rho, u)| s.spawn(move || x(rho, u)))
-            .collect();
-        hs.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let xs = on_threads(&cases, |(rho, u)| x(rho, u));
     let root = 2f64.sqrt() - 1.0;
     let limit = |coarse: f64, fine: f64| fine - (coarse - fine) / root;
     let (x1, x2) = (limit(xs[0], xs[1]), limit(xs[2], xs[3]));
