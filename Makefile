@@ -2,7 +2,7 @@
 CARGO ?= cargo
 BIN := target/release/tubewrap
 
-.PHONY: all build test python-test figures convergence phases necks tension particles curvature bench speed lint clean-results $(FIGURES)
+.PHONY: all build test python-test figures convergence phases necks tension particles curvature bench speed scaling lint clean-results $(FIGURES)
 
 all: build
 
@@ -85,6 +85,12 @@ bench:
 # beside its baseline, and a single state's cost against the number of points (≈ 4 min).
 speed:
 	$(CARGO) bench --locked --bench speed
+
+# How the cost grows: time against points (250 … 16000), a 16-branch sweep on 1 and 2
+# threads, and the makespan its branch times predict on more cores and job-array shards
+# (results/scaling/*.csv, tabled in docs/speed.md).
+scaling:
+	$(CARGO) bench --locked --bench scaling
 
 lint:
 	$(CARGO) fmt --all -- --check

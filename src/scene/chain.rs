@@ -6,15 +6,17 @@
 //! the chain: z(r) at the pole, one r(z) belt over all particles and the necks between them,
 //! and the z(r) flare beyond the last particle (its junction at a 45° tangent after the last
 //! particle's steepest point). Particle k + 1 sits at a + L_1 + … + L_k; the spacings L_k are
-//! the problem's last variables, each with the hard-core bound L_k ≥ 2a (or pinned). Every
-//! node feels every particle; clearance rows keep the pole and belt off the first particle's
-//! core, the belt off every core, and the flare off the last one's.
+//! the problem's last variables, each with the hard-core bound L_k ≥ 2a (or pinned). A node
+//! feels the particles in its [`reach`](super::reach) (the grid records them); clearance rows
+//! keep the pole and belt off the first particle's core, the belt off every core in reach,
+//! and the flare off the last one's.
 
 use super::curve::{Adhesion, NodeEnergy, Part, Spontaneous, Src, Tension};
 use super::profile::{
     FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance, coarse_points,
     cold_angle, first_centre, fit_wrapped, initial_wrapped, refit_start, wrapped_pieces,
 };
+use super::reach::Reach;
 use super::roles::Problem;
 use super::shape::Shape;
 use super::spacing::{Spacing, contact};
@@ -124,13 +126,50 @@ fn no_flare() -> SceneError {
     SceneError::Shape("the profile never turns steeper than 45° after the last particle".into())
 }
 
-/// The grid for a chain's shape: the wrapped layout's split of points, uniform.
+/// The grid for a chain's shape: the wrapped layout's split of points, uniform, and the
+/// particles in reach of each node where the shape lies.
 pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Grid, SceneError> {
-    let last = last_centre(spacings, spec.options.particle);
-    let (_, fj) = flare_junction(shape, last).ok_or_else(no_flare)?;
-    fit_wrapped(spec, shape, spec.options.outer_radius, fj, |_, _| {
-        Mapping::Uniform
+    let (p, r_out) = (spec.options.particle, spec.options.outer_radius);
+    let fj = flare_junction(shape, last_centre(spacings, p)).ok_or_else(no_flare)?;
+    let mut grid = fit_wrapped(spec, shape, r_out, fj.1, |_, _| Mapping::Uniform)?;
+    let (pieces, nv) = wrapped_pieces(&grid, r_out);
+    let mut x = vec![0.0; nv];
+    initial_wrapped(&pieces, shape, r_out, fj, &mut x)?;
+    let centres = centres_at(spacings, p);
+    grid.reach = Reach::fitted(&pieces, &x, &centres, p, spec.rho);
+    Ok(grid)
+}
+
+/// The start on `model`'s grid with every particle, from `solution`, if the solution
+/// needs a particle the model's reach left out.
+fn every_particle(model: &Model<Chain>, solution: &Solution) -> Option<Start<Chain>> {
+    let (spec, x) = (&model.spec, &solution.x);
+    let centres = centres_at(&model.spacing_values(x), spec.options.particle);
+    let needed = Reach::needed(&model.pieces, x, &centres, spec.options.particle, spec.rho);
+    if model.grid.reach.covers(&needed) {
+        return None;
+    }
+    let mut grid = model.grid.clone();
+    grid.reach = Reach::default();
+    Some(Start {
+        label: "a node came within the Morse range of a particle its model left out: \
+                re-solved with every particle"
+            .into(),
+        model: Chain::build(spec, &grid),
+        x0: x.clone(),
+        multipliers: Some(solution.multipliers.clone()),
     })
+}
+
+/// The particles' centres at these spacings.
+fn centres_at(spacings: &[f64], particle: Particle) -> Vec<f64> {
+    let first = first_centre(particle);
+    std::iter::once(first)
+        .chain(spacings.iter().scan(first, |c, l| {
+            *c += l;
+            Some(*c)
+        }))
+        .collect()
 }
 
 /// The start vector of `model`: the shape interpolated onto its grid, with the given
@@ -348,9 +387,11 @@ impl Scene for Chain {
                 c
             })
             .collect();
+        let reach = |k: usize| grid.reach.modelled.get(k).cloned().unwrap_or_default();
         let pieces: Vec<_> = pieces
             .into_iter()
-            .map(|p| p.with_centres(centres.clone()))
+            .enumerate()
+            .map(|(k, p)| p.with_centres(centres.clone()).with_reach(reach(k)))
             .collect();
         let adhesion = Adhesion {
             u: spec.u,
@@ -410,7 +451,13 @@ impl Scene for Chain {
         Model::new(spec, grid, prob, pieces, energy, spacings)
     }
 
+    /// A solution that needs a particle its model left out (a node moved into a particle's
+    /// range beyond the reach's margin) is re-solved on its grid with every particle,
+    /// whatever `how` says; otherwise the grid is refitted by `how`'s rule.
     fn refit(model: &Model<Chain>, solution: &Solution, how: Fit) -> Option<Start<Chain>> {
+        if let Some(start) = every_particle(model, solution) {
+            return Some(start);
+        }
         let sh = Shape::of_pieces(&model.pieces, &solution.x);
         let l = model.spacing_values(&solution.x);
         refit_start(model, fit_grid(&model.spec, &sh, &l), how, |m| {
@@ -489,5 +536,59 @@ impl Scene for Chain {
         o.neck_radius = necks.first().copied();
         o.chain = Some(record);
         o
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sqp::{Settings, Sqp, Status};
+
+    /// A chain's nodes feel only the particles within 20ρ (+ margin) of them: the minimum is
+    /// that of the model in which every node feels every particle, to the Morse tail left
+    /// out (below 1e-9 u per unit area beyond 20ρ; the belt's area is ≈ 40 R², so 1e-7), with
+    /// a fraction of its clearance rows.
+    #[test]
+    fn the_particles_in_reach_give_the_minimum_of_all_particles() {
+        let spec = ChainSpec::new(0.1, 3.0, 5, 1250);
+        let start = Chain::cold_starts(&spec)
+            .remove(0)
+            .expect("an analytic start");
+        let mut all = start.model.grid.clone();
+        all.reach = Reach::default();
+        let full = Chain::build(&spec, &all);
+        let rows = |m: &Model<Chain>| m.nlp.num_constraints();
+        assert!(
+            3 * rows(&start.model) < 2 * rows(&full),
+            "{} rows in reach against {} for every particle",
+            rows(&start.model),
+            rows(&full)
+        );
+        let sqp = Sqp::new(Settings::default());
+        let solve = |m: &Model<Chain>| sqp.solve(&m.nlp, &start.x0).expect("a solve");
+        let (near, every) = (solve(&start.model), solve(&full));
+        assert_eq!(
+            (near.status, every.status),
+            (Status::Converged, Status::Converged)
+        );
+        let gap = (near.objective - every.objective).abs();
+        assert!(gap < 1e-7, "E differs by {gap:e}");
+        // The solution stays within the reach its grid was fitted with.
+        let l = start.model.spacing_values(&near.x);
+        let centres = centres_at(&l, spec.options.particle);
+        let needed = Reach::needed(
+            &start.model.pieces,
+            &near.x,
+            &centres,
+            spec.options.particle,
+            0.1,
+        );
+        assert!(start.model.grid.reach.covers(&needed));
+        assert!(every_particle(&start.model, &near).is_none());
+        // Had its belt been left without the third particle, it is re-solved with all.
+        let mut narrow = start.model.grid.clone();
+        narrow.reach.modelled[1][2] = None;
+        let stale = every_particle(&Chain::build(&spec, &narrow), &near);
+        assert!(stale.is_some_and(|s| s.model.grid.reach.is_all()));
     }
 }

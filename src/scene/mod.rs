@@ -23,6 +23,7 @@ mod memo;
 mod node_derivatives;
 pub mod observe;
 pub mod profile;
+pub mod reach;
 pub mod roles;
 pub mod shape;
 pub mod single;

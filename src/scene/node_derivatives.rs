@@ -419,6 +419,7 @@ mod tests {
             p,
             spacing: Some(lin(seed, K, 2.2, 0.1)),
             centres: vec![lin(seed, K, 0.1, 0.1)],
+            centre_ids: Vec::new(),
         };
         let x: [f64; K] = std::array::from_fn(|_| uniform(seed) - 0.5);
         let param = (geom, 0.01);
@@ -493,6 +494,7 @@ mod tests {
             p: lins(seed, 0.3),
             spacing: Some(lin(seed, K, 2.2, 0.1)),
             centres: vec![lin(seed, K, 0.1, 0.1)],
+            centre_ids: Vec::new(),
         };
         let x: [f64; K] = std::array::from_fn(|_| uniform(seed) - 0.5);
         let slope = SlopeLimit { max_slope: 4.0 };

@@ -18,6 +18,7 @@ use super::curve::{
     Affine, CLEARANCE_DEPTH, Chart, Clearance, FarField, Locals, MAX_CHART_SLOPE, NodeEnergy,
     OnCurve, Piece, SlopeLimit, Src, TangentAngle, overlap_junction,
 };
+use super::reach::Reach;
 use super::roles::{Problem, Role};
 use super::shape::Shape;
 use super::{Fit, Model, Scene, SceneError, Spec, Start};
@@ -104,6 +105,9 @@ pub struct Grid {
     pub intervals: Vec<usize>,
     /// Node map of each piece.
     pub mappings: Vec<Mapping>,
+    /// Which moving particles each node feels (a chain's; empty: all).
+    #[serde(default, skip_serializing_if = "Reach::is_all")]
+    pub reach: Reach,
 }
 
 impl Grid {
@@ -252,6 +256,7 @@ pub fn wrapped_grid(points: usize, alpha: f64, span: f64, flare: f64, belt: Mapp
         layout: Layout::Wrapped,
         intervals: vec![np, nc, no],
         mappings: vec![Mapping::Uniform, belt, Mapping::Uniform],
+        reach: Reach::default(),
     }
 }
 
@@ -324,6 +329,9 @@ pub fn cap_piece(intervals: usize, mapping: Mapping, r_out: f64) -> Piece {
     )
 }
 
+/// A clearance row: the node's variables and its geometry.
+type ClearanceRow = (Vec<usize>, super::curve::NodeGeom);
+
 /// What the profile terms need besides the pieces.
 pub struct ProfileTerms<'a> {
     /// The layout of pieces.
@@ -390,13 +398,23 @@ impl ProfileTerms<'_> {
             inst.push((loc.vars, (g, pc.weight(i))));
         }
         prob.nlp.add_local_objective(self.energy.clone(), inst);
-        let clearances = (self.clearances)(k);
-        // One set of rows per group: copies, the last group the rows themselves.
-        let rows = std::iter::repeat_n(self.clearance_rows(pc), clearances.len());
-        for ((label, term), rows) in clearances.into_iter().zip(rows) {
+        let mut groups = (self.clearances)(k);
+        // Rows are cloned for every group but the last, which takes them.
+        let last = groups.pop();
+        let rows = self.clearance_rows(pc);
+        let felt = |term: &Clearance, i: usize| term.moving.is_none_or(|j| pc.feels(i, j));
+        let mut add = |label: String, term: Clearance, rows: Vec<ClearanceRow>| {
             let group = format!("clearance.{name}{label}");
             let kind = ConstraintKind::Inequality;
             prob.constrain(Role::Clearance, &group, kind, term, rows);
+        };
+        for (label, term) in groups {
+            let mine = rows.iter().filter(|(i, _)| felt(&term, *i));
+            add(label, term, mine.map(|(_, row)| row.clone()).collect());
+        }
+        if let Some((label, term)) = last {
+            let mine = rows.into_iter().filter(|(i, _)| felt(&term, *i));
+            add(label, term, mine.map(|(_, row)| row).collect());
         }
         // No chart runs near-perpendicular to its axis: a jump between two nodes would gain
         // adhesion area for little bending (a spurious mode).
@@ -427,9 +445,10 @@ impl ProfileTerms<'_> {
         }
     }
 
-    /// Clearance rows of a piece: every node with a variable that can reach a particle
-    /// (chart-2 nodes beyond [`CLEARANCE_RADIUS`] from the piece's start cannot).
-    fn clearance_rows(&self, pc: &Piece) -> Vec<(Vec<usize>, super::curve::NodeGeom)> {
+    /// Clearance rows of a piece, each with its node: every node with a variable that can
+    /// reach a particle (chart-2 nodes beyond [`CLEARANCE_RADIUS`] from the piece's start
+    /// cannot).
+    fn clearance_rows(&self, pc: &Piece) -> Vec<(usize, ClearanceRow)> {
         let fixed = |s: Src, other: f64| match s {
             Src::Const(c) => c,
             Src::Var(_) => other,
@@ -443,7 +462,7 @@ impl ProfileTerms<'_> {
             let mut loc = Locals::default();
             let g = pc.geom_value(i, &mut loc);
             if !loc.vars.is_empty() {
-                rows.push((loc.vars, g));
+                rows.push((i, (loc.vars, g)));
             }
         }
         rows

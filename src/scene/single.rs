@@ -148,6 +148,7 @@ pub fn fit(spec: &SingleSpec, layout: Layout, shape: &Shape) -> Result<Grid, Sce
                 layout,
                 intervals: vec![spec.points - 1],
                 mappings: vec![Mapping::bump(rc / r_out, width / r_out, gain)],
+                reach: Default::default(),
             })
         }
         Layout::Wrapped => {

@@ -48,7 +48,7 @@ impl Clearance {
     /// the value and for the derivatives' rows).
     fn offset<'g>(&self, g: &'g NodeGeom) -> impl Iterator<Item = (&'g Lin, f64)> + use<'g> {
         let z = std::iter::once((g.lins().z, 1.0));
-        let moving = self.moving.map(|j| (&g.centres[j], -1.0));
+        let moving = self.moving.map(|j| (g.centre(j), -1.0));
         let image = self.image.zip(g.spacing.as_ref()).map(|(k, sp)| (sp, -k));
         z.chain(moving).chain(image)
     }

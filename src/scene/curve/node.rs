@@ -133,8 +133,10 @@ pub struct NodeGeom {
     pub p: [Lin; 3],
     /// The particle spacing L of a periodic scene (None otherwise).
     pub spacing: Option<Lin>,
-    /// Centres of particles that move with the variables.
+    /// Centres of particles that move with the variables (those in the node's reach).
     pub centres: Vec<Lin>,
+    /// The particle of each centre, where the node feels only some (empty: all, in order).
+    pub centre_ids: Vec<usize>,
 }
 
 impl NodeGeom {
@@ -148,6 +150,15 @@ impl NodeGeom {
     #[inline]
     pub fn moving<'a, D: Scalar>(&'a self, x: &'a [D]) -> impl Iterator<Item = D> + 'a {
         self.centres.iter().map(move |l| l.eval(x))
+    }
+
+    /// The centre of moving particle `particle` (one the node feels).
+    pub fn centre(&self, particle: usize) -> &Lin {
+        if self.centre_ids.is_empty() {
+            return &self.centres[particle];
+        }
+        let k = self.centre_ids.iter().position(|&j| j == particle);
+        &self.centres[k.expect("a clearance row of a node in the particle's reach")]
     }
 
     /// The affine forms of the point and its s-derivatives.

@@ -23,6 +23,9 @@ pub struct Piece {
     pub spacing: Option<(usize, f64)>,
     /// Centres of particles that move with the variables, each Σ w·src.
     pub centres: Vec<Vec<(Src, f64)>>,
+    /// Per moving particle, the first and last node that feel it (empty: every node feels
+    /// every particle; see [`crate::scene::reach`]).
+    pub reach: Vec<Option<(usize, usize)>>,
     nodes: Vec<(f64, f64, f64)>,
     ghost_map: [(f64, f64, f64); 2],
 }
@@ -52,6 +55,7 @@ impl Piece {
             ghosts: [None, None],
             spacing: None,
             centres: Vec::new(),
+            reach: Vec::new(),
             nodes,
             ghost_map: [mapping.eval(-h), mapping.eval(1.0 + h)],
         }
@@ -75,6 +79,18 @@ impl Piece {
         self
     }
 
+    /// The same piece with node `i` feeling moving particle j only where `reach[j]` holds
+    /// it (empty: every particle).
+    pub fn with_reach(mut self, reach: Vec<Option<(usize, usize)>>) -> Self {
+        self.reach = reach;
+        self
+    }
+
+    /// Whether node `i` feels moving particle `j`.
+    pub fn feels(&self, i: usize, j: usize) -> bool {
+        self.reach.is_empty() || self.reach[j].is_some_and(|(a, b)| (a..=b).contains(&i))
+    }
+
     /// L at x, if periodic.
     pub fn spacing_value(&self, x: &[f64]) -> Option<f64> {
         self.spacing.map(|(v, f)| f * x[v])
@@ -92,8 +108,21 @@ impl Piece {
         self.spacing.map(|(v, f)| loc.lin(&[(Src::Var(v), f)]))
     }
 
-    fn centre_lins(&self, loc: &mut Locals) -> Vec<Lin> {
-        self.centres.iter().map(|c| loc.lin(c)).collect()
+    /// The centres node `i` feels, and which particles they are (empty: all of them).
+    fn centre_lins(&self, i: usize, loc: &mut Locals) -> (Vec<Lin>, Vec<usize>) {
+        if self.reach.is_empty() {
+            return (
+                self.centres.iter().map(|c| loc.lin(c)).collect(),
+                Vec::new(),
+            );
+        }
+        let ids: Vec<usize> = (0..self.centres.len())
+            .filter(|&j| self.feels(i, j))
+            .collect();
+        (
+            ids.iter().map(|&j| loc.lin(&self.centres[j])).collect(),
+            ids,
+        )
     }
 
     /// The free value at node j (−1 and n + 1 are the ghosts).
@@ -204,33 +233,39 @@ impl Piece {
             loc.lin(&[(self.start, -ddphi), (self.end, ddphi)]),
         ];
         let spacing = self.spacing_lin(loc);
-        let centres = self.centre_lins(loc);
+        let (centres, centre_ids) = self.centre_lins(i, loc);
         NodeGeom {
             chart: self.chart,
             f,
             p,
             spacing,
             centres,
+            centre_ids,
         }
     }
 
     /// The point of node i only (no derivatives), adding its variables to `loc`.
     pub fn geom_value(&self, i: usize, loc: &mut Locals) -> NodeGeom {
         let phi = self.nodes[i].0;
+        let f = [
+            loc.lin(&[(self.free[i], 1.0)]),
+            Lin::default(),
+            Lin::default(),
+        ];
+        let p = [
+            loc.lin(&[(self.start, 1.0 - phi), (self.end, phi)]),
+            Lin::default(),
+            Lin::default(),
+        ];
+        let spacing = self.spacing_lin(loc);
+        let (centres, centre_ids) = self.centre_lins(i, loc);
         NodeGeom {
             chart: self.chart,
-            f: [
-                loc.lin(&[(self.free[i], 1.0)]),
-                Lin::default(),
-                Lin::default(),
-            ],
-            p: [
-                loc.lin(&[(self.start, 1.0 - phi), (self.end, phi)]),
-                Lin::default(),
-                Lin::default(),
-            ],
-            spacing: self.spacing_lin(loc),
-            centres: self.centre_lins(loc),
+            f,
+            p,
+            spacing,
+            centres,
+            centre_ids,
         }
     }
 
