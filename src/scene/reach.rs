@@ -1,9 +1,9 @@
 //! Which particles each node of a profile feels. A chain of n particles gave every node the
-//! adhesion and the clearance of all n: 8n rows and a Hessian block over every spacing per
-//! node, though the Morse potential is below 1e-9 u beyond [`RANGE_IN_RHO`]·ρ of a surface
-//! (model.md: "the particles whose potential reaches the membrane"). The grid fitted to a
-//! state records, per piece and particle, the nodes within that range (and a margin for
-//! what the solve moves); a solution that needs a particle its model left out is refitted.
+//! adhesion and a clearance row of all n, and a Hessian block over every spacing, though the
+//! Morse potential is below 1e-9 u beyond [`RANGE_IN_RHO`]·ρ of a surface (model.md: "the
+//! particles whose potential reaches the membrane"). The grid fitted to a state records, per
+//! piece and particle, the nodes within that range (and a margin for what the solve moves);
+//! a solution that needs a particle its model left out is re-solved with every particle.
 
 use super::curve::Piece;
 use super::tube::RANGE_IN_RHO;
@@ -12,8 +12,8 @@ use serde::{Deserialize, Serialize};
 
 /// How far (R) a node may move relative to a particle between the state a grid is fitted to
 /// and the solution on it before the model misses a particle in range: a quarter of the
-/// hard-core diameter, more than a converged continuation step moves one (a solution that
-/// moves farther is re-solved with every particle, see [`Reach::covers`]).
+/// hard-core diameter (no state of the chains figure moved farther; one that does is
+/// re-solved with every particle, see [`Reach::covers`]).
 pub const REACH_MARGIN: f64 = 0.5;
 
 /// Per piece, per particle: the first and last node (inclusive) that feel the particle, or
