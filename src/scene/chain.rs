@@ -107,7 +107,9 @@ impl Spec<ChainOptions> {
 }
 
 fn last_centre(spacings: &[f64], particle: Particle) -> f64 {
-    first_centre(particle) + spacings.iter().sum::<f64>()
+    *centres_at(spacings, particle)
+        .last()
+        .expect("the first particle")
 }
 
 /// The flare junction of a chain's shape: the first point at a 45° tangent after the
@@ -144,7 +146,7 @@ pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Gri
 /// needs a particle the model's reach left out.
 fn every_particle(model: &Model<Chain>, solution: &Solution) -> Option<Start<Chain>> {
     let (spec, x) = (&model.spec, &solution.x);
-    let centres = centres_at(&model.spacing_values(x), spec.options.particle);
+    let centres = model.pieces[0].centre_values(x);
     let needed = Reach::needed(&model.pieces, x, &centres, spec.options.particle, spec.rho);
     if model.grid.reach.covers(&needed) {
         return None;
@@ -544,10 +546,11 @@ mod tests {
     use super::*;
     use crate::sqp::{Settings, Sqp, Status};
 
-    /// A chain's nodes feel only the particles within 20ρ (+ margin) of them: the minimum is
+    /// A chain's nodes feel only the particles within 20ρ (+ 0.5R) of them: the minimum is
     /// that of the model in which every node feels every particle, to the Morse tail left
-    /// out (below 1e-9 u per unit area beyond 20ρ; the belt's area is ≈ 40 R², so 1e-7), with
-    /// a fraction of its clearance rows.
+    /// out, with a fraction of its clearance rows. The pairs left out sit beyond 20ρ + 0.5R
+    /// = 2.5R at the start (tail 2e^(−25) u ≈ 4e-11 u per unit area); even at 20ρ (1e-9 u)
+    /// u = 3 over the belt's ≈ 40 R² would bound the gap by 1.2e-7.
     #[test]
     fn the_particles_in_reach_give_the_minimum_of_all_particles() {
         let spec = ChainSpec::new(0.1, 3.0, 5, 1250);
@@ -574,8 +577,7 @@ mod tests {
         let gap = (near.objective - every.objective).abs();
         assert!(gap < 1e-7, "E differs by {gap:e}");
         // The solution stays within the reach its grid was fitted with.
-        let l = start.model.spacing_values(&near.x);
-        let centres = centres_at(&l, spec.options.particle);
+        let centres = start.model.pieces[0].centre_values(&near.x);
         let needed = Reach::needed(
             &start.model.pieces,
             &near.x,
