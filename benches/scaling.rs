@@ -5,6 +5,8 @@
 //! docs/speed.md tables. Times belong to the machine that ran it (the committed ones: the
 //! 2-core machine of the test suite).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -43,12 +45,7 @@ fn out_dir() -> PathBuf {
 
 /// One cold `tubewrap solve --json`: (status, iterations, solver time in s, E).
 fn solve(args: &str, points: usize) -> (String, u64, f64, f64) {
-    let out = Command::new(binary())
-        .args(["solve", "--json", "--points", &points.to_string()])
-        .args(args.split_whitespace())
-        .output()
-        .expect("tubewrap runs");
-    assert!(out.status.success(), "tubewrap solve {args} failed");
+    let out = common::solve(&format!("{args} --points {points}"));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     let r = v.get("record").unwrap_or(&v);
     (

@@ -6,10 +6,11 @@
 //! Rows marked "whole process" run the release binary (`tubewrap solve`), start-up, cold
 //! starts, nested grids and output included.
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use std::process::Command;
 use std::time::Duration;
 use tubewrap::scene::chain::{Chain, ChainSpec};
 use tubewrap::scene::single::{Single, SingleSpec};
@@ -64,12 +65,7 @@ const POINTS: [usize; 6] = [250, 500, 1000, 2000, 4000, 8000];
 
 /// `tubewrap solve` with these arguments, as a user runs it.
 fn process(args: &str) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tubewrap"))
-        .args(["solve", "--json"])
-        .args(args.split_whitespace())
-        .output()
-        .expect("tubewrap runs");
-    assert!(out.status.success(), "tubewrap solve {args} failed");
+    common::solve(args);
 }
 
 fn rows(c: &mut Criterion) {
