@@ -4,6 +4,7 @@ InputError naming the keyword, failed states without energies."""
 import json
 import math
 import subprocess
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -111,32 +112,46 @@ def test_enveloped_is_the_closed_form():
     assert tubewrap.solve(rho=0.1, u=3.0, points=300).E_enveloped == pytest.approx(e["energy"], abs=1e-12)
 
 
-def test_threads_solve_in_parallel():
-    # The GIL is released while solving: two threads on two cores at least 1.6 times as
-    # fast as one. Each way timed three times, the fastest kept (the machine's noise only
-    # ever adds time); one pool throughout, as a user keeps one (the solver caches its
-    # matrix structure per thread, warm in the main thread too).
-    work = [dict(rho=0.1, u=2.5 + 0.1 * k, points=1000) for k in range(8)]
-    pool = ThreadPoolExecutor(max_workers=2)
+# A pause of this thread longer than this is recorded: far above the loop's own step
+# (microseconds) and below the interpreter's switch interval (5 ms).
+PAUSE = 1e-3
 
-    def serial():
-        return [tubewrap.solve(**w).E for w in work]
 
-    def threaded():
-        return list(pool.map(lambda w: tubewrap.solve(**w).E, work))
+def test_the_gil_is_released_while_solving():
+    # While another thread solves, this one keeps running Python: had the solve held the GIL,
+    # this thread would pause for the whole solve. Checked by pauses, not by a speed-up, so it
+    # holds on one core or a loaded machine (the OS's time slices are milliseconds, the solve
+    # 0.1 s or more); the parallel speed-up itself is `make scaling`'s measurement.
+    done, box = threading.Event(), {}
 
-    def fastest(f):
-        times = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            energies = f()
-            times.append(time.perf_counter() - t0)
-        return min(times), energies
+    def work():
+        t0 = time.perf_counter()
+        box["state"] = tubewrap.solve(rho=0.1, u=3.0, points=2000)
+        box["span"] = (t0, time.perf_counter())
+        done.set()
 
-    (one, e1), (two, e2) = fastest(serial), fastest(threaded)
-    pool.shutdown()
-    assert e1 == e2
-    assert one / two >= 1.6, f"{one:.3f} s on one thread, {two:.3f} s on two"
+    pauses, last = [], time.perf_counter()
+    worker = threading.Thread(target=work)
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        if now - last > PAUSE:
+            pauses.append((last, now))
+        last = now
+    worker.join()
+    t0, t1 = box["span"]
+    longest = max((min(b, t1) - max(a, t0) for a, b in pauses), default=0.0)
+    assert box["state"].ok
+    assert longest < (t1 - t0) / 4, f"paused {longest:.3f} s of a {t1 - t0:.3f} s solve"
+
+
+def test_threads_give_the_serial_numbers():
+    # The solver caches its matrix structure per thread: a pool's answers are the serial ones
+    # to the last bit.
+    work = [dict(rho=0.1, u=2.5 + 0.1 * k, points=500) for k in range(4)]
+    serial = [tubewrap.solve(**w).E for w in work]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        assert list(pool.map(lambda w: tubewrap.solve(**w).E, work)) == serial
 
 
 def test_a_failed_state_says_why_and_carries_no_energy():
