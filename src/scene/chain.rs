@@ -128,9 +128,14 @@ fn no_flare() -> SceneError {
     SceneError::Shape("the profile never turns steeper than 45° after the last particle".into())
 }
 
-/// The grid for a chain's shape: the wrapped layout's split of points, uniform, and the
-/// particles in reach of each node where the shape lies.
-pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Grid, SceneError> {
+/// The grid for a chain's shape (the wrapped layout's split of points, uniform, and the
+/// particles in reach of each node where the shape lies), with the shape interpolated onto
+/// it: the profile's variables, which placed the nodes and start a model on that grid.
+pub fn fit_grid(
+    spec: &ChainSpec,
+    shape: &Shape,
+    spacings: &[f64],
+) -> Result<(Grid, Vec<f64>), SceneError> {
     let (p, r_out) = (spec.options.particle, spec.options.outer_radius);
     let fj = flare_junction(shape, last_centre(spacings, p)).ok_or_else(no_flare)?;
     let mut grid = fit_wrapped(spec, shape, r_out, fj.1, |_, _| Mapping::Uniform)?;
@@ -139,7 +144,7 @@ pub fn fit_grid(spec: &ChainSpec, shape: &Shape, spacings: &[f64]) -> Result<Gri
     initial_wrapped(&pieces, shape, r_out, fj, &mut x)?;
     let centres = centres_at(spacings, p);
     grid.reach = Reach::fitted(&pieces, &x, &centres, p, spec.rho);
-    Ok(grid)
+    Ok((grid, x))
 }
 
 /// The start on `model`'s grid with every particle, from `solution`, if the solution
@@ -174,24 +179,20 @@ fn centres_at(spacings: &[f64], particle: Particle) -> Vec<f64> {
         .collect()
 }
 
-/// The start vector of `model`: the shape interpolated onto its grid, with the given
-/// spacings.
-fn initial(model: &Model<Chain>, shape: &Shape, spacings: &[f64]) -> Result<Vec<f64>, SceneError> {
-    let mut x = vec![0.0; model.nlp.num_vars()];
-    let p = model.spec.options.particle;
-    let (lo, hi, _, _) = model.spec.options.spacing.bounds(p);
+/// The start vector of `model`, built on the grid `profile` was interpolated onto by
+/// [`fit_grid`] (the profile's variables come first): the spacings clamped into their bounds.
+fn initial(model: &Model<Chain>, profile: &[f64], spacings: &[f64]) -> Vec<f64> {
+    let mut x = profile.to_vec();
+    x.resize(model.nlp.num_vars(), 0.0);
+    let (lo, hi, _, _) = model
+        .spec
+        .options
+        .spacing
+        .bounds(model.spec.options.particle);
     for (s, &l) in model.spacings.iter().zip(spacings) {
         x[s.var] = l.clamp(lo, hi);
     }
-    let fj = flare_junction(shape, last_centre(spacings, p)).ok_or_else(no_flare)?;
-    initial_wrapped(
-        &model.pieces,
-        shape,
-        model.spec.options.outer_radius,
-        fj,
-        &mut x,
-    )?;
-    Ok(x)
+    x
 }
 
 /// A start from a shape and spacings on a grid fitted to them.
@@ -201,8 +202,9 @@ pub fn start_from(
     spacings: &[f64],
     label: &str,
 ) -> Result<Start<Chain>, SceneError> {
-    let model = Chain::build(spec, &fit_grid(spec, shape, spacings)?);
-    let x0 = initial(&model, shape, spacings)?;
+    let (grid, profile) = fit_grid(spec, shape, spacings)?;
+    let model = Chain::build(spec, &grid);
+    let x0 = initial(&model, &profile, spacings);
     Ok(Start {
         label: label.into(),
         model,
@@ -462,9 +464,11 @@ impl Scene for Chain {
         }
         let sh = Shape::of_pieces(&model.pieces, &solution.x);
         let l = model.spacing_values(&solution.x);
-        refit_start(model, fit_grid(&model.spec, &sh, &l), how, |m| {
-            initial(m, &sh, &l)
-        })
+        let (grid, profile) = match fit_grid(&model.spec, &sh, &l) {
+            Ok((grid, profile)) => (Ok(grid), profile),
+            Err(e) => (Err(e), Vec::new()),
+        };
+        refit_start(model, grid, how, |m| Ok(initial(m, &profile, &l)))
     }
 
     /// The contact lines are found on a coarse grid, then refined.
@@ -544,13 +548,23 @@ impl Scene for Chain {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::tube::RANGE_IN_RHO;
     use crate::sqp::{Settings, Sqp, Status};
+
+    /// Every node–particle pair the test's reach leaves out lies beyond this (R) of the
+    /// particle's surface at the solution (checked): 2.5R at the start, less what the nodes
+    /// moved.
+    const LEFT_OUT_BEYOND: f64 = 2.4;
+    /// The Morse tail beyond [`LEFT_OUT_BEYOND`] at ρ = 0.1, u = 3 over the belt's ≈ 40 R²
+    /// (2e^(−24)·3·40 ≈ 9e-9): what the minimum may differ by.
+    const TAIL_BOUND: f64 = 1e-8;
 
     /// A chain's nodes feel only the particles within 20ρ (+ 0.5R) of them: the minimum is
     /// that of the model in which every node feels every particle, to the Morse tail left
-    /// out, with a fraction of its clearance rows. The pairs left out sit beyond 20ρ + 0.5R
-    /// = 2.5R at the start (tail 2e^(−25) u ≈ 4e-11 u per unit area); even at 20ρ (1e-9 u)
-    /// u = 3 over the belt's ≈ 40 R² would bound the gap by 1.2e-7.
+    /// out, with a fraction of its clearance rows. At the solution every pair left out is
+    /// checked to lie beyond [`LEFT_OUT_BEYOND`] = 2.4R of the surface (24ρ: tail 2e^(−24) u
+    /// ≈ 7.6e-11 u per unit area), so u = 3 over the belt's ≈ 40 R² bounds the gap by
+    /// 9e-9; measured 3.1e-10.
     #[test]
     fn the_particles_in_reach_give_the_minimum_of_all_particles() {
         let spec = ChainSpec::new(0.1, 3.0, 5, 1250);
@@ -574,18 +588,18 @@ mod tests {
             (near.status, every.status),
             (Status::Converged, Status::Converged)
         );
-        let gap = (near.objective - every.objective).abs();
-        assert!(gap < 1e-7, "E differs by {gap:e}");
-        // The solution stays within the reach its grid was fitted with.
+        // The solution stays within the reach its grid was fitted with, and what it left
+        // out lies beyond 2.4R (the pairs a reach at ρ' = 2.4R / 20 would need).
         let centres = start.model.pieces[0].centre_values(&near.x);
-        let needed = Reach::needed(
-            &start.model.pieces,
-            &near.x,
-            &centres,
-            spec.options.particle,
-            0.1,
-        );
-        assert!(start.model.grid.reach.covers(&needed));
+        let within = |rho: f64| {
+            let p = spec.options.particle;
+            Reach::needed(&start.model.pieces, &near.x, &centres, p, rho)
+        };
+        let reach = &start.model.grid.reach;
+        assert!(reach.covers(&within(spec.rho)));
+        assert!(reach.covers(&within(LEFT_OUT_BEYOND / RANGE_IN_RHO)));
+        let gap = (near.objective - every.objective).abs();
+        assert!(gap < TAIL_BOUND, "E differs by {gap:e}");
         assert!(every_particle(&start.model, &near).is_none());
         // Had its belt been left without the third particle, it is re-solved with all.
         let mut narrow = start.model.grid.clone();
