@@ -107,6 +107,17 @@ impl Particle {
         (f, df)
     }
 
+    /// [`Self::condition`] in f64 from one sine and cosine (cos 2θ = c² − s²): the search's
+    /// Newton steps, where the trigonometry was a third of a prolate particle's solve.
+    #[inline]
+    fn condition_f64(&self, r: f64, dz: f64, theta: f64) -> (f64, f64) {
+        let a = self.aspect;
+        let (s, c) = theta.sin_cos();
+        let f = r * c + dz * s * a + s * c * (a * a - 1.0);
+        let df = -r * s + dz * c * a + (c * c - s * s) * (a * a - 1.0);
+        (f, df)
+    }
+
     /// θ* of the point (r ≥ 0, Δz from the centre): f(0) = r ≥ 0 ≥ −r = f(π) brackets it,
     /// and Newton steps that leave the bracket are replaced by bisection.
     pub fn closest(&self, r: f64, dz: f64) -> f64 {
@@ -116,7 +127,7 @@ impl Particle {
         let (mut lo, mut hi) = (0.0, PI);
         let mut t = r.atan2(-dz / self.aspect);
         for _ in 0..MAX_NEWTON_STEPS {
-            let (f, df) = self.condition(r, dz, t);
+            let (f, df) = self.condition_f64(r, dz, t);
             if f == 0.0 {
                 break;
             }
@@ -125,6 +136,11 @@ impl Particle {
                 false => hi = t,
             }
             let newton = t - f / df;
+            // (A Newton step below the tolerance is the root, even where it rests on the
+            // bracket's edge: bisecting away from it took some 50 more steps back.)
+            if (newton - t).abs() < PARAMETER_TOLERANCE {
+                return newton;
+            }
             let next = match newton > lo && newton < hi {
                 true => newton,
                 false => 0.5 * (lo + hi),
@@ -310,6 +326,27 @@ mod tests {
             }
         }
         assert!(worst < 1e-13, "worst {worst}");
+    }
+
+    /// The closest point is Newton's root to round-off, not the bracket's: one more Newton
+    /// step from it moves θ by less than [`PARAMETER_TOLERANCE`] (at most 4.3e-16 measured
+    /// over the grid; θ ≈ 1 has an ulp of 2.2e-16). At (1.72, −0.92) the root fell on the
+    /// bracket's edge and the search bisected away from it, ending 1.1e-15 off after 54
+    /// steps.
+    #[test]
+    fn the_closest_point_is_the_newton_root() {
+        let p = Particle::spheroid(2.0);
+        let grid = (0..12)
+            .flat_map(|i| (0..25).map(move |j| (0.05 + 0.25 * i as f64, -3.0 + 0.25 * j as f64)));
+        for (r, dz) in std::iter::once((1.7194388777555112, -0.9224058432917943)).chain(grid) {
+            let t = p.closest(r, dz);
+            let (f, df) = p.condition_f64(r, dz, t);
+            assert!(
+                (f / df).abs() < PARAMETER_TOLERANCE,
+                "({r}, {dz}): θ = {t}, Newton step {:e}",
+                f / df
+            );
+        }
     }
 
     /// First and second derivatives through num-dual against central differences of the
