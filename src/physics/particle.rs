@@ -97,20 +97,11 @@ impl Particle {
         self.aspect * s * s / self.speed(s, c)
     }
 
-    /// The closest-point condition f(θ) = (p − q(θ))·q′(θ) and its derivative in θ.
+    /// The closest-point condition f(θ) = (p − q(θ))·q′(θ) and its derivative in θ, from one
+    /// sine and cosine (cos 2θ = c² − s²: the trigonometry had been a third of a prolate
+    /// particle's solve).
     #[inline]
     fn condition<D: Scalar>(&self, r: D, dz: D, theta: D) -> (D, D) {
-        let a = self.aspect;
-        let (s, c) = (theta.sin(), theta.cos());
-        let f = r * c + dz * s * a + s * c * (a * a - 1.0);
-        let df = -r * s + dz * c * a + (theta * 2.0).cos() * (a * a - 1.0);
-        (f, df)
-    }
-
-    /// [`Self::condition`] in f64 from one sine and cosine (cos 2θ = c² − s²): the search's
-    /// Newton steps, where the trigonometry was a third of a prolate particle's solve.
-    #[inline]
-    fn condition_f64(&self, r: f64, dz: f64, theta: f64) -> (f64, f64) {
         let a = self.aspect;
         let (s, c) = theta.sin_cos();
         let f = r * c + dz * s * a + s * c * (a * a - 1.0);
@@ -127,7 +118,7 @@ impl Particle {
         let (mut lo, mut hi) = (0.0, PI);
         let mut t = r.atan2(-dz / self.aspect);
         for _ in 0..MAX_NEWTON_STEPS {
-            let (f, df) = self.condition_f64(r, dz, t);
+            let (f, df) = self.condition(r, dz, t);
             if f == 0.0 {
                 break;
             }
@@ -166,7 +157,7 @@ impl Particle {
         let (f, df) = self.condition(r, dz, t0);
         let t = t0 - f / df;
         let a = self.aspect;
-        let (s, c) = (t.sin(), t.cos());
+        let (s, c) = t.sin_cos();
         (r * s * a - dz * c - a) / self.speed(s, c)
     }
 
@@ -340,7 +331,7 @@ mod tests {
             .flat_map(|i| (0..25).map(move |j| (0.05 + 0.25 * i as f64, -3.0 + 0.25 * j as f64)));
         for (r, dz) in std::iter::once((1.7194388777555112, -0.9224058432917943)).chain(grid) {
             let t = p.closest(r, dz);
-            let (f, df) = p.condition_f64(r, dz, t);
+            let (f, df) = p.condition(r, dz, t);
             assert!(
                 (f / df).abs() < PARAMETER_TOLERANCE,
                 "({r}, {dz}): θ = {t}, Newton step {:e}",
