@@ -8,7 +8,7 @@
 
 use super::Ctx;
 use super::limit::{Limit, extrapolate};
-use super::regions::{Column, polygons};
+use super::regions::{Column, column_line, polygons};
 use crate::config::panel::{ContactLimit, PanelConfig};
 use crate::config::{Axis, Config};
 use crate::error::Error;
@@ -500,13 +500,9 @@ fn diagram(
     // (x = 1/2 is left to the phase diagram: black is Deserno's here.)
     let drawn = Line::ALL.iter().filter(|&&l| l != Line::Half);
     let mut series: Vec<Series> = drawn
-        .filter_map(|&l| {
-            let pts: Vec<(f64, f64)> = at
-                .iter()
-                .filter_map(|c| Some((c.value, l.of(&c.t)?.mid())))
-                .collect();
-            let s = Series::new(Style::LineMarkers, l.label(), pts).with_color(l.color());
-            (!s.points.is_empty()).then_some(s)
+        .flat_map(|&l| {
+            let columns = at.iter().map(|c| (c.value, l.of(&c.t).map(|b| b.mid())));
+            column_line(l.label(), l.color(), columns)
         })
         .collect();
     series.extend(limits.iter().cloned());

@@ -7,11 +7,11 @@
 //! are listed with the class the diagram gives them.
 
 use super::Ctx;
-use super::regions::{Column, polygons};
+use super::regions::{Column, column_line, polygons};
 use crate::config::panel::PanelConfig;
 use crate::config::{Axis, Values};
 use crate::error::Error;
-use crate::output::plot::{PALETTE, Plot, Region, Series, Style, tint};
+use crate::output::plot::{PALETTE, Plot, Region, Series, tint};
 use crate::output::{Csv, num, signed};
 use crate::physics::Particle;
 use crate::scene::follow::TracePoint;
@@ -185,17 +185,13 @@ impl Line {
     }
 }
 
-/// The lines `which` through the brackets' midpoints.
+/// The lines `which` through the brackets' midpoints, broken where a column lacks them.
 fn line_series(ats: &[At], which: &[Line]) -> Vec<Series> {
     which
         .iter()
-        .filter_map(|&l| {
-            let pts: Vec<(f64, f64)> = ats
-                .iter()
-                .filter_map(|a| Some((a.x, l.of(a.t)?.mid())))
-                .collect();
-            let s = Series::new(Style::LineMarkers, l.label(), pts).with_color(l.color());
-            (!s.points.is_empty()).then_some(s)
+        .flat_map(|&l| {
+            let columns = ats.iter().map(|a| (a.x, l.of(a.t).map(|b| b.mid())));
+            column_line(l.label(), l.color(), columns)
         })
         .collect()
 }

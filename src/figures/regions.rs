@@ -4,6 +4,35 @@
 //! piece by straight edges, as the lines through them are. A class present in one column
 //! and not the next narrows to a point at the place it would take there.
 
+use crate::output::plot::{Series, Style};
+
+/// A line over the columns (x, its y where the column has it), drawn only between
+/// neighbouring columns that both have it: one series per run of consecutive columns, the
+/// legend entry on the first, so that a line never bridges columns where it is absent (a
+/// transition not found there is not one between its neighbours' values).
+pub fn column_line(
+    label: &str,
+    color: usize,
+    columns: impl IntoIterator<Item = (f64, Option<f64>)>,
+) -> Vec<Series> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (x, y) in columns {
+        match y {
+            Some(y) => runs.last_mut().expect("a run").push((x, y)),
+            None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),
+            None => {}
+        }
+    }
+    runs.into_iter()
+        .filter(|r| !r.is_empty())
+        .enumerate()
+        .map(|(k, r)| {
+            let l = if k == 0 { label } else { "" };
+            Series::new(Style::LineMarkers, l, r).with_color(color)
+        })
+        .collect()
+}
+
 /// A stretch `lo … hi` of a column in one class.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Piece<C> {
@@ -193,6 +222,26 @@ fn clip(poly: &[(f64, f64)], inside: impl Fn((f64, f64)) -> f64) -> Vec<(f64, f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A line absent from columns between two of its values is drawn as two runs (the
+    /// legend entry once), not across the gap; a run of one column is a marker.
+    #[test]
+    fn a_column_line_breaks_where_a_column_lacks_it() {
+        let cols = [
+            (1.0, Some(2.0)),
+            (1.5, Some(2.1)),
+            (2.0, None),
+            (2.5, None),
+            (3.0, Some(3.5)),
+        ];
+        let s = column_line("ends", 3, cols);
+        let points: Vec<_> = s.iter().map(|s| s.points.clone()).collect();
+        assert_eq!(points, vec![vec![(1.0, 2.0), (1.5, 2.1)], vec![(3.0, 3.5)]]);
+        let labels: Vec<_> = s.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["ends", ""]);
+        assert!(s.iter().all(|s| s.color == Some(3)));
+        assert!(column_line("none", 0, [(1.0, None)]).is_empty());
+    }
 
     fn piece(class: u8, lo: f64, hi: f64) -> Piece<u8> {
         Piece { class, lo, hi }
