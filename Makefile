@@ -82,7 +82,8 @@ bench:
 	$(CARGO) bench --locked
 
 # The README's speed table: each row of it as a criterion benchmark, then the table printed
-# beside its baseline, and a single state's cost against the number of points (≈ 4 min).
+# beside its baseline, a single state's cost against the number of points, and issue 36's
+# slow cases beside their times at f7cf648 (≈ 5 min).
 speed:
 	$(CARGO) bench --locked --bench speed
 

@@ -4,14 +4,15 @@
 //! single-particle state, cold and warm, against the number of points (250 … 8000).
 //!
 //! Rows marked "whole process" run the release binary (`tubewrap solve`), start-up, cold
-//! starts, nested grids and output included.
+//! starts, nested grids and output included. Last, issue 36's cases where users waited
+//! seconds, each a whole process timed once beside its time at f7cf648.
 
 mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use tubewrap::scene::chain::{Chain, ChainSpec};
 use tubewrap::scene::single::{Single, SingleSpec};
 use tubewrap::scene::{cold, forget_solves, from_neighbour};
@@ -57,6 +58,33 @@ const ROWS: [Row; 5] = [
         id: "cold_8000",
         what: "single ρ = 0.1, u = 3, 8000 points (cold)",
         baseline_ms: 1068.0,
+    },
+];
+
+/// One of issue 36's slow cases: `tubewrap <args>`, and its wall time (s) at f7cf648, the
+/// code the issue measured, built and run side by side with 9409e09 on 2026-12-24 on the
+/// project's 2-core machine.
+struct Case {
+    args: &'static str,
+    baseline_s: f64,
+}
+
+const CASES: &[Case] = &[
+    Case {
+        args: "solve --scene tube --rho 0.0025 --u 3 --points 2000",
+        baseline_s: 15.2,
+    },
+    Case {
+        args: "transitions --rho 0.05 --sigma 0.5 --points 500",
+        baseline_s: 3.75,
+    },
+    Case {
+        args: "transitions --rho 0.01 --aspect 2 --points 500",
+        baseline_s: 2.95,
+    },
+    Case {
+        args: "solve --scene single --rho 0.05 --u 4 --sigma 0.8 --points 1000",
+        baseline_s: 0.63,
     },
 ];
 
@@ -161,5 +189,21 @@ fn table(_: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, rows, growth, table);
+/// Issue 36's cases, each run once (they take seconds: criterion's ten samples would take
+/// minutes), beside their baseline.
+fn cases(_: &mut Criterion) {
+    println!("\n| case (whole process) | baseline (f7cf648) | now | speed-up |\n|---|---|---|---|");
+    for c in CASES {
+        let t = Instant::now();
+        common::run(c.args);
+        let now = t.elapsed().as_secs_f64();
+        let gain = c.baseline_s / now;
+        println!(
+            "| `tubewrap {}` | {:.2} s | {now:.2} s | {gain:.1}× |",
+            c.args, c.baseline_s
+        );
+    }
+}
+
+criterion_group!(benches, rows, growth, table, cases);
 criterion_main!(benches);
