@@ -258,13 +258,17 @@ fn transitions_under_tension_bracket_the_deep_branch_end_that_solve_sees() {
 /// A prolate particle (α = 2, ρ = 0.1) has a tip-bound branch that does not end and a
 /// deeply wrapped one beside it: `transitions` finds the second, its u_switch is where
 /// `solve` changes its answer from the first to the second (each listing the other as
-/// metastable), and its u_half is that jump.
+/// metastable), and its u_half is that jump: the two brackets, each bisected on its own
+/// to 1e-3, share a point.
 #[test]
 fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
     let (row, _) = transitions(&["--rho", "0.1", "--aspect", "2", "--points", "500"]);
     let (lo, hi) = bracket(&row, "u_switch");
     let (half_lo, half_hi) = bracket(&row, "u_half");
-    assert!(lo <= half_lo && half_hi <= hi + 1e-3, "{row}");
+    assert!(half_lo <= hi && lo <= half_hi, "{row}");
+    // (Its branch from weak wrapping ends at u_jump: the follow had stepped across it onto
+    // the deep branch, from x = 0.05 to 0.93, and lost it.)
+    assert!(hi < bracket(&row, "u_jump").0, "{row}");
     assert!(num(&row["u_unwrap"], "hi") < lo, "{row}");
     let at = |u: f64| {
         let us = format!("{u:.4}");
@@ -276,6 +280,27 @@ fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
     assert_eq!(below["branch"], "weak", "{below}");
     assert_eq!(above["branch"], "deep", "{above}");
     assert!(!metastable(&below).is_empty() && !metastable(&above).is_empty());
+}
+
+/// The branch from weak wrapping is followed only while each step keeps its wrapped
+/// fraction (above: at ρ = 0.1, α = 2 u_jump was lost). At ρ = 0.3, α = 2 the branch it
+/// jumps to lands at x ≈ 0.87, short of envelopment; it is still found, followed down to where it unwraps,
+/// and is the equilibrium from u_switch on, well below the jump, as `solve` answers there
+/// (the old follow had put x = 1/2 at the jump, 1.35).
+#[test]
+fn transitions_of_a_spheroid_keep_the_jump_and_the_branch_it_lands_on() {
+    let (row, _) = transitions(&["--rho", "0.3", "--aspect", "2", "--points", "500"]);
+    let (unwrap, switch) = (bracket(&row, "u_unwrap"), bracket(&row, "u_switch"));
+    let (jump, half) = (bracket(&row, "u_jump"), bracket(&row, "u_half"));
+    assert!(unwrap.1 < switch.0 && switch.1 < jump.0, "{row}");
+    assert!(half.0 <= switch.1 && switch.0 <= half.1, "{row}");
+    assert!(bracket(&row, "u_fold").0 > jump.1, "{row}");
+    let us = format!("{:.4}", jump.0 - ASIDE);
+    let below_jump = solve(&[
+        "--rho", "0.3", "--u", &us, "--aspect", "2", "--points", "500",
+    ]);
+    assert_eq!(below_jump["branch"], "deep", "{below_jump}");
+    assert!(!metastable(&below_jump).is_empty(), "{below_jump}");
 }
 
 /// `transitions` takes lists of σ̃ (and α, t): one row per value, each the row that value

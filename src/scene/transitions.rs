@@ -5,10 +5,8 @@
 //! bisected with warm solves to [`BRACKET`].
 
 use super::branches::{DEEP_FRACTION, START_ITERATIONS};
-use super::drive::{cold, from_starts, solve, warm};
-use super::follow::{
-    BRACKET, ENVELOPING_FRACTION, FollowSettings, Followed, TracePoint, follow, step_to,
-};
+use super::drive::{better, cold, from_starts, solve, warm};
+use super::follow::{BRACKET, FollowSettings, Followed, TracePoint, follow, step_to};
 use super::single::{Single, SingleOptions, deep_start};
 use super::{Checkpoint, Scene, SceneError, Spec, State};
 use crate::sqp::Settings;
@@ -25,6 +23,11 @@ pub const MAX_STEP: f64 = 0.1;
 /// wrapped branch's end: past the end's bracket (only the deep state is left there) and
 /// near it, so the deep branch is followed down from about where the jump lands.
 pub const DEEP_START_MARGIN: f64 = 0.1;
+/// Where no deeper state is found that far above the jump, the margin is doubled up to
+/// this many times (to 1.6 above it): near the jump the deeper branch can be hard to reach
+/// from any start (at ρ = 0.3, α = 2 every start up to 0.35 above the jump ends on the cap
+/// chart's slope limit; 0.45 above it the branch starts find it).
+pub const DEEP_TRIES: usize = 5;
 /// Followed down, the deep branch has ended where a step changes the wrapped fraction by
 /// more than this: the state has unwrapped onto the partially wrapped branch (a jump of
 /// 0.4 … 0.9 in x where measured; along the branch a step changes x by < 0.05).
@@ -233,14 +236,27 @@ fn how() -> FollowSettings {
     }
 }
 
-/// A branch of scene `S` followed from a cold state at the span's start to its end.
+/// [`how`] with a step that changes the wrapped fraction by more than [`UNWRAP_JUMP`]
+/// counted as the branch's end: the single particle's branches are followed so, since a
+/// step across a spinodal can land on the other branch (from x = 0.05 to 0.93 in one step
+/// of 0.1 at ρ = 0.1, α = 2), which would hide the end and the jump.
+fn along() -> FollowSettings {
+    FollowSettings {
+        max_fraction_jump: Some(UNWRAP_JUMP),
+        ..how()
+    }
+}
+
+/// A branch of scene `S` followed from a cold state at the span's start to its end, each
+/// step as `steps` says.
 pub fn branch<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
     span: Span,
+    steps: &FollowSettings,
 ) -> Result<(State<S>, Followed<S>), SceneError> {
     let start = cold::<S>(&spec.at(spec.rho, span.start), settings)?;
-    let f = follow(&start, span.end, settings, &how());
+    let f = follow(&start, span.end, settings, steps);
     Ok((start, f))
 }
 
@@ -435,13 +451,13 @@ pub fn single_in(
     settings: &Settings,
     span: Span,
 ) -> Result<(Transitions, Traces), SceneError> {
-    let (_, f) = branch::<Single>(spec, settings, span)?;
+    let (_, f) = branch::<Single>(spec, settings, span, &along())?;
     let partial = Branch::of(&f);
     let u_jump = end_if(&f, false);
     let deep = match u_jump {
         // (Where the jump lands on the enveloped state, a deep branch may still coexist
         // with the partial one below the jump.)
-        Some(jump) => match deep_above(spec, settings, jump, span)? {
+        Some(jump) => match deep_above(spec, settings, (&f, jump), span)? {
             Some(d) => Some(d),
             None => deep_beside(spec, settings, &partial, (span, true))?,
         },
@@ -683,32 +699,49 @@ struct Deep {
     fold: Option<Bracket>,
 }
 
-/// The deeply wrapped branch above the partially wrapped branch's end `jump`: started just
-/// above it (None if no deeply wrapped state is found there: the jump lands on the
-/// enveloped state).
+/// The branch the partially wrapped branch `partial` jumps to at its end `jump`: started
+/// above it from the jump's landing (a warm step from the partial branch's last state) or
+/// the scene's branch starts, the lower of them, each only if it wraps more than the
+/// partial branch's last state by over [`UNWRAP_JUMP`] (however deep: at ρ = 0.3, α = 2 it
+/// lands at x = 0.87). Sought [`DEEP_START_MARGIN`] above the jump, then at margins
+/// doubled [`DEEP_TRIES`] times; None if never found: the jump lands on the enveloped state.
 fn deep_above(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
-    jump: Bracket,
+    (partial, jump): (&Followed<Single>, Bracket),
     span: Span,
 ) -> Result<Option<Deep>, SceneError> {
-    let u0 = (jump.hi + DEEP_START_MARGIN).min(span.end);
-    let at = spec.at(spec.rho, u0);
-    let deep = |st: State<Single>| {
+    let x_end = partial.trace.last().map_or(0.0, |p| p.wrapped_fraction);
+    let deeper = |st: State<Single>| {
         let x = Single::observe(&st).wrapped_fraction;
-        (st.is_physical() && x >= ENVELOPING_FRACTION).then_some(st)
+        (st.is_physical() && x > x_end + UNWRAP_JUMP).then_some(st)
     };
-    let start = from_starts::<Single>(&at, settings).ok().and_then(deep);
-    Ok(start.map(|s| deep_from(s, settings, span)))
+    let margins = (0..DEEP_TRIES).map(|k| DEEP_START_MARGIN * 2f64.powi(k as i32));
+    for u0 in margins.map(|m| (jump.hi + m).min(span.end)) {
+        let at = spec.at(spec.rho, u0);
+        let landing = partial
+            .last
+            .as_ref()
+            .and_then(|last| step_to(&at, &how().capped(settings), last, &how(), deeper));
+        let started = from_starts::<Single>(&at, settings).ok().and_then(deeper);
+        let start = match (landing, started) {
+            (Some(a), Some(b)) => Some(better(a, b)),
+            (a, b) => a.or(b),
+        };
+        if let Some(s) = start {
+            return Ok(Some(deep_from(s, settings, span)));
+        }
+        if u0 >= span.end {
+            break;
+        }
+    }
+    Ok(None)
 }
 
 /// The deeply wrapped branch of `start` followed down to where it ends and up to the span's
 /// end or its fold; upwards only drawn (longer steps), the fold still bracketed.
 fn deep_from(start: State<Single>, settings: &Settings, span: Span) -> Deep {
-    let along = FollowSettings {
-        max_fraction_jump: Some(UNWRAP_JUMP),
-        ..how()
-    };
+    let along = along();
     let down = follow(&start, span.start, settings, &along);
     let upwards = FollowSettings {
         max_step: DRAWN_STEP,
@@ -781,7 +814,7 @@ pub fn scene<S: Scene>(
     settings: &Settings,
 ) -> Result<Vec<TracePoint>, SceneError> {
     let span = Span::default();
-    let (_, f) = branch::<S>(spec, settings, span)?;
+    let (_, f) = branch::<S>(spec, settings, span, &how())?;
     t.u_fold_scene = fold(&f);
     let free = |st: &State<S>| st.spacing_holds().iter().all(Option::is_none);
     let on = Branch::of(&f);
