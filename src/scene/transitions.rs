@@ -773,9 +773,7 @@ fn switch(
     partial: &Branch,
     deep: &Deep,
 ) -> Result<Option<Bracket>, SceneError> {
-    let below = |p: &TracePoint| interpolate(&partial.trace, p.u).map(|e| p.energy < e);
-    let both = comparable(&deep.branch.trace, below);
-    let Some((lo, hi)) = crossing(&both, |p| below(p) == Some(true)) else {
+    let Some((lo, hi)) = falls_below(&deep.branch.trace, &partial.trace) else {
         return Ok(None);
     };
     // Each probe continues its own branch (only to states on it): the deep one from its
@@ -973,7 +971,78 @@ fn comparable(
         .collect()
 }
 
+/// The first pair of neighbouring u where trace `a` turns from above trace `b` to below it,
+/// compared at the points of both ([`shared_us`]).
+fn falls_below(a: &[TracePoint], b: &[TracePoint]) -> Option<(f64, f64)> {
+    let below = |u: f64| Some(interpolate(a, u)? < interpolate(b, u)?);
+    shared_us(a, b)
+        .windows(2)
+        .find(|w| below(w[0]) == Some(false) && below(w[1]) == Some(true))
+        .map(|w| (w[0], w[1]))
+}
+
+/// The u of the points of traces `a` and `b` that lie where both have states, in increasing
+/// u: the two are compared there (at the points of one only, a crossing between its last
+/// shared point and the other's end is missed: ρ = 0.1, α = 1.25, where the deep branch's
+/// next point lies past the partial branch's end).
+fn shared_us(a: &[TracePoint], b: &[TracePoint]) -> Vec<f64> {
+    let inside = |t: &[TracePoint], u: f64| {
+        t.first()
+            .zip(t.last())
+            .is_some_and(|(f, l)| f.u <= u && u <= l.u)
+    };
+    let mut us: Vec<f64> = a
+        .iter()
+        .chain(b)
+        .map(|p| p.u)
+        .filter(|&u| inside(a, u) && inside(b, u))
+        .collect();
+    us.sort_by(f64::total_cmp);
+    us.dedup();
+    us
+}
+
 /// The energy of a followed trace at u, linear between its points (None outside it).
 fn interpolate(trace: &[TracePoint], u: f64) -> Option<f64> {
     TracePoint::interpolate(trace, u).map(|(e, _)| e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(points: &[(f64, f64)]) -> Vec<TracePoint> {
+        let point = |&(u, energy): &(f64, f64)| TracePoint {
+            u,
+            energy,
+            wrapped_fraction: 0.0,
+            neck_radius: None,
+            spacing_held: false,
+            tight_neck: false,
+        };
+        points.iter().map(point).collect()
+    }
+
+    /// The deep branch at ρ = 0.1, α = 1.25 (500 points, as followed): above the partial
+    /// branch at its points up to 1.40859, its next point (1.50859) past the partial
+    /// branch's end (1.50781), where it lies below. The crossing is between the deep
+    /// branch's last shared point and the partial branch's end (compared at the deep
+    /// branch's points only, it was missed and u_switch said absent).
+    #[test]
+    fn a_crossing_past_the_last_shared_point_of_one_trace_is_found() {
+        let deep = trace(&[
+            (1.37656, -1.66542),
+            (1.38359, -1.72299),
+            (1.40859, -1.94393),
+            (1.50859, -2.93633),
+        ]);
+        let partial = trace(&[
+            (1.3, -1.86087),
+            (1.4, -2.06689),
+            (1.5, -2.30961),
+            (1.50781, -2.33263),
+        ]);
+        assert_eq!(falls_below(&deep, &partial), Some((1.40859, 1.5)));
+        assert_eq!(falls_below(&partial, &deep), None);
+    }
 }
