@@ -15,20 +15,15 @@ pub fn column_line(
     color: usize,
     columns: impl IntoIterator<Item = (f64, Option<f64>)>,
 ) -> Vec<Series> {
-    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-    for (x, y) in columns {
-        match y {
-            Some(y) => runs.last_mut().expect("a run").push((x, y)),
-            None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),
-            None => {}
-        }
-    }
-    runs.into_iter()
-        .filter(|r| !r.is_empty())
+    let columns: Vec<(f64, Option<f64>)> = columns.into_iter().collect();
+    columns
+        .split(|(_, y)| y.is_none())
+        .filter(|run| !run.is_empty())
         .enumerate()
-        .map(|(k, r)| {
+        .map(|(k, run)| {
             let l = if k == 0 { label } else { "" };
-            Series::new(Style::LineMarkers, l, r).with_color(color)
+            let points = run.iter().filter_map(|&(x, y)| Some((x, y?))).collect();
+            Series::new(Style::LineMarkers, l, points).with_color(color)
         })
         .collect()
 }

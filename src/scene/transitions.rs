@@ -28,9 +28,11 @@ pub const DEEP_START_MARGIN: f64 = 0.1;
 /// from any start (at ρ = 0.3, α = 2 every start up to 0.35 above the jump ends on the cap
 /// chart's slope limit; 0.45 above it the branch starts find it).
 pub const DEEP_TRIES: usize = 5;
-/// Followed down, the deep branch has ended where a step changes the wrapped fraction by
-/// more than this: the state has unwrapped onto the partially wrapped branch (a jump of
-/// 0.4 … 0.9 in x where measured; along the branch a step changes x by < 0.05).
+/// A followed branch of the single particle has ended where a step changes the wrapped
+/// fraction by more than this: followed down, the deep branch has unwrapped onto the
+/// partially wrapped one; followed up, the partially wrapped branch has jumped onto a
+/// deeper one (jumps of 0.4 … 0.9 in x where measured; along a branch a step changes x by
+/// < 0.05, and a steeper stretch is followed in shorter steps).
 pub const UNWRAP_JUMP: f64 = 0.2;
 /// Above the jump the deep branch is only drawn, not bisected: steps up to this long.
 pub const DRAWN_STEP: f64 = 0.5;
