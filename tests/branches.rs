@@ -255,11 +255,11 @@ fn transitions_under_tension_bracket_the_deep_branch_end_that_solve_sees() {
     assert_eq!(above["phase"], "enveloped", "{above}");
 }
 
-/// A prolate particle (α = 2, ρ = 0.1) has a tip-bound branch that does not end and a
-/// deeply wrapped one beside it: `transitions` finds the second, its u_switch is where
-/// `solve` changes its answer from the first to the second (each listing the other as
-/// metastable), and its u_half is that jump: the two brackets, each bisected on its own
-/// to 1e-3, share a point.
+/// A prolate particle (α = 2, ρ = 0.1) has a tip-bound branch that ends (u_jump) above
+/// where a deeply wrapped one beside it takes over: `transitions` finds the second, its
+/// u_switch is where `solve` changes its answer from the first to the second (each listing
+/// the other as metastable), and its u_half is that jump: the two brackets, each bisected
+/// on its own to 1e-3, share a point.
 #[test]
 fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
     let (row, _) = transitions(&["--rho", "0.1", "--aspect", "2", "--points", "500"]);
@@ -284,9 +284,9 @@ fn transitions_of_a_spheroid_follow_its_equilibrium_across_the_switch() {
 
 /// The branch from weak wrapping is followed only while each step keeps its wrapped
 /// fraction (above: at ρ = 0.1, α = 2 u_jump was lost). At ρ = 0.3, α = 2 the branch it
-/// jumps to lands at x ≈ 0.87, short of envelopment; it is still found, followed down to where it unwraps,
-/// and is the equilibrium from u_switch on, well below the jump, as `solve` answers there
-/// (the old follow had put x = 1/2 at the jump, 1.35).
+/// jumps to lands at x ≈ 0.87, short of envelopment; it is still found, followed down to
+/// where it unwraps, and is the equilibrium from u_switch on, well below the jump, as
+/// `solve` answers there (the old follow had put x = 1/2 at the jump, 1.35).
 #[test]
 fn transitions_of_a_spheroid_keep_the_jump_and_the_branch_it_lands_on() {
     let (row, _) = transitions(&["--rho", "0.3", "--aspect", "2", "--points", "500"]);

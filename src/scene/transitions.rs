@@ -25,8 +25,9 @@ pub const MAX_STEP: f64 = 0.1;
 pub const DEEP_START_MARGIN: f64 = 0.1;
 /// Where no deeper state is found that far above the jump, the margin is doubled up to
 /// this many times (to 1.6 above it): near the jump the deeper branch can be hard to reach
-/// from any start (at ρ = 0.3, α = 2 every start up to 0.35 above the jump ends on the cap
-/// chart's slope limit; 0.45 above it the branch starts find it).
+/// (at ρ = 0.3, α = 2 the landing 0.1 above it is found by a step capped as the follow's;
+/// uncapped, that step and the branch starts end on the cap chart's slope limit up to 0.35
+/// above it, and the branch starts find the branch from 0.45 above it).
 pub const DEEP_TRIES: usize = 5;
 /// A followed branch of the single particle has ended where a step changes the wrapped
 /// fraction by more than this: followed down, the deep branch has unwrapped onto the
@@ -702,7 +703,7 @@ struct Deep {
 }
 
 /// The branch the partially wrapped branch `partial` jumps to at its end `jump`: started
-/// above it from the jump's landing (a warm step from the partial branch's last state) or
+/// above it from the jump's landing (a step of the follow from its last state) or
 /// the scene's branch starts, the lower of them, each only if it wraps more than the
 /// partial branch's last state by over [`UNWRAP_JUMP`] (however deep: at ρ = 0.3, α = 2 it
 /// lands at x = 0.87). Sought [`DEEP_START_MARGIN`] above the jump, then at margins
