@@ -464,11 +464,9 @@ impl Scene for Chain {
         }
         let sh = Shape::of_pieces(&model.pieces, &solution.x);
         let l = model.spacing_values(&solution.x);
-        let (grid, profile) = match fit_grid(&model.spec, &sh, &l) {
-            Ok((grid, profile)) => (Ok(grid), profile),
-            Err(e) => (Err(e), Vec::new()),
-        };
-        refit_start(model, grid, how, |m| Ok(initial(m, &profile, &l)))
+        // (A shape no grid fits has no refit: refit_start answers None for it too.)
+        let (grid, profile) = fit_grid(&model.spec, &sh, &l).ok()?;
+        refit_start(model, Ok(grid), how, |m| Ok(initial(m, &profile, &l)))
     }
 
     /// The contact lines are found on a coarse grid, then refined.
