@@ -776,9 +776,10 @@ fn switch(
     partial: &Branch,
     deep: &Deep,
 ) -> Result<Option<Bracket>, SceneError> {
-    let Some((lo, hi)) = falls_below(&deep.branch.trace, &partial.trace) else {
+    let Some((us, w)) = falls_below(&deep.branch.trace, &partial.trace) else {
         return Ok(None);
     };
+    let lo = us[w];
     // Each probe continues its own branch (only to states on it): the deep one from its
     // state at lo, the partial one from its nearest state.
     let energy = |st: &State<Single>| st.solution.objective;
@@ -799,10 +800,7 @@ fn switch(
         partial.accepts::<Single>(),
     )?;
     let mut lower = |u: f64| Some(on_deep(u)? < on_partial(u)?);
-    Ok(match (lower(lo), lower(hi)) {
-        (Some(false), Some(true)) => Some(bisect(lo, hi, lower)),
-        _ => None,
-    })
+    Ok(confirmed(&us, w, &mut lower).map(|(lo, hi)| bisect(lo, hi, lower)))
 }
 
 /// The transitions of a tube or chain `spec` added to those of the single particle
@@ -882,10 +880,11 @@ fn continued<S: Scene>(
 }
 
 /// Where ΔE = E/n − E_1p of the followed branch `f` of `spec` (continued past its jumps)
-/// turns negative, each energy
-/// the lower of its state and E_env (the enveloped particles, equal in both scenes), E_1p
-/// the single particle's equilibrium; and the u from which ΔE is negative where it is so
-/// from the branch's first state on.
+/// turns negative, each energy the lower of its state and E_env (the enveloped particles,
+/// equal in both scenes), E_1p the single particle's equilibrium, the two compared at the
+/// points of both traces ([`shared_us`]) and the crossing confirmed by probes
+/// ([`confirmed`]); and the u from which ΔE is negative where it is so from the first of
+/// those points on.
 fn delta_e_zero<S: Scene>(
     spec: &Spec<S::Options>,
     single: (&Traces, &Spec<SingleOptions>),
@@ -895,20 +894,20 @@ fn delta_e_zero<S: Scene>(
     let n = S::particles(&spec.options) as f64;
     let (eq, env) = (single.0.equilibrium(), enveloped_energy(single.1));
     let delta = |e: f64, e1: f64, u: f64| e.min(env(u)) - e1.min(env(u));
-    let below = |p: &TracePoint| interpolate(&eq, p.u).map(|e1| delta(p.energy / n, e1, p.u) < 0.0);
-    let from = comparable(&f.trace, below);
-    let Some((lo, hi)) = crossing(&from, |p| below(p) == Some(true)) else {
-        let start = from.first().filter(|p| below(p) == Some(true)).map(|p| p.u);
+    let below = |u: f64| Some(delta(interpolate(&f.trace, u)? / n, interpolate(&eq, u)?, u) < 0.0);
+    let us = shared_us(&f.trace, &eq);
+    let Some(w) = turn(&us, below) else {
+        let start = us.first().filter(|&&u| below(u) == Some(true)).copied();
         return Ok((None, start));
     };
     let energy = |st: &State<S>| st.solution.objective / n;
-    let mut tube = prober_on::<S, _, _, _>(spec, settings, f, lo, energy, |_| true)?;
+    let mut tube = prober_on::<S, _, _, _>(spec, settings, f, us[w], energy, |_| true)?;
     let e1 = |st: &State<Single>| st.solution.objective;
-    let mut one = lowest::<Single, _, _>(single.1, settings, &single.0.branches, lo, e1)?;
+    let mut one = lowest::<Single, _, _>(single.1, settings, &single.0.branches, us[w], e1)?;
     let mut negative = |u: f64| Some(delta(tube(u)?, one(u)?, u) < 0.0);
-    Ok(match (negative(lo), negative(hi)) {
-        (Some(false), Some(true)) => (Some(bisect(lo, hi, negative)), None),
-        _ => (None, None),
+    Ok(match confirmed(&us, w, &mut negative) {
+        Some((lo, hi)) => (Some(bisect(lo, hi, negative)), None),
+        None => (None, None),
     })
 }
 
@@ -961,27 +960,40 @@ fn short(u: f64) -> f64 {
     (u * scale).round() / scale
 }
 
-/// The points of `trace` where `compare` has an answer (where the trace it compares with
-/// reaches).
-fn comparable(
-    trace: &[TracePoint],
-    compare: impl Fn(&TracePoint) -> Option<bool>,
-) -> Vec<TracePoint> {
-    trace
-        .iter()
-        .filter(|p| compare(p).is_some())
-        .copied()
-        .collect()
+/// Where trace `a` first turns from above trace `b` to below it, compared at the points of
+/// both ([`shared_us`]): those points, and the w of the turn from `us[w]` to `us[w + 1]`.
+fn falls_below(a: &[TracePoint], b: &[TracePoint]) -> Option<(Vec<f64>, usize)> {
+    let us = shared_us(a, b);
+    let w = turn(&us, |u| Some(interpolate(a, u)? < interpolate(b, u)?))?;
+    Some((us, w))
 }
 
-/// The first pair of neighbouring u where trace `a` turns from above trace `b` to below it,
-/// compared at the points of both ([`shared_us`]).
-fn falls_below(a: &[TracePoint], b: &[TracePoint]) -> Option<(f64, f64)> {
-    let below = |u: f64| Some(interpolate(a, u)? < interpolate(b, u)?);
-    shared_us(a, b)
-        .windows(2)
-        .find(|w| below(w[0]) == Some(false) && below(w[1]) == Some(true))
-        .map(|w| (w[0], w[1]))
+/// The first w where `pred` turns from false at `us[w]` to true at `us[w + 1]` (a u where
+/// it has no answer counts as neither).
+fn turn(us: &[f64], pred: impl Fn(f64) -> Option<bool>) -> Option<usize> {
+    us.windows(2)
+        .position(|w| pred(w[0]) == Some(false) && pred(w[1]) == Some(true))
+}
+
+/// The turn of `probe` (solved states) near the turn `w` of `us` found between traces'
+/// points: the window moved along `us` until the probes at its ends turn (false, true). A
+/// trace is linear between its points and E(u) is concave, so a crossing found between
+/// them can lie a point off (ρ = 0.00681: the tube's interpolated ΔE at 1.7664 was −2.2e-3,
+/// its state's +4.2e-4). None if the probes do not turn within `us`.
+fn confirmed(
+    us: &[f64],
+    w: usize,
+    mut probe: impl FnMut(f64) -> Option<bool>,
+) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (w, w + 1);
+    while !probe(us[hi])? {
+        (lo, hi) = (hi, hi + 1);
+        us.get(hi)?;
+    }
+    while probe(us[lo])? {
+        (lo, hi) = (lo.checked_sub(1)?, lo);
+    }
+    Some((us[lo], us[hi]))
 }
 
 /// The u of the points of traces `a` and `b` that lie where both have states, in increasing
@@ -1045,7 +1057,23 @@ mod tests {
             (1.5, -2.30961),
             (1.50781, -2.33263),
         ]);
-        assert_eq!(falls_below(&deep, &partial), Some((1.40859, 1.5)));
+        let (us, w) = falls_below(&deep, &partial).expect("a crossing");
+        assert_eq!((us[w], us[w + 1]), (1.40859, 1.5));
         assert_eq!(falls_below(&partial, &deep), None);
+    }
+
+    /// A turn found between traces' points is moved to where the probes turn: forward where
+    /// its upper end probes false (the ρ = 0.00681 tube, whose interpolated ΔE turned a
+    /// point early), back where its lower end probes true; none where they never turn.
+    #[test]
+    fn a_turn_is_moved_to_where_the_probes_turn() {
+        let us = [1.0, 1.2, 1.4, 1.6, 1.8];
+        let probe = |u: f64| Some(u > 1.5);
+        assert_eq!(confirmed(&us, 0, probe), Some((1.4, 1.6)));
+        assert_eq!(confirmed(&us, 3, probe), Some((1.4, 1.6)));
+        assert_eq!(confirmed(&us, 2, probe), Some((1.4, 1.6)));
+        assert_eq!(confirmed(&us, 1, |_| Some(false)), None);
+        assert_eq!(confirmed(&us, 1, |_| Some(true)), None);
+        assert_eq!(confirmed(&us, 1, |_| None), None);
     }
 }
