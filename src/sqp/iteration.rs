@@ -28,6 +28,8 @@ pub(crate) struct Iterate {
     min_delta: f64,
     /// Consecutive failed QPs or line searches.
     failures: usize,
+    /// The step of the last failed line search at this iterate (empty after a success).
+    failed_step: Vec<f64>,
     /// Iterations completed.
     k: usize,
 }
@@ -117,6 +119,12 @@ enum Test {
 const MAX_FAILURES: usize = 6;
 /// Factor by which a failed QP or line search raises the shift of the next model.
 const FAILURE_SHIFT_GROWTH: f64 = 100.0;
+/// A retried step within this (relative, in the max norm) of the step that failed before it
+/// was not changed by the hundredfold larger shift: the step is set by the constraints'
+/// linearisation, not the Hessian, and larger shifts repeat it (the tube at ρ = 0.0025,
+/// 2000 points: the same step and the same merit at x + p, to 10 digits, from δ = 1e6 to
+/// 1e12, each retry a QP solve), so the line search is out of retries.
+const SAME_STEP: f64 = 1e-6;
 /// A scaled stationarity residual this large means the multipliers have blown up.
 const DIVERGED: f64 = 1e30;
 /// An objective below this is taken as unbounded.
@@ -150,6 +158,7 @@ impl Run<'_> {
             damping: 0.0,
             min_delta: 0.0,
             failures: 0,
+            failed_step: Vec::new(),
             k: 0,
         }
     }
@@ -234,12 +243,13 @@ impl Run<'_> {
         let accepted = self.line_search(&it.x, &model, &step, it.mu);
         self.stats.timing.line_search += t.elapsed().as_secs_f64();
         let Some((x_new, alpha)) = accepted else {
-            return self.line_search_failed(it, &cx, viol);
+            return self.line_search_failed(it, &cx, viol, &step.qp.p);
         };
         if let Some(r) = self.stats.history.last_mut() {
             r.step_length = alpha;
         }
         it.failures = 0;
+        it.failed_step.clear();
         it.damping = self.damping(it.damping, alpha, step.elastic, viol);
         it.min_delta = it.damping;
         self.advance(it, x_new, lambda_new)
@@ -293,13 +303,20 @@ impl Run<'_> {
         ControlFlow::Continue(())
     }
 
+    /// A failed line search along `p`: the shift raised for a retry, or the solve stopped
+    /// after [`MAX_FAILURES`] of them or once a raised shift left the step as it was.
     fn line_search_failed(
         &mut self,
         it: &mut Iterate,
         cx: &Convexified,
         viol: f64,
+        p: &[f64],
     ) -> ControlFlow<Stop> {
         it.failures += 1;
+        if unchanged(&it.failed_step, p) {
+            it.failures = it.failures.max(MAX_FAILURES + 1);
+        }
+        it.failed_step = p.to_vec();
         let s = self.settings;
         if it.failures > MAX_FAILURES && viol > s.tol.sqrt() {
             return Stop::at(
@@ -585,4 +602,32 @@ fn evaluable(values: &Values, k: usize) -> ControlFlow<Stop> {
         evaluated: false,
         newton_step: None,
     })
+}
+
+/// Whether step `p` is the failed step `before` again (within [`SAME_STEP`]); never where
+/// there is none.
+fn unchanged(before: &[f64], p: &[f64]) -> bool {
+    let diff = before
+        .iter()
+        .zip(p)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    !before.is_empty() && before.len() == p.len() && diff <= SAME_STEP * inf_norm(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A retry's step is the failed one again within [`SAME_STEP`] of its size; a first
+    /// failure (nothing before) or a step the shift moved is not.
+    #[test]
+    fn a_step_the_shift_left_as_it_was_is_unchanged() {
+        let p = [0.27, -0.1, 0.0];
+        let nudged = [0.27 * (1.0 + 1e-9), -0.1, 0.0];
+        let moved = [0.2, -0.1, 0.0];
+        assert!(unchanged(&p, &nudged));
+        assert!(!unchanged(&p, &moved));
+        assert!(!unchanged(&[], &p));
+        assert!(!unchanged(&p[..2], &p));
+    }
 }
