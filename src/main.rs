@@ -113,6 +113,9 @@ struct TransitionsArgs {
     /// Spontaneous curvature m̃ = mR of every config (default 0).
     #[arg(long, allow_negative_numbers = true)]
     spontaneous_curvature: Option<f64>,
+    /// Grid: uniform, or graded towards the contact line (single particle only).
+    #[arg(long, value_enum, default_value_t = GridKind::Uniform)]
+    grid: GridKind,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -166,7 +169,7 @@ impl TransitionsArgs {
             },
             grid: GridConfig {
                 points: self.points,
-                kind: GridKind::Uniform,
+                kind: self.grid,
             },
             solver: Settings::default(),
             output: OutputConfig::default(),

@@ -214,6 +214,27 @@ fn solve_flags_out_of_range() {
     }
 }
 
+/// `transitions --grid graded` grades only a single particle's grid: with a tube it stops
+/// before any work, naming the flag.
+#[test]
+fn transitions_refuses_a_graded_grid_for_a_tube() {
+    tubewrap()
+        .args([
+            "transitions",
+            "--scene",
+            "tube",
+            "--rho",
+            "0.1",
+            "--grid",
+            "graded",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("command line"))
+        .stderr(predicate::str::contains("--grid"))
+        .stderr(predicate::str::contains("only a single particle's grid"));
+}
+
 #[test]
 fn solve_rejects_an_unknown_scene_and_missing_flags() {
     tubewrap()

@@ -466,10 +466,11 @@ pub fn single_in(
         },
         None => deep_beside(spec, settings, &partial, (span, false))?,
     };
-    let u_switch = match &deep {
+    let switched = match &deep {
         Some(d) => switch(spec, settings, &partial, d)?,
-        None => None,
+        None => Err(None),
     };
+    let u_switch = switched.ok();
     let mut branches = vec![partial];
     branches.extend(deep.as_ref().map(|d| d.branch.clone()));
     let eq = equilibrium_trace(&branches);
@@ -495,7 +496,8 @@ pub fn single_in(
     })?;
     (t.u_fold, t.u_jump, t.u_switch) = (u_fold, u_jump, u_switch);
     t.u_unwrap = deep.as_ref().and_then(|d| d.end);
-    t.absent = single_absent(&t, &eq, &f, deep.as_ref(), span);
+    let unconfirmed = switched.err().flatten();
+    t.absent = single_absent(&t, (&eq, &f), (deep.as_ref(), unconfirmed), span);
     Ok((t, Traces { branches }))
 }
 
@@ -551,9 +553,8 @@ impl Transitions {
 /// Why each single-particle line missing from `t` is missing.
 fn single_absent(
     t: &Transitions,
-    eq: &[TracePoint],
-    f: &Followed<Single>,
-    deep: Option<&Deep>,
+    (eq, f): (&[TracePoint], &Followed<Single>),
+    (deep, unconfirmed): (Option<&Deep>, Option<(f64, f64)>),
     span: Span,
 ) -> Vec<(Line, String)> {
     let last = short(eq.last().map_or(span.start, |p| p.u));
@@ -583,6 +584,7 @@ fn single_absent(
             ),
             Line::Unwrap | Line::Switch if deep.is_none() => format!("no deeply wrapped branch coexists with the branch from weak wrapping (the scene's branch starts at u = {SEED_U:?} and above u_jump found none)"),
             Line::Unwrap => format!("the deeply wrapped branch reaches u = {} followed down without unwrapping", span.start),
+            Line::Switch if let Some((lo, hi)) = unconfirmed => format!("the traces of the deeply wrapped branch fall below the partially wrapped one's between u = {} and {}, but the solved states do not (probed from there along the traces)", short(lo), short(hi)),
             _ => "the deeply wrapped branch does not cross the partially wrapped one where both exist".into(),
         }
     };
@@ -769,15 +771,16 @@ fn deep_from(start: State<Single>, settings: &Settings, span: Span) -> Deep {
     Deep { branch, end, fold }
 }
 
-/// Where the deep branch first lies below the partially wrapped one.
+/// Where the deep branch first lies below the partially wrapped one; where it does not,
+/// the traces' points between which it would (Some) if probes ([`confirmed`]) refute it.
 fn switch(
     spec: &Spec<SingleOptions>,
     settings: &Settings,
     partial: &Branch,
     deep: &Deep,
-) -> Result<Option<Bracket>, SceneError> {
+) -> Result<Result<Bracket, Option<(f64, f64)>>, SceneError> {
     let Some((us, w)) = falls_below(&deep.branch.trace, &partial.trace) else {
-        return Ok(None);
+        return Ok(Err(None));
     };
     let lo = us[w];
     // Each probe continues its own branch (only to states on it): the deep one from its
@@ -800,7 +803,10 @@ fn switch(
         partial.accepts::<Single>(),
     )?;
     let mut lower = |u: f64| Some(on_deep(u)? < on_partial(u)?);
-    Ok(confirmed(&us, w, &mut lower).map(|(lo, hi)| bisect(lo, hi, lower)))
+    Ok(match confirmed(&us, w, &mut lower) {
+        Some((lo, hi)) => Ok(bisect(lo, hi, lower)),
+        None => Err(Some((us[w], us[w + 1]))),
+    })
 }
 
 /// The transitions of a tube or chain `spec` added to those of the single particle
@@ -827,15 +833,11 @@ pub fn scene<S: Scene>(
         None => None,
     };
     let tube = continued::<S>(spec, settings, &f, span);
-    let delta_e_from_start;
-    (t.u_delta_e_zero, delta_e_from_start) = delta_e_zero::<S>(spec, single, settings, &tube)?;
+    let delta_e = delta_e_zero::<S>(spec, single, settings, &tube)?;
+    t.u_delta_e_zero = delta_e.as_ref().ok().copied();
     let last = tube.trace.last().map_or(span.start, |p| p.u);
-    t.absent.extend(scene_absent(
-        t,
-        &f,
-        (single.0, delta_e_from_start),
-        (span, last),
-    ));
+    t.absent
+        .extend(scene_absent(t, &f, (single.0, delta_e.err()), (span, last)));
     let n = S::particles(&spec.options) as f64;
     let per_particle = |p: &TracePoint| TracePoint {
         energy: p.energy / n,
@@ -883,14 +885,13 @@ fn continued<S: Scene>(
 /// turns negative, each energy the lower of its state and E_env (the enveloped particles,
 /// equal in both scenes), E_1p the single particle's equilibrium, the two compared at the
 /// points of both traces ([`shared_us`]) and the crossing confirmed by probes
-/// ([`confirmed`]); and the u from which ΔE is negative where it is so from the first of
-/// those points on.
+/// ([`confirmed`]); where it has none, why.
 fn delta_e_zero<S: Scene>(
     spec: &Spec<S::Options>,
     single: (&Traces, &Spec<SingleOptions>),
     settings: &Settings,
     f: &Branch,
-) -> Result<(Option<Bracket>, Option<f64>), SceneError> {
+) -> Result<Result<Bracket, NoZero>, SceneError> {
     let n = S::particles(&spec.options) as f64;
     let (eq, env) = (single.0.equilibrium(), enveloped_energy(single.1));
     let delta = |e: f64, e1: f64, u: f64| e.min(env(u)) - e1.min(env(u));
@@ -898,7 +899,7 @@ fn delta_e_zero<S: Scene>(
     let us = shared_us(&f.trace, &eq);
     let Some(w) = turn(&us, below) else {
         let start = us.first().filter(|&&u| below(u) == Some(true)).copied();
-        return Ok((None, start));
+        return Ok(Err(start.map_or(NoZero::Positive, NoZero::NegativeFrom)));
     };
     let energy = |st: &State<S>| st.solution.objective / n;
     let mut tube = prober_on::<S, _, _, _>(spec, settings, f, us[w], energy, |_| true)?;
@@ -906,28 +907,49 @@ fn delta_e_zero<S: Scene>(
     let mut one = lowest::<Single, _, _>(single.1, settings, &single.0.branches, us[w], e1)?;
     let mut negative = |u: f64| Some(delta(tube(u)?, one(u)?, u) < 0.0);
     Ok(match confirmed(&us, w, &mut negative) {
-        Some((lo, hi)) => (Some(bisect(lo, hi, negative)), None),
-        None => (None, None),
+        Some((lo, hi)) => Ok(bisect(lo, hi, negative)),
+        None => Err(NoZero::Unconfirmed(us[w], us[w + 1])),
     })
 }
 
-/// Why each of a tube's or chain's lines missing from `t` is missing (`negative_from`: the
-/// u from which ΔE is negative where it is so from the branch's start).
+/// Why ΔE has no zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum NoZero {
+    /// ΔE is negative from the branch's first point on (that point's u).
+    NegativeFrom(f64),
+    /// The traces' ΔE turns negative between these points, but no solved states do.
+    Unconfirmed(f64, f64),
+    /// ΔE stays positive.
+    Positive,
+}
+
+/// Why each of a tube's or chain's lines missing from `t` is missing (`no_zero`: why ΔE
+/// has no zero, where it has none).
 fn scene_absent<S: Scene>(
     t: &Transitions,
     f: &Followed<S>,
-    (single, negative_from): (&Traces, Option<f64>),
+    (single, no_zero): (&Traces, Option<NoZero>),
     (span, continued_to): (Span, f64),
 ) -> Vec<(Line, String)> {
     let last = short(f.trace.last().map_or(span.start, |p| p.u));
     let continued_to = short(continued_to);
-    let negative = negative_from.map(|u| {
-        format!(
+    let delta_e = match no_zero {
+        Some(NoZero::NegativeFrom(u)) => format!(
             "ΔE < 0 from the branch's first state on: the tube is favoured over all of \
              u ∈ [{}, {continued_to}]",
             short(u)
-        )
-    });
+        ),
+        Some(NoZero::Unconfirmed(lo, hi)) => format!(
+            "the traces' ΔE turns negative between u = {} and {}, but the solved states do not \
+             (probed from there along the trace)",
+            short(lo),
+            short(hi)
+        ),
+        _ => format!(
+            "ΔE does not turn negative over u ∈ [{}, {continued_to}]",
+            span.start
+        ),
+    };
     let why = |l: Line| match l {
         Line::FoldScene if f.end_above.is_some() => {
             "its open branch ends short of envelopment".to_string()
@@ -938,11 +960,7 @@ fn scene_absent<S: Scene>(
         }
         Line::LeavesContact => format!("the spacing stays at its bound up to u = {last}"),
         _ if single.partial().is_empty() => "the single particle has no branch".into(),
-        _ if negative.is_some() => negative.clone().unwrap_or_default(),
-        _ => format!(
-            "ΔE does not turn negative over u ∈ [{}, {continued_to}]",
-            span.start
-        ),
+        _ => delta_e.clone(),
     };
     Line::SCENE
         .into_iter()
@@ -976,10 +994,12 @@ fn turn(us: &[f64], pred: impl Fn(f64) -> Option<bool>) -> Option<usize> {
 }
 
 /// The turn of `probe` (solved states) near the turn `w` of `us` found between traces'
-/// points: the window moved along `us` until the probes at its ends turn (false, true). A
-/// trace is linear between its points and E(u) is concave, so a crossing found between
-/// them can lie a point off (ρ = 0.00681: the tube's interpolated ΔE at 1.7664 was −2.2e-3,
-/// its state's +4.2e-4). None if the probes do not turn within `us`.
+/// points: the window moved along `us`, any number of points either way, until the probes
+/// at its ends turn (false, true). A trace is linear between its points and E(u) is
+/// concave, so a crossing found between them can lie off (ρ = 0.00681: the tube's
+/// interpolated ΔE at 1.7664 was −2.2e-3, its state's +4.2e-4). A window moved forward
+/// has its lower end probed false already, so only an unmoved one is walked back. None if
+/// the probes do not turn within `us`.
 fn confirmed(
     us: &[f64],
     w: usize,
@@ -990,8 +1010,10 @@ fn confirmed(
         (lo, hi) = (hi, hi + 1);
         us.get(hi)?;
     }
-    while probe(us[lo])? {
-        (lo, hi) = (lo.checked_sub(1)?, lo);
+    if lo == w {
+        while probe(us[lo])? {
+            (lo, hi) = (lo.checked_sub(1)?, lo);
+        }
     }
     Some((us[lo], us[hi]))
 }
@@ -1075,5 +1097,19 @@ mod tests {
         assert_eq!(confirmed(&us, 1, |_| Some(false)), None);
         assert_eq!(confirmed(&us, 1, |_| Some(true)), None);
         assert_eq!(confirmed(&us, 1, |_| None), None);
+    }
+
+    /// A window moved forward is not walked back: each of its points is probed once (each
+    /// probe a solved state).
+    #[test]
+    fn a_window_moved_forward_probes_each_point_once() {
+        let us = [1.0, 1.2, 1.4, 1.6, 1.8];
+        let mut probed = Vec::new();
+        let probe = |u: f64| {
+            probed.push(u);
+            Some(u > 1.5)
+        };
+        assert_eq!(confirmed(&us, 0, probe), Some((1.4, 1.6)));
+        assert_eq!(probed, [1.2, 1.4, 1.6]);
     }
 }
