@@ -4,7 +4,7 @@
 //! the equilibrium"). Any [`Scene`]; the physical verdict comes from the roles of the active
 //! constraints, the branch from what the state shows.
 
-use super::drive::{COARSE_BRACKET, cold, follow_to, prefers, settle, solve, warm};
+use super::drive::{COARSE_BRACKET, better, cold, follow_to, prefers, settle, solve, warm};
 use super::{Scene, SceneError, Spec, State};
 use crate::scene::observe::Observed;
 use crate::sqp::Settings;
@@ -213,8 +213,8 @@ pub fn search<S: Scene>(
     match S::coarse(spec) {
         Some(c) => {
             for coarse in each_start::<S>(&c, &capped, &mut err) {
-                match warm(spec, &capped, &coarse) {
-                    Ok(fine) => found.add(S::choose_charts(spec, &capped, fine)),
+                match refined(spec, (settings, &capped), &coarse) {
+                    Ok(fine) => found.add(fine),
                     Err(e) => err = Some(e),
                 }
             }
@@ -253,6 +253,33 @@ pub fn search<S: Scene>(
         (true, None) => Err(SceneError::Shape("the scene has no branch start".into())),
         _ => Ok(states),
     }
+}
+
+/// A state a start reached on the coarse grid, on `spec`'s grid: warm and capped as a start
+/// is (in the other charts where its own cannot hold its shape on this grid), and where that
+/// does not converge, as a continuation step is (uncapped, again from its shape on a fresh
+/// grid, in sub-steps), so that a branch the coarse grid found is not lost to its
+/// refinement (ρ = 0.03, u = 3, σ̃ = 1.1 on 3000 to 6000 points: the partially wrapped
+/// state, 4.9 below the deep one, was, since its wrapped layout fits no grid of a profile
+/// never steeper than 45°, and the deep one was the answer).
+fn refined<S: Scene>(
+    spec: &Spec<S::Options>,
+    (settings, capped): (&Settings, &Settings),
+    coarse: &State<S>,
+) -> Result<State<S>, SceneError> {
+    let warmed =
+        warm(spec, capped, coarse).or_else(|e| match S::start_in_other_charts(spec, coarse) {
+            Some(start) => solve(capped, start?),
+            None => Err(e),
+        })?;
+    let fine = S::choose_charts(spec, capped, warmed);
+    if fine.converged() {
+        return Ok(fine);
+    }
+    Ok(match S::step(spec, settings, coarse) {
+        Ok(st) => better(fine, st),
+        Err(_) => fine,
+    })
 }
 
 /// The distinct physical states the scene's branch starts reach at `spec` on its coarse
