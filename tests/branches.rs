@@ -71,14 +71,15 @@ fn under_tension_the_lower_of_partial_and_deep_is_answered() {
 /// 3000 points the partially wrapped state (a shallow profile its start reached in the
 /// wrapped layout, which no fine grid of it fits) had been dropped and the deep state,
 /// 4.9 above it, answered. The partial state's E at 3000 and 8000 points differs by
-/// 2.5e-5 (O(h²)), so it must lie within 1e-4 of the 8000-point value −4.120976.
+/// 2.46e-5 (O(h²): the 3000-point error is about 2.9e-5), so it must lie within 5e-5 of the
+/// 8000-point value −4.1209756.
 #[test]
 fn a_branch_the_coarse_grid_finds_is_not_lost_on_a_fine_grid() {
     let v = solve(&[
         "--rho", "0.03", "--u", "3", "--sigma", "1.1", "--points", "3000",
     ]);
     assert_eq!(v["branch"], "partial", "{v}");
-    assert!((num(&v, "E") - -4.120976).abs() < 1e-4, "{}", num(&v, "E"));
+    assert!((num(&v, "E") - -4.1209756).abs() < 5e-5, "{}", num(&v, "E"));
     let meta = metastable(&v);
     assert!(
         meta.iter()
