@@ -267,11 +267,10 @@ fn refined<S: Scene>(
     (settings, capped): (&Settings, &Settings),
     coarse: &State<S>,
 ) -> Result<State<S>, SceneError> {
-    let warmed =
-        warm(spec, capped, coarse).or_else(|e| match S::start_in_other_charts(spec, coarse) {
-            Some(start) => solve(capped, start?),
-            None => Err(e),
-        })?;
+    let warmed = match warm(spec, capped, coarse) {
+        Ok(st) => st,
+        Err(e) => super::follow::other_charts(spec, capped, coarse).ok_or(e)?,
+    };
     let fine = S::choose_charts(spec, capped, warmed);
     if fine.converged() {
         return Ok(fine);

@@ -5,7 +5,7 @@
 //! takes from a neighbouring state.
 
 use super::follow::{BRACKET, FollowSettings, follow};
-use super::{BranchEnd, Fit, Scene, SceneError, Spec, Start, State, Verdict};
+use super::{BranchEnd, Fit, Scene, SceneError, Spec, Start, State};
 use crate::sqp::{Settings, Sqp};
 
 /// Most re-fits of a grid after the first solve.
@@ -120,12 +120,7 @@ pub fn settle<S: Scene>(settings: &Settings, mut st: State<S>) -> State<S> {
 /// Whether `a` is at least as good as `b`: physical first, then converged, then the lower
 /// energy.
 pub fn prefers<S: Scene>(a: &State<S>, b: &State<S>) -> bool {
-    let key = |s: &State<S>| match s.verdict() {
-        Verdict::Physical => 0,
-        Verdict::OnLimits(_) => 1,
-        Verdict::Unconverged => 2,
-    };
-    match key(a).cmp(&key(b)) {
+    match a.verdict().rank().cmp(&b.verdict().rank()) {
         std::cmp::Ordering::Less => true,
         std::cmp::Ordering::Greater => false,
         _ => a.solution.objective <= b.solution.objective,

@@ -252,7 +252,7 @@ fn refitted<S: Scene>(
 
 /// A step from the neighbour's shape in the scene's other charts (a z(r) cap that turns
 /// vertical continues in the wrapped layout).
-fn other_charts<S: Scene>(
+pub(super) fn other_charts<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
     prev: &State<S>,

@@ -398,6 +398,17 @@ pub enum Verdict {
     Unconverged,
 }
 
+impl Verdict {
+    /// How well a state answers: 0 physical, 1 on limits, 2 unconverged (lower is better).
+    pub fn rank(&self) -> u8 {
+        match self {
+            Verdict::Physical => 0,
+            Verdict::OnLimits(_) => 1,
+            Verdict::Unconverged => 2,
+        }
+    }
+}
+
 /// What a continuation needs to resume from a state: its grid and solution.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Checkpoint {

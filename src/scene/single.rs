@@ -223,6 +223,12 @@ fn initial(model: &Model<Single>, shape: &Shape) -> Result<Vec<f64>, SceneError>
     Ok(x)
 }
 
+/// Whether two states of one point are one state (as the branch search tells them apart).
+fn same_state(a: &SingleState, b: &SingleState) -> bool {
+    let mark = |s: &SingleState| super::branches::Mark::of(s, &Single::observe(s));
+    mark(a).same(&mark(b))
+}
+
 /// A start from `shape` in `layout`, on a grid fitted to it.
 pub fn start_in(
     spec: &SingleSpec,
@@ -421,7 +427,11 @@ impl Scene for Single {
 
     /// A z(r) solution that turns steeper than [`SWITCH_TO_WRAPPED`] is re-solved in the
     /// wrapped layout, a wrapped one never steeper than [`SWITCH_TO_CAP`] in z(r) alone; the
-    /// better state wins.
+    /// better state wins, except over a state its own layout cannot fit (it sits on a grid
+    /// split for another shape): that one is replaced where the other layout reaches the
+    /// same state, whatever the energies. (At ρ = 0.1, u = 3, σ̃ = 1.3 on 500 points the
+    /// wrapped layout, its junction slid to a profile never steeper than 46°, held −7.7790,
+    /// z(r) −7.7358, and the converged value is −7.7355.)
     fn choose_charts(spec: &SingleSpec, settings: &Settings, best: SingleState) -> SingleState {
         let shape = best.shape();
         let layout = best.model.grid.layout;
@@ -430,11 +440,16 @@ impl Scene for Single {
             Layout::Wrapped if shape.max_angle() < SWITCH_TO_CAP => Layout::Cap,
             _ => return best,
         };
+        let misfit = fit(spec, layout, &shape).is_err();
         match start_in(spec, other, &shape).and_then(|s| drive::solve(settings, s)) {
             Ok(mut alt) => {
                 alt.path
                     .insert(0, format!("switch charts from {}", layout.charts()));
-                better(best, alt)
+                let holds = alt.verdict().rank() <= best.verdict().rank();
+                match misfit && holds && same_state(&alt, &best) {
+                    true => alt,
+                    false => better(best, alt),
+                }
             }
             Err(_) => best,
         }

@@ -1112,4 +1112,54 @@ mod tests {
         assert_eq!(confirmed(&us, 0, probe), Some((1.4, 1.6)));
         assert_eq!(probed, [1.2, 1.4, 1.6]);
     }
+
+    fn followed<S: Scene>(points: &[(f64, f64)]) -> Followed<S> {
+        Followed {
+            last: None,
+            end_above: None,
+            trace: trace(points),
+            checkpoints: Vec::new(),
+            solves: 0,
+        }
+    }
+
+    /// Where the traces cross but the solved states refute it, the reasons say so (u_switch
+    /// and u_ΔE=0), not that the traces never cross.
+    #[test]
+    fn a_crossing_the_states_refute_is_said_to_be_one() {
+        let spec = Spec::with_options(0.1, 3.0, 500, SingleOptions::default());
+        let t = Transitions::of(&spec, Span::default());
+        let eq = trace(&[(1.0, -1.0), (2.0, -2.0)]);
+        let f = followed::<Single>(&[(1.0, -1.0), (2.0, -2.0)]);
+        let deep = Deep {
+            branch: Branch::of(&f),
+            end: None,
+            fold: None,
+        };
+        let single = single_absent(
+            &t,
+            (&eq, &f),
+            (Some(&deep), Some((2.1, 2.2))),
+            Span::default(),
+        );
+        let switch = single
+            .iter()
+            .find(|(l, _)| *l == Line::Switch)
+            .expect("absent");
+        assert!(switch.1.contains("fall below the partially wrapped one's between u = 2.1 and 2.2, but the solved states do not"), "{}", switch.1);
+        let traces = Traces {
+            branches: vec![Branch::of(&f)],
+        };
+        let no_zero = Some(NoZero::Unconfirmed(2.1, 2.2));
+        let scene = scene_absent(&t, &f, (&traces, no_zero), (Span::default(), 2.0));
+        let de = scene
+            .iter()
+            .find(|(l, _)| *l == Line::DeltaEZero)
+            .expect("absent");
+        assert!(
+            de.1.contains("turns negative between u = 2.1 and 2.2, but the solved states do not"),
+            "{}",
+            de.1
+        );
+    }
 }
