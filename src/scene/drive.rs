@@ -152,7 +152,11 @@ pub fn warm<S: Scene>(
     solve(settings, start)
 }
 
-/// Continue from `prev` to `spec` in `n` equal steps of (ρ, u); None if a step fails.
+/// Continue from `prev` to `spec` in `n` equal steps of (ρ, u); None if a step fails, or
+/// if `prev` is at `spec`'s (ρ, u) already (a state refined onto a finer grid at its own
+/// point: each sub-step would be the step itself, and then the state re-solved from itself,
+/// three solves and refits for nothing, 1.2 s of 3.4 at ρ = 0.05, σ̃ = 0.5, u = 8 on 1000
+/// points).
 pub fn substeps<S: Scene>(
     spec: &Spec<S::Options>,
     settings: &Settings,
@@ -160,6 +164,9 @@ pub fn substeps<S: Scene>(
     n: usize,
 ) -> Option<State<S>> {
     let (u0, r0) = (prev.model.spec.u, prev.model.spec.rho);
+    if (u0, r0) == (spec.u, spec.rho) {
+        return None;
+    }
     let mut cur: Option<State<S>> = None;
     for k in 1..=n {
         let t = k as f64 / n as f64;
