@@ -125,6 +125,12 @@ const FAILURE_SHIFT_GROWTH: f64 = 100.0;
 /// 2000 points: the same step and the same merit at x + p, to 10 digits, from δ = 1e6 to
 /// 1e12, each retry a QP solve), so the line search is out of retries.
 const SAME_STEP: f64 = 1e-6;
+/// An accepted step that moves x by at most this (relative, in the max norm) is a null step:
+/// it passes the line search by the merit's round-off allowance alone, so it neither resets
+/// the count of failed line searches nor clears the step that failed (ρ = 0.05, σ̃ = 0.5,
+/// u = 7.2 on 1000 points: a start alternated a failed Newton step and a null step of 1e-13
+/// for 90 iterations, up to the iteration cap: 3 s of the 7.6 s the state took).
+const NULL_STEP: f64 = 1e-12;
 /// A scaled stationarity residual this large means the multipliers have blown up.
 const DIVERGED: f64 = 1e30;
 /// An objective below this is taken as unbounded.
@@ -248,8 +254,11 @@ impl Run<'_> {
         if let Some(r) = self.stats.history.last_mut() {
             r.step_length = alpha;
         }
-        it.failures = 0;
-        it.failed_step.clear();
+        // (A null step is no progress: the failures before it still count.)
+        if alpha * inf_norm(&step.qp.p) > NULL_STEP * (1.0 + inf_norm(&it.x)) {
+            it.failures = 0;
+            it.failed_step.clear();
+        }
         it.damping = self.damping(it.damping, alpha, step.elastic, viol);
         it.min_delta = it.damping;
         self.advance(it, x_new, lambda_new)
