@@ -80,6 +80,35 @@ fn at_short_range_the_spacing_bound_is_active_only_at_low_u() {
     }
 }
 
+/// At the shortest range the studies use (ρ = 0.0025, u = 3) every grid's cold solve
+/// converges on the deep branch (x > 0.99, the spacing off its bound), and E converges at
+/// the scheme's second order: fine grids start from the coarse grid's solution (on 2000
+/// points the analytic starts diverge, and the answer came from following the branch up
+/// from u = 2 in 131 steps). Measured: E(500, 1000, 2000) = −12.707263, −12.706458,
+/// −12.706258, order 2.01; 4000 points give −12.706208 (order 2.00 again).
+#[test]
+fn at_the_shortest_range_every_grid_converges_at_second_order() {
+    // The observed order of three halvings of h lies within this of 2 (measured 2.01; the
+    // three grids are far enough from the solver tolerance, 1e-8, for the differences,
+    // 8e-4 and 2e-4, to be discretisation alone).
+    const ORDER_TOL: f64 = 0.2;
+    let states = [500, 1000, 2000].map(|n| tube(0.0025, 3.0, n, FREE));
+    for st in &states {
+        let obs = Tube::observe(st);
+        assert!(
+            st.converged(),
+            "{}: {}",
+            st.model.spec.points,
+            st.solution.message
+        );
+        assert!(obs.wrapped_fraction > 0.99, "x = {}", obs.wrapped_fraction);
+        assert!(st.solution.active("hard_sphere").is_none());
+    }
+    let e = states.map(|st| st.solution.objective);
+    let order = ((e[1] - e[0]) / (e[2] - e[1])).log2();
+    assert!((order - 2.0).abs() < ORDER_TOL, "order {order} from {e:?}");
+}
+
 #[test]
 fn a_pinned_spacing_never_beats_the_free_optimum() {
     for (rho, u) in [(0.1, 3.0), (0.01, 2.0), (0.01, 3.0), (0.03, 2.5)] {

@@ -195,7 +195,8 @@ impl<S: Scene> Found<S> {
 
 /// Every distinct state the scene's branch starts reach at `spec`, the answer first (see
 /// [`Found::into_states`]). Each start is solved on its own, on the scene's coarse grid
-/// first where it has one, and each distinct coarse state refined; past the scene's
+/// for branches ([`Scene::coarse_for_branches`]) first where it has one, and each
+/// distinct coarse state refined; past the scene's
 /// `follow_above` (where the analytic starts are far from the states) every state they
 /// reach there is followed up to the point; the scene's cold solve (with its continuation
 /// from an easy state) is added where none of these nor `extra` reached a physical state or
@@ -210,7 +211,7 @@ pub fn search<S: Scene>(
     let mut found = Found::new(spec.u);
     let mut err = None;
     let capped = settings.capped(START_ITERATIONS);
-    match S::coarse(spec) {
+    match S::coarse_for_branches(spec) {
         Some(c) => {
             for coarse in each_start::<S>(&c, &capped, &mut err) {
                 match refined(spec, (settings, &capped), &coarse) {

@@ -13,8 +13,9 @@
 
 use super::curve::{Adhesion, NodeEnergy, Part, Spontaneous, Src, Tension};
 use super::profile::{
-    FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance, coarse_points,
-    cold_angle, first_centre, fit_wrapped, initial_wrapped, refit_start, wrapped_pieces,
+    COARSE_POINTS, FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, clearance,
+    coarse_points, cold_angle, first_centre, fit_wrapped, initial_wrapped, refit_start,
+    wrapped_pieces,
 };
 use super::reach::Reach;
 use super::roles::Problem;
@@ -471,7 +472,10 @@ impl Scene for Chain {
 
     /// The contact lines are found on a coarse grid, then refined.
     fn coarse(spec: &ChainSpec) -> Option<ChainSpec> {
-        Some(spec.with_points(coarse_points(spec.points, spec.options.particles)?))
+        Some(spec.with_points(coarse_points(
+            spec.points,
+            COARSE_POINTS * spec.options.particles,
+        )?))
     }
 
     /// Touching particles and deeply wrapped ones (or the pinned spacing).

@@ -347,8 +347,19 @@ fn fallback<S: Scene>(
     settings: &Settings,
     bracket: f64,
 ) -> Result<State<S>, String> {
-    let f = S::FALLBACK;
     let grid = S::coarse(spec).unwrap_or_else(|| spec.clone());
+    fallback_on(spec, &grid, settings, bracket)
+}
+
+/// [`fallback`] on `grid`; where the refinement from it fails (the tube at ρ = 0.0025,
+/// u = 4 from 1000 onto 4000 points), again on `spec`'s own grid.
+fn fallback_on<S: Scene>(
+    spec: &Spec<S::Options>,
+    grid: &Spec<S::Options>,
+    settings: &Settings,
+    bracket: f64,
+) -> Result<State<S>, String> {
+    let f = S::FALLBACK;
     let start = cold::<S>(&grid.at(spec.rho, f.u), settings).map_err(|e| e.to_string())?;
     if !start.is_physical() {
         return Err(format!("no physical state at the fallback u = {}", f.u));
@@ -363,7 +374,8 @@ fn fallback<S: Scene>(
     };
     match grid.points == spec.points {
         true => Ok(coarse),
-        false => finish_on(spec, settings, coarse),
+        false => finish_on(spec, settings, coarse)
+            .or_else(|e| fallback_on(spec, spec, settings, bracket).map_err(|_| e)),
     }
 }
 

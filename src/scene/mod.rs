@@ -242,6 +242,11 @@ pub trait Scene: Sized + Send + Sync + 'static {
     fn coarse(_spec: &Spec<Self::Options>) -> Option<Spec<Self::Options>> {
         None
     }
+    /// The coarser spec a point's branch search solves its starts on first (None: on the
+    /// point's own grid); the cold solve's by default.
+    fn coarse_for_branches(spec: &Spec<Self::Options>) -> Option<Spec<Self::Options>> {
+        Self::coarse(spec)
+    }
     /// The analytic starts a cold solve tries (the better state wins).
     fn cold_starts(spec: &Spec<Self::Options>) -> Vec<Result<Start<Self>, SceneError>>;
     /// The starts of every branch the scene can have at `spec`, each solved on its own when

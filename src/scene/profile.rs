@@ -180,10 +180,9 @@ pub fn refit_start<S: Scene<Grid = Grid>>(
     })
 }
 
-/// The coarse spec of nested iteration for a profile of `particles` particles on
-/// `spec.points` points, if the grid is fine enough to need one.
-pub fn coarse_points(points: usize, particles: usize) -> Option<usize> {
-    let floor = COARSE_POINTS * particles;
+/// The points of nested iteration's coarse grid for a grid of `points`, a coarse grid
+/// having at least `floor`, if the grid is fine enough to need one.
+pub fn coarse_points(points: usize, floor: usize) -> Option<usize> {
     (points > 2 * floor).then(|| (points / REFINE_FACTOR).max(floor))
 }
 

@@ -11,8 +11,8 @@
 use super::curve::{Adhesion, NodeEnergy, Part, Spontaneous, Tension};
 use super::drive::{self, better, substeps, warm};
 use super::profile::{
-    FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, cap_piece, clearance,
-    coarse_points, cold_angle, first_centre, fit_wrapped, initial_cap, initial_wrapped,
+    COARSE_POINTS, FLARE_JUNCTION_ANGLE, Grid, Layout, ProfileTerms, cap_and_catenoid, cap_piece,
+    clearance, coarse_points, cold_angle, first_centre, fit_wrapped, initial_cap, initial_wrapped,
     refit_start, wrapped_pieces,
 };
 use super::roles::Problem;
@@ -350,7 +350,7 @@ impl Scene for Single {
 
     /// A uniform coarse grid: grading needs the contact line it is looking for.
     fn coarse(spec: &SingleSpec) -> Option<SingleSpec> {
-        let mut c = spec.with_points(coarse_points(spec.points, 1)?);
+        let mut c = spec.with_points(coarse_points(spec.points, COARSE_POINTS)?);
         c.options.graded = false;
         Some(c)
     }
@@ -430,7 +430,7 @@ impl Scene for Single {
     /// better state wins, except over a state its own layout cannot fit (it sits on a grid
     /// split for another shape): that one is replaced where the other layout reaches the
     /// same state, whatever the energies. (At ρ = 0.1, u = 3, σ̃ = 1.3 on 500 points the
-    /// wrapped layout, its junction slid to a profile never steeper than 46°, held −7.7790,
+    /// wrapped layout, its junction slid to a profile never steeper than 47°, held −7.7790,
     /// z(r) −7.7358, and the converged value is −7.7355.)
     fn choose_charts(spec: &SingleSpec, settings: &Settings, best: SingleState) -> SingleState {
         let shape = best.shape();

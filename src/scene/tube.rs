@@ -11,6 +11,7 @@ use super::curve::{
     Adhesion, CLEARANCE_DEPTH, Chart, Clearance, Locals, MAX_CHART_SLOPE, NodeEnergy, Part, Piece,
     SlopeLimit, Spontaneous, Src, Tension,
 };
+use super::profile::coarse_points;
 use super::roles::{Problem, Role};
 use super::spacing::{Spacing, contact};
 use super::{
@@ -25,6 +26,12 @@ use crate::scene::observe::{DensitySample, Observed, bound_fraction};
 use num_dual::Dual64;
 use serde::Serialize;
 use std::sync::Arc;
+
+/// The fewest points of the tube's coarse grid (nested iteration): refined from 250 onto
+/// 1000 points a state diverged at ρ = 0.005 and 0.01 (u = 3) and 0.02 (u = 4), and the
+/// solve fell back on the analytic starts at 0.3–0.8 s; from 500 onto 2000 it converged
+/// at every ρ = 0.0025 … 0.1, u = 2 … 4 tried.
+const TUBE_COARSE_POINTS: usize = 500;
 
 /// The tube.
 pub struct Tube;
@@ -444,6 +451,21 @@ impl Scene for Tube {
             factor: 2.0,
         }];
         Model::new(spec, &(), prob, vec![piece], energy, spacings)
+    }
+
+    /// A cold solve on a fine grid starts from a coarse solution (nested iteration): at
+    /// small ρ the analytic starts diverge on 2000 points where they converge on 500
+    /// (ρ = 0.0025, u = 3).
+    fn coarse(spec: &TubeSpec) -> Option<TubeSpec> {
+        Some(spec.with_points(coarse_points(spec.points, TUBE_COARSE_POINTS)?))
+    }
+
+    /// None: the branch starts are solved on the point's own grid, since a coarse grid
+    /// loses branches (ρ = 0.1, u = 2.4, L pinned at 2.05: the tight-neck state, 5.2 above
+    /// the shallow one, exists on 1000 points, and its start reaches none on 250). Where
+    /// no start reaches a physical state, the search's cold solve nests.
+    fn coarse_for_branches(_spec: &TubeSpec) -> Option<TubeSpec> {
+        None
     }
 
     /// A touching state (L = 2a) and a deeply wrapped one (L ≈ 2a + 0.35R); at a pinned L
