@@ -88,7 +88,7 @@ fn at_short_range_the_spacing_bound_is_active_only_at_low_u() {
 /// −12.706258, order 2.01; 4000 points give −12.706208 (order 2.00 again).
 #[test]
 fn at_the_shortest_range_every_grid_converges_at_second_order() {
-    // The observed order of three halvings of h lies within this of 2 (measured 2.01; the
+    // The observed order of two halvings of h lies within this of 2 (measured 2.01; the
     // three grids are far enough from the solver tolerance, 1e-8, for the differences,
     // 8e-4 and 2e-4, to be discretisation alone).
     const ORDER_TOL: f64 = 0.2;

@@ -282,15 +282,6 @@ fn refined<S: Scene>(
     })
 }
 
-/// The distinct physical states the scene's branch starts reach at `spec` on its coarse
-/// grid (on `spec`'s own where the scene has none), each start capped as in [`search`]: a
-/// cheap look for the branches of a point, to be refined where one is wanted.
-pub fn coarse_states<S: Scene>(spec: &Spec<S::Options>, settings: &Settings) -> Vec<State<S>> {
-    let capped = settings.capped(START_ITERATIONS);
-    let coarse = S::coarse(spec).unwrap_or_else(|| spec.clone());
-    each_start::<S>(&coarse, &capped, &mut None)
-}
-
 /// Past the scene's `follow_above` the analytic starts are far from the states, and a
 /// branch near its end is reached only along it: every distinct state the starts reach at
 /// `follow_above` (on the coarse grid, refined there) followed up to `spec`'s u on its grid;

@@ -29,8 +29,9 @@ use std::sync::Arc;
 
 /// The fewest points of the tube's coarse grid (nested iteration): refined from 250 onto
 /// 1000 points a state diverged at ρ = 0.005 and 0.01 (u = 3) and 0.02 (u = 4), and the
-/// solve fell back on the analytic starts at 0.3–0.8 s; from 500 onto 2000 it converged
-/// at every ρ = 0.0025 … 0.1, u = 2 … 4 tried.
+/// solve fell back on the analytic starts (0.37–0.85 s in all, where the 1000 points' own
+/// starts take 0.09 s at ρ = 0.01); from 500 onto 2000 it converged at every ρ = 0.0025 …
+/// 0.1, u = 2 … 4 tried.
 const TUBE_COARSE_POINTS: usize = 500;
 
 /// The tube.
