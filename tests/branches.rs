@@ -90,8 +90,8 @@ fn a_branch_the_coarse_grid_finds_is_not_lost_on_a_fine_grid() {
 
 /// A state its own layout cannot fit is not answered for its lower E: at ρ = 0.1, u = 3 on
 /// 500 points the wrapped layout (its junction slid to a profile never steeper than 50° at
-/// σ̃ = 1.1 and 47° at 1.3, on a grid split for another shape) held −8.1388 at σ̃ = 1.1 and −7.7790 at 1.3, 0.059 and
-/// 0.044 below the converged minimum, and was answered. z(r) on 500 points is 2.1e-4 and
+/// σ̃ = 1.1 and 47° at 1.3, on a grid split for another shape) held −8.1388 at σ̃ = 1.1
+/// and −7.7790 at 1.3, 0.059 and 0.044 below the converged minimum, and was answered. z(r) on 500 points is 2.1e-4 and
 /// 2.7e-4 from the 8000-point values (O(h²): 4000 and 8000 points differ by 2.5e-6 and
 /// 3.2e-6), so the answer must lie within 5e-4 of them.
 #[test]

@@ -82,15 +82,17 @@ fn at_short_range_the_spacing_bound_is_active_only_at_low_u() {
 
 /// At the shortest range the studies use (ρ = 0.0025, u = 3) every grid's cold solve
 /// converges on the deep branch (x > 0.99, the spacing off its bound), and E converges at
-/// the scheme's second order: fine grids start from the coarse grid's solution (on 2000
-/// points the analytic starts diverge, and the answer came from following the branch up
-/// from u = 2 in 131 steps). Measured: E(500, 1000, 2000) = −12.707263, −12.706458,
+/// the scheme's second order. On 2000 points the answer is the 500-point solution refined
+/// (the analytic starts diverge there; before the tube had a coarse grid the same answer
+/// came, in 11 s, from following the branch up from u = 2): this checks that answer, the
+/// time is `make speed`'s. Measured: E(500, 1000, 2000) = −12.707263, −12.706458,
 /// −12.706258, order 2.01; 4000 points give −12.706208 (order 2.00 again).
 #[test]
 fn at_the_shortest_range_every_grid_converges_at_second_order() {
     // The observed order of two halvings of h lies within this of 2 (measured 2.01; the
-    // three grids are far enough from the solver tolerance, 1e-8, for the differences,
-    // 8e-4 and 2e-4, to be discretisation alone).
+    // differences, 8e-4 and 2e-4, are discretisation alone at the solver tolerance 1e-8).
+    // An error in E(2000) of 2.5e-5 upwards or 3.1e-5 downwards, below the 2000-point
+    // discretisation error itself (5e-5 against 4000 points), moves it out.
     const ORDER_TOL: f64 = 0.2;
     let states = [500, 1000, 2000].map(|n| tube(0.0025, 3.0, n, FREE));
     for st in &states {
