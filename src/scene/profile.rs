@@ -560,13 +560,21 @@ fn z_at(shape: &Shape, r: f64, from: usize) -> Result<(usize, f64), SceneError> 
 }
 
 /// Interpolate `shape` onto the cap piece.
+///
+/// Each node's crossing is searched from the last one's segment, not from the start: the
+/// nodes' coordinates move away from the start monotonically, so the first crossing of
+/// each lies at or after the last one's (the same segments as searching from the start,
+/// in linear time instead of quadratic: 6% of a chain of 8 on 6000 points, perf).
 pub fn initial_cap(pc: &Piece, shape: &Shape, r_out: f64, x: &mut [f64]) -> Result<(), SceneError> {
+    let mut from = 0;
     for i in 0..=pc.n() {
         let r = pc.map_at(i).0 * r_out;
         let z = if i == 0 {
             shape.points[0].1
         } else {
-            z_at(shape, r, 0)?.1
+            let (k, z) = z_at(shape, r, from)?;
+            from = k;
+            z
         };
         set(x, pc.free[i], z);
     }
@@ -589,25 +597,32 @@ pub fn initial_wrapped(
     set(x, pole.free[pole.n()], za);
     set(x, belt.start, za);
     set(x, belt.end, zb);
+    // (Each node searched from the last one's segment, as in `initial_cap`.)
+    let mut from = ka;
     for i in 1..belt.n() {
         let z = za + belt.map_at(i).0 * (zb - za);
-        let r = r_of_z(shape, z, ka)?;
+        let (k, r) = r_of_z(shape, z, from)?;
+        from = k;
         set(x, belt.free[i], r);
     }
     set(x, belt.free[belt.n()], rb);
     set(x, flare.start, rb);
+    let mut from = kb;
     for i in 1..=flare.n() {
         let r = rb + flare.map_at(i).0 * (r_out - rb);
-        set(x, flare.free[i], z_at(shape, r, kb)?.1);
+        let (k, z) = z_at(shape, r, from)?;
+        from = k;
+        set(x, flare.free[i], z);
     }
     set(x, flare.free[0], zb);
     initial_ghosts(pieces, shape, r_out, (ka, za), (kb, (rb, zb)), x)
 }
 
-fn r_of_z(shape: &Shape, z: f64, from: usize) -> Result<f64, SceneError> {
+/// r of `shape` at height z, searching from segment `from`: (segment, r).
+fn r_of_z(shape: &Shape, z: f64, from: usize) -> Result<(usize, f64), SceneError> {
     shape
         .crossing(1, z, from)
-        .map(|c| c.2)
+        .map(|(k, _, r)| (k, r))
         .ok_or_else(|| SceneError::Shape(format!("the start shape does not reach z = {z:.3}")))
 }
 
@@ -625,9 +640,9 @@ fn initial_ghosts(
     let ghost = |s: Option<Src>| s.expect("the wrapped layout's pieces have ghosts");
     let zg = z_at(shape, pole.ghost_coordinate_at(1, 0.0, JUNCTION_RADIUS), 0)?.1;
     set(x, ghost(pole.ghosts[1]), zg);
-    let rg = r_of_z(shape, belt.ghost_coordinate_at(0, za, zb), 0)?;
+    let rg = r_of_z(shape, belt.ghost_coordinate_at(0, za, zb), 0)?.1;
     set(x, ghost(belt.ghosts[0]), rg);
-    let rg = r_of_z(shape, belt.ghost_coordinate_at(1, za, zb), ka)?;
+    let rg = r_of_z(shape, belt.ghost_coordinate_at(1, za, zb), ka)?.1;
     set(x, ghost(belt.ghosts[1]), rg);
     let (_, _, zg) = shape
         .crossing_back(0, flare.ghost_coordinate_at(0, rb, r_out), kb + 1)

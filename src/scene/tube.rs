@@ -115,7 +115,7 @@ pub fn images(rho: f64, shortest: f64, particle: Particle) -> Vec<f64> {
 }
 
 /// The start vector of `model` from a half-period profile r(z) on [0, L/2].
-fn initial(model: &Model<Tube>, half: f64, r: impl Fn(f64) -> f64) -> Vec<f64> {
+fn initial(model: &Model<Tube>, half: f64, mut r: impl FnMut(f64) -> f64) -> Vec<f64> {
     let pc = &model.pieces[0];
     let floor = model.spec.options.membrane_thickness;
     let mut x: Vec<f64> = (0..=pc.n())
@@ -504,7 +504,16 @@ impl Scene for Tube {
         let sh = prev.shape();
         let half = 0.5 * prev.spacings()[0];
         let model = Tube::build(spec, &());
-        let x0 = initial(&model, half, |z| sh.crossing(1, z, 0).map_or(1.0, |c| c.2));
+        // (Each node's crossing searched from the last one's segment: the nodes' z rise from
+        // the shape's start, so their first crossings do too; see `profile::initial_cap`.)
+        let mut from = 0;
+        let x0 = initial(&model, half, |z| match sh.crossing(1, z, from) {
+            Some((k, _, r)) => {
+                from = k;
+                r
+            }
+            None => 1.0,
+        });
         let label = "continued on a new grid".into();
         Ok(Start {
             label,

@@ -1,13 +1,15 @@
 //! The QP by an active-set Newton solve on the convexified Hessian's Cholesky factor: the
 //! equality-constrained QP on a working set of rows, solved exactly in range space
 //! (S z = A_W p₀ − b_W, S = A_W H⁻¹ A_Wᵀ, p = p₀ − H⁻¹A_Wᵀz), then the set corrected (add
-//! violated rows, drop negative multipliers) until it settles. Exact where an interior point
-//! runs out of accuracy (ill-conditioned QPs of fine grids), and one solve when the active
-//! set is known from the last iteration.
+//! the most violated rows a few at a time, drop negative multipliers) until it settles.
+//! Exact where an interior point runs out of accuracy (ill-conditioned QPs of fine grids),
+//! and one solve when the active set is known from the last iteration.
 
 use super::qp::QpLayout;
 use nalgebra::{DMatrix, DVector};
 use nalgebra_sparse::factorization::CscCholesky;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// Where the active-set solve starts.
 #[derive(Clone, Copy)]
@@ -15,21 +17,44 @@ pub(crate) enum ActiveGuess<'a> {
     /// From an interior-point answer: rows whose dual exceeds their slack.
     Interior { p: &'a [f64], z: &'a [f64] },
     /// From the previous iteration's duals (rows with a clearly positive dual): a warm start.
+    /// Where every dual is zero (a start without multipliers, or none active) the rows at
+    /// their bound at the iterate: a state refined onto a new grid holds its hard-core
+    /// spacings there.
     Previous { z: &'a [f64] },
 }
 
-/// Most corrections of the working set before the solve gives up.
-const MAX_CORRECTIONS: usize = 8;
+/// Most violated rows added to the working set per correction, the most violated first. A
+/// Newton step from a fresh iterate crosses thousands of a membrane's clearance rows of
+/// which a handful bound the QP's answer: adding every violated row at once overflowed
+/// `max_rows` (chains of 8 on 6000 points: 4000 rows and more) and Clarabel solved the QP,
+/// 0.3–0.9 s each there. CPU time of `figure` fig3, fig5, fig7, chains and constraints:
+/// 122 s adding every row (8 corrections at most); 81, 82, 88 and 100 s adding 1, 2, 4 and
+/// 8 (64, 64, 32 and 32 corrections).
+const ROWS_ADDED: usize = 2;
+/// Most corrections of the working set before the solve gives up and Clarabel solves the
+/// QP: a correction costs a solve with the Hessian's factor per working row, cheap beside
+/// an interior point's thirty factorisations (with 2 rows per correction, 64 and 128 took
+/// 82 and 83 s in the runs above).
+const MAX_CORRECTIONS: usize = 64;
 /// A previous dual counts as active above this fraction of the largest one (interior-point
 /// duals leave ~1e-10 on inactive rows).
 const CLEAR_DUAL: f64 = 1e-6;
 /// Feasibility and sign tolerances of the check, relative to the scale of b and of the duals.
 const CHECK_TOL: f64 = 1e-9;
 
+/// H⁻¹a_qᵀ of the QP rows q that active-set solves with one factor have used. The step, each
+/// correction of its working set and the second-order correction share the factor and the
+/// rows, and solving for the working set anew at every correction was four fifths of the
+/// active-set time (fig5, perf): each row is solved for once.
+#[derive(Default)]
+pub(crate) struct SolvedRows(RefCell<HashMap<usize, Vec<f64>>>);
+
 /// The QP's data for the active-set solve.
 pub(crate) struct ActiveSetQp<'a> {
     pub layout: &'a QpLayout,
     pub factor: &'a CscCholesky<f64>,
+    /// The rows solved for with `factor` so far (kept with it).
+    pub solved: &'a SolvedRows,
     pub g: &'a [f64],
     pub a: &'a [f64],
     pub b: &'a [f64],
@@ -52,6 +77,12 @@ impl ActiveSetQp<'_> {
             ActiveGuess::Interior { p, z } => (0..m)
                 .map(|q| l.is_equality(q) || z[q] > (self.b[q] - self.dot_row(q, p)).max(0.0))
                 .collect(),
+            ActiveGuess::Previous { z } if z.iter().all(|&v| v == 0.0) => {
+                let scale = self.b.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+                (0..m)
+                    .map(|q| l.is_equality(q) || self.b[q] <= CHECK_TOL * scale)
+                    .collect()
+            }
             ActiveGuess::Previous { z } => {
                 let zmax = z.iter().fold(1.0f64, |a, v| a.max(v.abs()));
                 (0..m)
@@ -69,13 +100,7 @@ impl ActiveSetQp<'_> {
             return Some((p0.to_vec(), Vec::new()));
         }
         let rows = &self.layout.a_rows;
-        let mut at = DMatrix::<f64>::zeros(n, mw);
-        for (c, &q) in w.iter().enumerate() {
-            for &(j, sl) in &rows[q] {
-                at[(j, c)] += self.a[sl];
-            }
-        }
-        let v = self.factor.solve(&at); // H⁻¹ A_Wᵀ
+        let v = self.columns(w); // H⁻¹ A_Wᵀ
         let mut s = DMatrix::<f64>::zeros(mw, mw);
         for (r, &q) in w.iter().enumerate() {
             for c in 0..mw {
@@ -99,6 +124,32 @@ impl ActiveSetQp<'_> {
         Some((pp, zw.iter().copied().collect()))
     }
 
+    /// H⁻¹A_Wᵀ: the rows of `w` not solved for with this factor before solved together (a
+    /// column each, as one solve of them all gives), then kept.
+    fn columns(&self, w: &[usize]) -> DMatrix<f64> {
+        let n = self.layout.n;
+        let mut kept = self.solved.0.borrow_mut();
+        let missing: Vec<usize> = w
+            .iter()
+            .copied()
+            .filter(|q| !kept.contains_key(q))
+            .collect();
+        if !missing.is_empty() {
+            let mut at = DMatrix::<f64>::zeros(n, missing.len());
+            for (c, &q) in missing.iter().enumerate() {
+                for &(j, sl) in &self.layout.a_rows[q] {
+                    at[(j, c)] += self.a[sl];
+                }
+            }
+            let v = self.factor.solve(&at);
+            for (c, &q) in missing.iter().enumerate() {
+                kept.insert(q, v.column(c).iter().copied().collect());
+            }
+        }
+        let cols: Vec<&Vec<f64>> = w.iter().map(|q| &kept[q]).collect();
+        DMatrix::from_fn(n, w.len(), |j, c| cols[c][j])
+    }
+
     /// Correct the working set: drop rows with negative multipliers, add violated rows.
     /// Returns whether it changed.
     fn correct(&self, active: &mut [bool], w: &[usize], zw: &[f64], p: &[f64]) -> bool {
@@ -112,11 +163,18 @@ impl ActiveSetQp<'_> {
                 changed = true;
             }
         }
-        for q in l.n_zero..l.rows.len() {
-            if !active[q] && self.dot_row(q, p) > self.b[q] + CHECK_TOL * scale {
-                active[q] = true;
-                changed = true;
-            }
+        let mut violated: Vec<(f64, usize)> = (l.n_zero..l.rows.len())
+            .filter(|&q| !active[q])
+            .map(|q| (self.dot_row(q, p) - self.b[q], q))
+            .filter(|&(e, _)| e > CHECK_TOL * scale)
+            .collect();
+        if violated.len() > ROWS_ADDED {
+            violated.select_nth_unstable_by(ROWS_ADDED, |a, b| b.0.total_cmp(&a.0));
+            violated.truncate(ROWS_ADDED);
+        }
+        for (_, q) in violated {
+            active[q] = true;
+            changed = true;
         }
         changed
     }

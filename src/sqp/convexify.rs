@@ -7,6 +7,7 @@
 //! remembered across iterations.
 
 use super::Values;
+use super::active_set::SolvedRows;
 use super::qp::QpLayout;
 use super::settings::Settings;
 use nalgebra_sparse::factorization::{CscCholesky, CscSymbolicCholesky};
@@ -19,6 +20,18 @@ pub(crate) struct Convexifier {
 pub(crate) struct Convexified {
     pub delta: f64,
     pub factor: CscCholesky<f64>,
+    /// The QP rows the active-set solves have solved for with `factor`.
+    pub solved: SolvedRows,
+}
+
+impl Convexified {
+    pub(crate) fn new(delta: f64, factor: CscCholesky<f64>) -> Self {
+        Self {
+            delta,
+            factor,
+            solved: SolvedRows::default(),
+        }
+    }
 }
 
 /// The remembered shift falls by this factor at every iterate whose Hessian factorises as
@@ -68,7 +81,7 @@ impl Convexifier {
         let factor =
             CscCholesky::factor_numerical(CscSymbolicCholesky::clone(&self.symbolic), h).ok()?;
         self.last_delta /= SHIFT_DECAY;
-        Some(Convexified { delta: 0.0, factor })
+        Some(Convexified::new(0.0, factor))
     }
 
     /// Make the QP model (`h`, `g`: Hessian and gradient, changed in place) convex: as it
@@ -137,7 +150,7 @@ impl Convexifier {
                 CscCholesky::factor_numerical(CscSymbolicCholesky::clone(&self.symbolic), h)
             {
                 self.last_delta = delta;
-                return Some(Convexified { delta, factor });
+                return Some(Convexified::new(delta, factor));
             }
             delta *= growth;
         }

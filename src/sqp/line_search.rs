@@ -141,7 +141,7 @@ mod tests {
         let mut values = Values::default();
         run.evaluate(&[0.0], &[], &mut values);
         let factor = CscCholesky::factor(&CscMatrix::identity(1)).expect("identity factorises");
-        let cx = Convexified { delta: 0.0, factor };
+        let cx = Convexified::new(0.0, factor);
         let (h, g) = (values.ev.h.clone(), values.ev.g.clone());
         let model = Model {
             h: &h,

@@ -96,6 +96,7 @@ impl<'a> Phases<'a> {
             let qp = ActiveSetQp {
                 layout: &self.layout,
                 factor: &cx.factor,
+                solved: &cx.solved,
                 g: &self.ev.g,
                 a: &self.a,
                 b: &b,

@@ -94,6 +94,7 @@ impl Run<'_> {
         ActiveSetQp {
             layout: &self.layout,
             factor: &m.cx.factor,
+            solved: &m.cx.solved,
             g: m.g,
             a: &m.values.a,
             b,
