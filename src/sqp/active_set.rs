@@ -1,9 +1,9 @@
 //! The QP by an active-set Newton solve on the convexified Hessian's Cholesky factor: the
 //! equality-constrained QP on a working set of rows, solved exactly in range space
 //! (S z = A_W p₀ − b_W, S = A_W H⁻¹ A_Wᵀ, p = p₀ − H⁻¹A_Wᵀz), then the set corrected (add
-//! the most violated rows a few at a time, drop negative multipliers) until it settles.
-//! Exact where an interior point runs out of accuracy (ill-conditioned QPs of fine grids),
-//! and one solve when the active set is known from the last iteration.
+//! violated rows, drop negative multipliers) until it settles. Exact where an interior point
+//! runs out of accuracy (ill-conditioned QPs of fine grids), and one solve when the active
+//! set is known from the last iteration.
 
 use super::qp::QpLayout;
 use nalgebra::{DMatrix, DVector};
@@ -23,19 +23,8 @@ pub(crate) enum ActiveGuess<'a> {
     Previous { z: &'a [f64] },
 }
 
-/// Most violated rows added to the working set per correction, the most violated first. A
-/// Newton step from a fresh iterate crosses thousands of a membrane's clearance rows of
-/// which a handful bound the QP's answer: adding every violated row at once overflowed
-/// `max_rows` (chains of 8 on 6000 points: 4000 rows and more) and Clarabel solved the QP,
-/// 0.3–0.9 s each there. CPU time of `figure` fig3, fig5, fig7, chains and constraints:
-/// 122 s adding every row (8 corrections at most); 81, 82, 88 and 100 s adding 1, 2, 4 and
-/// 8 (64, 64, 32 and 32 corrections).
-const ROWS_ADDED: usize = 2;
-/// Most corrections of the working set before the solve gives up and Clarabel solves the
-/// QP: a correction costs a solve with the Hessian's factor per working row, cheap beside
-/// an interior point's thirty factorisations (with 2 rows per correction, 64 and 128 took
-/// 82 and 83 s in the runs above).
-const MAX_CORRECTIONS: usize = 64;
+/// Most corrections of the working set before the solve gives up.
+const MAX_CORRECTIONS: usize = 8;
 /// A previous dual counts as active above this fraction of the largest one (interior-point
 /// duals leave ~1e-10 on inactive rows).
 const CLEAR_DUAL: f64 = 1e-6;
@@ -163,18 +152,11 @@ impl ActiveSetQp<'_> {
                 changed = true;
             }
         }
-        let mut violated: Vec<(f64, usize)> = (l.n_zero..l.rows.len())
-            .filter(|&q| !active[q])
-            .map(|q| (self.dot_row(q, p) - self.b[q], q))
-            .filter(|&(e, _)| e > CHECK_TOL * scale)
-            .collect();
-        if violated.len() > ROWS_ADDED {
-            violated.select_nth_unstable_by(ROWS_ADDED, |a, b| b.0.total_cmp(&a.0));
-            violated.truncate(ROWS_ADDED);
-        }
-        for (_, q) in violated {
-            active[q] = true;
-            changed = true;
+        for q in l.n_zero..l.rows.len() {
+            if !active[q] && self.dot_row(q, p) > self.b[q] + CHECK_TOL * scale {
+                active[q] = true;
+                changed = true;
+            }
         }
         changed
     }
