@@ -2,12 +2,13 @@
 //! a hump, a miniature of a membrane pressed onto a particle. Started at its own solution
 //! without multipliers (as a state refined onto a new grid is), the QP's unconstrained
 //! Newton step crosses about 200 of the hump's rows, twice the active-set solve's row
-//! limit, while about 20 bound the answer, and those are the rows at their bound at the
+//! limit, while 21 bound the answer (the continuum's contact, checked to a spacing), and
+//! those are the rows at their bound at the
 //! start. The active-set solve, started from them, must confirm the solution without one
 //! interior-point iteration.
 
 use tubewrap::nlp::{ConstraintKind, Nlp, Scalar, Stencil};
-use tubewrap::sqp::{Settings, Solution, Sqp, Status};
+use tubewrap::sqp::{ActiveKind, ConstraintRef, Settings, Solution, Sqp, Status};
 
 /// Nodes of the string on [0, 1] (its ends held at 0).
 const NODES: usize = 1001;
@@ -86,9 +87,30 @@ fn a_start_at_the_solution_without_multipliers_is_confirmed_by_the_active_set_me
     let limit = Settings::default().active_set_max_rows;
     assert!(crossed > limit, "{crossed} rows crossed, the limit {limit}");
     let first = solve(&vec![0.0; NODES]);
-    // The contact: |t − ½| ≤ (1 − √0.96)/2 = 0.0101 in the continuum, about 21 nodes.
-    let active = first.active.len();
-    assert!((1..limit).contains(&active), "{active} rows active");
+    // The contact of the continuum: |t − ½| ≤ a = (1 − √0.96)/2 = 0.0101 (the free parts
+    // x'' = 1 meet the hump tangentially), 21 nodes; the discrete one within a spacing h.
+    let (a, h) = ((1.0 - 0.96f64.sqrt()) / 2.0, t(1));
+    let contact: Vec<f64> = first
+        .active
+        .iter()
+        .filter_map(|c| match (c.kind, &c.at) {
+            (ActiveKind::Inequality, ConstraintRef::Row { index, .. }) => Some(t(index + 1)),
+            _ => None,
+        })
+        .collect();
+    assert!(contact.len() < limit, "{} rows active", contact.len());
+    assert!(
+        contact.iter().all(|&ti| (ti - 0.5).abs() <= a + h),
+        "{contact:?}"
+    );
+    let inner = (1..NODES - 1)
+        .filter(|&i| (t(i) - 0.5).abs() <= a - h)
+        .count();
+    assert!(
+        contact.len() >= inner,
+        "{} rows active, {inner} inside",
+        contact.len()
+    );
     let again = solve(&first.x);
     assert_eq!(again.qp_iterations, 0, "an interior-point QP was solved");
     let df = (again.objective - first.objective).abs();
