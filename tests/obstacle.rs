@@ -3,9 +3,8 @@
 //! without multipliers (as a state refined onto a new grid is), the QP's unconstrained
 //! Newton step crosses about 200 of the hump's rows, twice the active-set solve's row
 //! limit, while 21 bound the answer (the continuum's contact, checked to a spacing), and
-//! those are the rows at their bound at the
-//! start. The active-set solve, started from them, must confirm the solution without one
-//! interior-point iteration.
+//! those are the rows at their bound at the start. The active-set solve, started from
+//! them, must confirm the solution without one interior-point iteration.
 
 use tubewrap::nlp::{ConstraintKind, Nlp, Scalar, Stencil};
 use tubewrap::sqp::{ActiveKind, ConstraintRef, Settings, Solution, Sqp, Status};
